@@ -1,0 +1,1 @@
+"""The mission language: grammar, parser, AST, imports and the pretty-printer."""

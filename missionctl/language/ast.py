@@ -1,0 +1,279 @@
+"""Typed AST of the mission language, with source spans.
+
+The Lark transformer builds these once; nothing downstream sees parse trees.
+Spans never take part in equality, so ``parse(format(ast)) == ast`` is the
+round-trip property. Expression nodes are shared with the compiled FSA (the
+compiler inlines trigger and assemblage parameters into them), so there is one
+expression vocabulary and one printer.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from missionctl.diagnostics import Span
+from missionctl.units import UNITS
+
+
+@dataclass(frozen=True)
+class Node:
+    """Base of every AST node: where it came from (not part of equality)."""
+
+    span: Span | None = field(default=None, compare=False, repr=False, kw_only=True)
+
+
+# ----------------------------------------------------------------- expressions
+class Expr(Node):
+    """Base of expressions."""
+
+
+@dataclass(frozen=True)
+class Number(Expr):
+    """A number as written, with its optional unit (``10 s``, ``0.5``)."""
+
+    value: float
+    unit: str | None = None
+
+    @property
+    def si(self) -> float:
+        return self.value * UNITS[self.unit][1] if self.unit else self.value
+
+
+@dataclass(frozen=True)
+class String(Expr):
+    value: str
+
+
+@dataclass(frozen=True)
+class Bool(Expr):
+    value: bool
+
+
+@dataclass(frozen=True)
+class Name(Expr):
+    """A motivation, percept, place, parameter or bare symbol (``fax_loaded``)."""
+
+    id: str
+
+
+@dataclass(frozen=True)
+class PointLit(Expr):
+    """``(x, y)``: lengths in metres unless they carry units."""
+
+    x: Expr
+    y: Expr
+
+
+@dataclass(frozen=True)
+class Call(Expr):
+    """A call of a function, percept, trigger, motor schema or assemblage."""
+
+    func: str
+    args: tuple[Expr, ...] = ()
+    kwargs: tuple[tuple[str, Expr], ...] = ()
+
+
+@dataclass(frozen=True)
+class Unary(Expr):
+    op: str  # "-" | "not"
+    operand: Expr
+
+
+@dataclass(frozen=True)
+class Binary(Expr):
+    op: str  # + - * / < <= > >= == != and or
+    left: Expr
+    right: Expr
+
+
+@dataclass(frozen=True)
+class Waypoint(Expr):
+    """The planned parameter inside a compiled assemblage: the current leg's waypoint.
+
+    Never written by users; the compiler puts it where a ``planned`` parameter was.
+    """
+
+
+# --------------------------------------------------------------------- actions
+class Action(Node):
+    """Base of actions (motivation effects, speech, outcomes)."""
+
+
+@dataclass(frozen=True)
+class Assign(Action):
+    """``NAME += EXPR;`` / ``-=`` / ``=`` on a motivation."""
+
+    target: str
+    op: str  # "+=" | "-=" | "="
+    value: Expr
+
+
+@dataclass(frozen=True)
+class Say(Action):
+    text: Expr
+
+
+@dataclass(frozen=True)
+class Outcome(Action):
+    name: str
+
+
+# ---------------------------------------------------------------- declarations
+@dataclass(frozen=True)
+class Import(Node):
+    path: str
+
+
+@dataclass(frozen=True)
+class MotivationDecl(Node):
+    name: str
+    initial: Expr
+    range: tuple[Expr, Expr] | None = None
+
+
+@dataclass(frozen=True)
+class ProcessDecl(Node):
+    name: str
+    period: Expr
+    during: tuple[str, ...] = ()
+    effects: tuple[Action, ...] = ()
+
+
+@dataclass(frozen=True)
+class Reaction(Node):
+    """``on CONDITION { ACTION... }``: runs on each rising edge of CONDITION."""
+
+    condition: Expr
+    actions: tuple[Action, ...] = ()
+
+
+@dataclass(frozen=True)
+class Param(Node):
+    name: str
+    default: Expr | None = None
+    planned: bool = False
+
+
+@dataclass(frozen=True)
+class TriggerDecl(Node):
+    name: str
+    params: tuple[Param, ...]
+    condition: Expr
+    effects: tuple[Action, ...] = ()
+    has_params: bool = False  # ``T()`` vs ``T``, kept for faithful printing
+
+
+@dataclass(frozen=True)
+class Member(Node):
+    """One member of an assemblage: a motor schema or assemblage call, times a weight."""
+
+    call: Call
+    weight: Expr | None = None
+
+
+@dataclass(frozen=True)
+class AssemblageDecl(Node):
+    name: str
+    params: tuple[Param, ...]
+    members: tuple[Member, ...]
+    has_params: bool = False
+
+
+# ------------------------------------------------------------------ the mission
+@dataclass(frozen=True)
+class OnEnter(Node):
+    actions: tuple[Action, ...] = ()
+
+
+@dataclass(frozen=True)
+class OnExit(Node):
+    actions: tuple[Action, ...] = ()
+
+
+@dataclass(frozen=True)
+class Every(Node):
+    """``every DURATION { ... }`` inside a state: at each DURATION spent in it."""
+
+    period: Expr
+    actions: tuple[Action, ...] = ()
+
+
+StateItem = OnEnter | OnExit | Every | Reaction
+
+
+@dataclass(frozen=True)
+class StateDecl(Node):
+    name: str
+    start: bool = False
+    terminal: bool = False
+    assemblage: Call | None = None  # None means Stop()
+    items: tuple[StateItem, ...] = ()
+    has_body: bool = False  # ``{ }`` vs ``;``
+
+
+@dataclass(frozen=True)
+class Transition(Node):
+    """``FROM -> TO when CONDITION``; sources ``("any",)`` for ``any``, target may be ``previous``."""
+
+    sources: tuple[str, ...]
+    target: str
+    condition: Expr
+    actions: tuple[Action, ...] = ()
+    has_body: bool = False
+
+
+@dataclass(frozen=True)
+class ExceptionDecl(Node):
+    """``exception NAME when CONDITION [during STATES] -> TARGET;``.
+
+    ``strategy`` is ``state`` (target names it), ``localize`` (``recover localize``)
+    or ``replan``.
+    """
+
+    name: str
+    condition: Expr
+    during: tuple[str, ...] = ()
+    strategy: str = "state"
+    target: str | None = None
+
+
+MissionItem = StateDecl | Transition | ExceptionDecl | Reaction
+
+
+@dataclass(frozen=True)
+class MissionDecl(Node):
+    name: str
+    items: tuple[MissionItem, ...] = ()
+
+    @property
+    def states(self) -> tuple[StateDecl, ...]:
+        return tuple(i for i in self.items if isinstance(i, StateDecl))
+
+    @property
+    def transitions(self) -> tuple[Transition, ...]:
+        return tuple(i for i in self.items if isinstance(i, Transition))
+
+    @property
+    def exceptions(self) -> tuple[ExceptionDecl, ...]:
+        return tuple(i for i in self.items if isinstance(i, ExceptionDecl))
+
+    @property
+    def reactions(self) -> tuple[Reaction, ...]:
+        return tuple(i for i in self.items if isinstance(i, Reaction))
+
+
+Item = Import | MotivationDecl | ProcessDecl | Reaction | TriggerDecl | AssemblageDecl | MissionDecl
+
+
+@dataclass(frozen=True)
+class Module:
+    """One parsed file, its items in file order."""
+
+    path: str
+    items: tuple[Item, ...] = ()
+
+    def __eq__(self, other: object) -> bool:  # the path is where it came from, not what it says
+        return isinstance(other, Module) and self.items == other.items
+
+    def __hash__(self) -> int:
+        return hash(self.items)

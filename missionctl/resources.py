@@ -1,0 +1,34 @@
+"""Where the shipped data folders (grammar, behaviors, missions, maps) are.
+
+In a wheel they live inside the package (``missionctl/_data``); in a source
+checkout (editable install, tests) they are the top-level folders of the repo.
+"""
+
+from __future__ import annotations
+
+from functools import cache
+from pathlib import Path
+
+_PACKAGE = Path(__file__).resolve().parent
+
+
+@cache
+def data_dir(name: str) -> Path:
+    """The folder ``name`` (``grammar``, ``behaviors``, ``missions``, ``maps``)."""
+    for base in (_PACKAGE / "_data", _PACKAGE.parent):
+        if (base / name).is_dir():
+            return base / name
+    raise FileNotFoundError(f"missionctl data folder {name!r} is missing from the installation")
+
+
+def scenario_path(name_or_path: str) -> Path:
+    """A scenario given by name (``no_helpers``) or by path."""
+    p = Path(name_or_path)
+    if p.suffix in (".yaml", ".yml") or p.exists():
+        return p
+    return data_dir("missions") / "scenarios" / f"{name_or_path}.yaml"
+
+
+def scenario_names() -> list[str]:
+    """The names of the shipped scenarios, for "did you mean"."""
+    return sorted(p.stem for p in (data_dir("missions") / "scenarios").glob("*.yaml"))

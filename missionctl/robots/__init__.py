@@ -1,0 +1,1 @@
+"""Robots: the interface the executive drives, and its two implementations."""
