@@ -70,7 +70,22 @@ _map_option = click.option(
 @_reports_errors
 def compile_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...], fmt: str, output: Path | None) -> None:
     """Compile MISSION to its FSA (text, json, dot or mermaid)."""
-    raise click.UsageError("compile is not implemented yet")
+    from missionctl.compiler import compile_file, planned_legs
+    from missionctl.compiler.writers import write
+    from missionctl.deliberative.maps import load_map
+
+    floor_map = load_map(map_path) if map_path is not None else None
+    fsa = compile_file(mission, libs, floor_map)
+    for w in fsa.warnings:
+        click.echo(w.render(), err=True)
+    text = write(fsa, fmt, planned_legs(fsa, floor_map) if floor_map is not None else None)
+    if output is None:
+        click.echo(text, nl=False)
+    else:
+        try:
+            output.write_text(text, encoding="utf-8")
+        except OSError as e:
+            raise BadInput.at(f"cannot write {output}: {e.strerror}") from None
 
 
 @main.command("check")
@@ -80,7 +95,14 @@ def compile_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...], fm
 @_reports_errors
 def check_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...]) -> None:
     """Report the errors and warnings of MISSION, nothing else."""
-    raise click.UsageError("check is not implemented yet")
+    from missionctl.compiler import compile_file
+    from missionctl.deliberative.maps import load_map
+
+    fsa = compile_file(mission, libs, load_map(map_path) if map_path is not None else None)
+    for w in fsa.warnings:
+        click.echo(w.render(), err=True)
+    n = len(fsa.warnings)
+    click.echo(f"{mission}: ok" + (f", {n} warning{'s' if n > 1 else ''}" if n else ""), err=True)
 
 
 @main.command("plan")
@@ -108,7 +130,58 @@ def plan_cmd(map_path: Path, start: str, goal: str, as_json: bool, plot: Path | 
 def sim_cmd(scenario: str, seed: int | None, log_path: Path | None, plot: Path | None, trajectory: Path | None,
             as_json: bool, quiet: bool, realtime: bool) -> None:
     """Run a scenario's mission in the built-in simulator."""
-    raise click.UsageError("sim is not implemented yet")
+    import json
+
+    from missionctl.executive.runner import prepare, simulate
+    from missionctl.report.plots import Recorder, thresholds
+
+    prepared = prepare(scenario)
+    listeners: list[Any] = []
+    recorder = Recorder()
+    if plot or trajectory:
+        listeners.append(recorder)
+    log = None
+    if log_path:
+        from missionctl.report.log import JsonlLog
+
+        log = JsonlLog(log_path)
+        listeners.append(log)
+    if realtime:
+        from missionctl.report.pace import WallClockPace
+
+        listeners.append(WallClockPace())
+    live = None
+    if not quiet and not as_json and sys.stderr.isatty():
+        from missionctl.report.live import LiveView
+
+        live = LiveView(f"missionctl sim: {prepared.scenario.name}", thresholds(prepared.mission))
+        listeners.append(live)
+    try:
+        if live:
+            with live:
+                summary = simulate(prepared, seed, listeners)
+        else:
+            summary = simulate(prepared, seed, listeners)
+    finally:
+        if log:
+            log.close()
+    if plot:
+        from missionctl.report.plots import plot_motivations
+
+        plot_motivations(recorder, prepared.mission, plot,
+                         title=f"{prepared.scenario.name} (seed {summary['seed']}): motivational variables")
+    if trajectory:
+        from missionctl.report.plots import plot_trajectory
+
+        plot_trajectory(recorder, prepared.floor_map, trajectory,
+                        title=f"{prepared.scenario.name} (seed {summary['seed']}): trajectory")
+    if as_json:
+        click.echo(json.dumps(summary, indent=2))
+    else:
+        click.echo(f"{summary['scenario']}: outcome {summary['outcome']} after {summary['sim_time']:.1f} s "
+                   f"({summary['ticks']} ticks), pose error {summary['pose_error']} m")
+        for tr in summary["transitions"]:
+            click.echo(f"  {tr['t']:7.1f} s  {tr['from']} -> {tr['to']}  ({tr['cause']})")
 
 
 @main.command("run")
@@ -128,23 +201,106 @@ def run_cmd(robot: str, port: str, baud: int, map_path: Path, start: str, missio
     raise click.UsageError("run is not implemented yet")
 
 
+_probability = click.FloatRange(0.0, 1.0)
+
+
 @main.command("nomad-sim")
 @click.option("--pty", "use_pty", is_flag=True, help="Serve on a pseudo-terminal (default).")
 @click.option("--listen", help="Serve on HOST:PORT instead.")
 @click.option("--scenario", default="helpers", show_default=True)
+@click.option("--empty", is_flag=True, help="An empty world and a perfect body, instead of the scenario's.")
+@click.option("--drop", type=_probability, default=0.0, help="Probability a reply is lost.")
+@click.option("--corrupt", type=_probability, default=0.0, help="Probability a reply has a bit flipped.")
+@click.option("--nak", type=_probability, default=0.0, help="Probability of a NAK instead of the reply.")
+@click.option("--noise", type=_probability, default=0.0, help="Probability of stray bytes before a reply.")
+@click.option("--delay", type=click.FloatRange(min=0.0), default=0.0, help="Seconds every reply is late.")
+@click.option("--die-after", type=click.FloatRange(min=0.0), help="Disconnect this many s after the first command.")
+@click.option("--hang-after", type=click.FloatRange(min=0.0), help="Fall silent this many s after the first command.")
+@click.option("--baud", type=click.IntRange(min=300), help="Pace the line as if at this baud rate.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the fault draws.")
+@click.option("--bumper-lsb-first", is_flag=True, help="Send the bumper bytes least significant first.")
+@click.option("--zr-time", type=click.FloatRange(min=0.0), default=0.0, help="Seconds zr takes.")
+@click.option("--zr-reply-when-done", is_flag=True, help="Answer zr only when zeroing ends.")
+@click.option("--watchdog-resets", type=click.Choice(["motion", "any"]), default="motion", show_default=True,
+              help="Which commands reset the conf_tm watchdog.")
+@click.option("--trace", is_flag=True, help="Print every command received (stderr).")
 @_reports_errors
-def nomad_sim_cmd(use_pty: bool, listen: str | None, scenario: str) -> None:
-    """A software Nomad 200 speaking Ndirect, its body moved by the simulator."""
-    raise click.UsageError("nomad-sim is not implemented yet")
+def nomad_sim_cmd(use_pty: bool, listen: str | None, scenario: str, empty: bool, drop: float, corrupt: float,
+                  nak: float, noise: float, delay: float, die_after: float | None, hang_after: float | None,
+                  baud: int | None, seed: int, bumper_lsb_first: bool, zr_time: float, zr_reply_when_done: bool,
+                  watchdog_resets: str, trace: bool) -> None:
+    """A software Nomad 200 speaking Ndirect, its body moved by the simulator.
+
+    The first line printed is what to give `run --port`: the pseudo-terminal's
+    path, or a socket:// URL. The lines after it are the simulated people's
+    requests and button presses, as an operator types them for `run`. It
+    serves until interrupted.
+    """
+    from missionctl.robots.nomad import server as nomad
+
+    if use_pty and listen:
+        raise click.UsageError("give --pty or --listen, not both")
+    body = nomad.KinematicBody() if empty else nomad.scenario_body(scenario)
+    faults = nomad.FaultPlan(drop=drop, corrupt=corrupt, nak=nak, noise=noise, delay=delay, die_after=die_after,
+                             hang_after=hang_after, baud=baud, seed=seed)
+
+    def report(kind: str, detail: str) -> None:
+        if kind == "operator":  # the simulated people's requests and presses, as a host's operator types them
+            click.echo(detail)
+            sys.stdout.flush()
+        elif trace or kind != "command":
+            click.echo(f"nomad-sim: {kind}: {detail}", err=True)
+
+    def announce(where: str) -> None:
+        click.echo(where)
+        sys.stdout.flush()
+
+    robot = nomad.NomadServer(body, faults=faults, bumper_msb_first=not bumper_lsb_first, zr_duration=zr_time,
+                              zr_reply_when_done=zr_reply_when_done, watchdog_resets=watchdog_resets,
+                              on_event=report)
+    try:
+        nomad.serve_forever(robot, listen, announce)
+    except KeyboardInterrupt:
+        pass
 
 
 @main.command("batch")
 @click.option("--scenario", help="A shipped scenario name or a scenario file.")
 @click.option("--runs", type=click.IntRange(min=1), required=True)
-@click.option("--seed", type=int, default=0, show_default=True)
-@click.option("--workers", type=click.IntRange(min=1))
+@click.option("--seed", type=int, default=0, show_default=True, help="Run i uses a seed derived from (SEED, i).")
+@click.option("--workers", type=click.IntRange(min=1), help="Local worker processes (default: all cores).")
+@click.option("--dask", "dask_address", metavar="tcp://HOST:8786", help="Run on this Dask scheduler instead.")
+@click.option("--compare", nargs=2, metavar="A B",
+              help="Two scenarios, or two variants KEY=VALUE[,...] of --scenario, side by side.")
 @click.option("--json", "as_json", is_flag=True)
 @_reports_errors
-def batch_cmd(scenario: str | None, runs: int, seed: int, workers: int | None, as_json: bool) -> None:
+def batch_cmd(scenario: str | None, runs: int, seed: int, workers: int | None, dask_address: str | None,
+              compare: tuple[str, str] | None, as_json: bool) -> None:
     """Many seeded runs of a scenario, and their table of outcomes."""
-    raise click.UsageError("batch is not implemented yet")
+    import json
+
+    from missionctl.batch import Comparison, run_batch
+    from missionctl.report.tables import batch_table, comparison_table, progress_bar
+
+    if not scenario and not compare:
+        raise click.UsageError("give --scenario, or --compare A B")
+    variants = []
+    for v in compare or ():
+        variants.append((scenario, v) if scenario and "=" in v else (v, ""))
+    if not variants:
+        variants = [(scenario, "")]
+    tables = []
+    for name, overrides in variants:
+        with progress_bar(runs, f"{name} {overrides}".strip(), enabled=not as_json) as advance:
+            tables.append(run_batch(name, runs, seed, workers=workers, dask=dask_address, overrides=overrides,
+                                    progress=advance))
+    if compare:
+        result = Comparison(*tables)
+        if as_json:
+            click.echo(json.dumps(result.json(), indent=2))
+        else:
+            comparison_table(result, [f"{n} {o}".strip() for n, o in variants])
+    elif as_json:
+        click.echo(json.dumps(tables[0].json(), indent=2))
+    else:
+        batch_table(tables[0])

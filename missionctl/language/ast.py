@@ -20,6 +20,17 @@ class Node:
     """Base of every AST node: where it came from (not part of equality)."""
 
     span: Span | None = field(default=None, compare=False, repr=False, kw_only=True)
+    #: spans of the names a node holds as plain strings (``name``, ``target``, ``path``;
+    #: ``sources``, ``during``, ``kwargs`` are tuples, one span per name), for precise errors
+    parts: dict[str, Span | tuple[Span, ...]] = field(
+        default_factory=dict, compare=False, repr=False, kw_only=True)
+
+    def span_of(self, part: str, index: int | None = None) -> Span | None:
+        """Where a named part was written (the ``index``-th of a list); the node's span if unknown."""
+        where = self.parts.get(part)
+        if isinstance(where, tuple):
+            where = where[index] if index is not None and 0 <= index < len(where) else None
+        return where or self.span
 
 
 # ----------------------------------------------------------------- expressions

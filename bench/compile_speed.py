@@ -1,0 +1,80 @@
+"""Compile speed: the fax mission, a generated 5,000-line mission, and `missionctl --help`.
+
+Targets (issue 2): fax mission < 30 ms (median of 50, in process), 5,000 lines
+< 1 s, `missionctl --help` < 0.25 s wall. Each figure is printed with a
+baseline measured in the same run: parsing and import resolution alone for
+the compiles, a bare `python -c pass` for the command's start-up.
+"""
+
+from __future__ import annotations
+
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Callable
+
+from missionctl.compiler import compile_file
+from missionctl.language.imports import load_program
+from missionctl.resources import data_dir
+
+FAX = data_dir("missions") / "fax_delivery.cdl"
+
+
+def median_ms(fn: Callable[[], object], runs: int) -> float:
+    times = []
+    for _ in range(runs):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times) * 1e3
+
+
+def generated_mission(lines: int) -> str:
+    """A mission of about ``lines`` lines: motivations, processes, states in a ring, transitions."""
+    n = max(2, lines // 7)
+    out = ['import "standard.cdl";', "motivation curiosity = 0.5;", "motivation boredom = 0.2 range 0 .. 2;",
+           "process Drift every 10 s { curiosity += 0.045; boredom -= 0.01; }", "mission Big {"]
+    for i in range(n):
+        head = "start state" if i == 0 else "state"
+        out += [f"    {head} S{i}: GoTo(({i % 40} m, {i % 12} m), noise_gain = 0.1 + 0.1 * curiosity) {{",
+                f'        on enter {{ say "state {i}"; boredom += 0.01; }}',
+                f"        every {5 + i % 7} s {{ curiosity -= 0.001; }}", "    }"]
+    for i in range(n):
+        out += [f"    S{i} -> S{(i + 1) % n} when AtGoal(({i % 40} m, {i % 12} m)) or time_in_state > {i % 50 + 1} s;",
+                f"    S{i} -> S{(i + 7) % n} when DetectSoundMotivated and boredom > 1.5 {{ boredom = 0; }}",
+                f"    S{i} -> S{(i + 3) % n} when button(skip_{i % 9}) and distance_to(home) > 2 m;"]
+    out += ["    exception Lost when no_progress(30 s) -> recover localize;", "}"]
+    return "\n".join(out) + "\n"
+
+
+def main() -> None:
+    compile_file(FAX)  # warm: the grammar is analysed once per process
+    fax = median_ms(lambda: compile_file(FAX), 50)
+    fax_parse = median_ms(lambda: load_program(FAX), 50)
+    print(f"fax mission compile: {fax:.2f} ms median of 50 (target < 30 ms); "
+          f"baseline parse+imports only: {fax_parse:.2f} ms")
+
+    with tempfile.TemporaryDirectory() as tmp:
+        big = Path(tmp) / "big.cdl"
+        text = generated_mission(5000)
+        big.write_text(text, encoding="utf-8")
+        count = text.count("\n")
+        fsa = compile_file(big)
+        big_ms = median_ms(lambda: compile_file(big), 5)
+        big_parse = median_ms(lambda: load_program(big), 5)
+        print(f"{count}-line mission ({len(fsa.states)} states, {len(fsa.transitions)} transitions): "
+              f"{big_ms:.0f} ms median of 5 (target < 1000 ms); baseline parse+imports only: {big_parse:.0f} ms")
+
+    exe = Path(sys.executable).with_name("missionctl")
+    cmd = [str(exe), "--help"] if exe.exists() else [sys.executable, "-m", "missionctl.cli", "--help"]
+    help_ms = median_ms(lambda: subprocess.run(cmd, capture_output=True, check=True), 7)
+    bare = median_ms(lambda: subprocess.run([sys.executable, "-c", "pass"], check=True), 7)
+    print(f"missionctl --help: {help_ms:.0f} ms wall, median of 7 (target < 250 ms); "
+          f"baseline python -c pass: {bare:.0f} ms")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,100 @@
+"""The one table of built-in names: percepts, functions, constants, primitive motor schemas.
+
+The compiler checks calls against it and fills in defaults; the executive
+implements exactly these and nothing else (MissionLab's split: primitives in
+code, everything combined from them in the language, ``behaviors/standard.cdl``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from missionctl.compiler.types import ANGLE, BOOL, DURATION, LENGTH, NUMBER, POINT, Type
+from missionctl.language.ast import Expr, Number
+
+#: type of a parameter that takes a bare name (``button(fax_loaded)``), not looked up
+SYMBOL = "symbol"
+#: type of a parameter that takes a bare room name (``door(fax_room)``), checked against --map
+ROOM = "room"
+#: parameter type of ``abs min max clamp``: any quantity, the same for every argument and the result
+SAME = "same quantity"
+#: parameter type of ``sin cos``: a number or an angle
+TRIG = "number or angle"
+
+ParamType = Type | str
+
+
+@dataclass(frozen=True)
+class BuiltinParam:
+    name: str
+    type: ParamType
+    default: Expr | None = None
+
+
+@dataclass(frozen=True)
+class Builtin:
+    """A built-in name. ``params`` is None for a value (``sound_level``), a tuple for a call."""
+
+    name: str
+    kind: str  # "percept" | "function" | "constant" | "schema"
+    result: Type | None  # None for motor schemas (they give a vector)
+    params: tuple[BuiltinParam, ...] | None = None
+    doc: str = ""
+    variadic: bool = False  # min / max: the last parameter repeats
+
+    @property
+    def callable(self) -> bool:
+        return self.params is not None
+
+
+def _p(name: str, type_: ParamType, default: Expr | None = None) -> BuiltinParam:
+    return BuiltinParam(name, type_, default)
+
+
+_TABLE = (
+    # percepts read as values
+    Builtin("sound_level", "percept", NUMBER, doc="loudest sound this tick, 0..5, 0 when silent"),
+    Builtin("sound_bearing", "percept", ANGLE, doc="bearing of that sound, robot frame"),
+    Builtin("sound_source", "percept", POINT, doc="estimated world position of the last sound heard"),
+    Builtin("requester", "percept", POINT, doc="the place given with the last consumed request"),
+    Builtin("bumped", "percept", BOOL, doc="a bumper is in contact"),
+    Builtin("time_in_state", "percept", DURATION, doc="time since the current state was entered"),
+    Builtin("t", "percept", DURATION, doc="mission time"),
+    Builtin("clock", "percept", DURATION, doc="time of day"),
+    Builtin("pi", "constant", NUMBER, doc="3.14159..."),
+    # percepts and deliberative queries that take arguments
+    Builtin("at_goal", "percept", BOOL, (_p("goal", POINT), _p("tolerance", LENGTH, Number(0.5, "m"))),
+            doc="believed pose within tolerance of goal"),
+    Builtin("distance_to", "percept", LENGTH, (_p("goal", POINT),), doc="believed distance to goal"),
+    Builtin("button", "percept", BOOL, (_p("name", SYMBOL),), doc="an operator pressed NAME (consumed when taken)"),
+    Builtin("request", "percept", BOOL, (_p("name", SYMBOL),), doc="an operator request NAME is pending"),
+    Builtin("person_near", "percept", BOOL, (_p("distance", LENGTH, Number(2, "m")),),
+            doc="a person is detected within distance"),
+    Builtin("no_progress", "percept", BOOL,
+            (_p("window", DURATION, Number(30, "s")), _p("distance", LENGTH, Number(0.2, "m"))),
+            doc="the planned goal got less than distance closer during the last window"),
+    Builtin("door", "percept", POINT, (_p("room", ROOM),), doc="the middle of a room's door"),
+    Builtin("outside", "percept", POINT, (_p("room", ROOM), _p("offset", LENGTH, Number(1, "m"))),
+            doc="the free point offset beyond a room's door, in the adjacent corridor"),
+    # functions
+    Builtin("sin", "function", NUMBER, (_p("x", TRIG),)),
+    Builtin("cos", "function", NUMBER, (_p("x", TRIG),)),
+    Builtin("exp", "function", NUMBER, (_p("x", NUMBER),)),
+    Builtin("abs", "function", None, (_p("x", SAME),)),
+    Builtin("min", "function", None, (_p("a", SAME), _p("b", SAME)), variadic=True),
+    Builtin("max", "function", None, (_p("a", SAME), _p("b", SAME)), variadic=True),
+    Builtin("clamp", "function", None, (_p("x", SAME), _p("lo", SAME), _p("hi", SAME))),
+    # primitive motor schemas (their mathematics: design/architecture.md)
+    Builtin("MoveToGoal", "schema", None, (_p("goal", POINT),), doc="unit vector toward the goal"),
+    Builtin("AvoidStaticObstacles", "schema", None,
+            (_p("sphere", LENGTH, Number(1.5, "m")), _p("safety_margin", LENGTH, Number(0.5, "m"))),
+            doc="away from sensed obstacles, falling off linearly over sphere"),
+    Builtin("Noise", "schema", None, (_p("persistence", NUMBER, Number(10)),),
+            doc="a random unit direction held for persistence ticks"),
+    Builtin("Stop", "schema", None, (), doc="no motion"),
+    Builtin("Localize", "schema", None, (),
+            doc="no motion; entering a state whose behavior contains it asks the robot to localize"),
+)
+
+BUILTINS: dict[str, Builtin] = {b.name: b for b in _TABLE}
+SCHEMAS: dict[str, Builtin] = {b.name: b for b in _TABLE if b.kind == "schema"}

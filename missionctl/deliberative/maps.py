@@ -1,0 +1,435 @@
+"""Metric floor plans: the map files of formats.md, read and validated.
+
+A map is the world the deliberative subsystem plans in (the paper's section
+3.1) and the simulator drives in. Walls are polylines of a thickness, grown
+here into polygons with flat caps so that a gap between two wall ends is
+exactly the door's opening. Every mistake in a map file is a ``BadInput``
+whose diagnostics point at the offending key or value (file:line:col), taken
+from the YAML node tree, so a user sees where to fix it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+from typing import Any, Iterator
+
+import numpy as np
+import shapely
+import yaml
+from shapely.geometry import LinearRing, LineString, Point, Polygon
+
+from missionctl.diagnostics import BadInput, Diagnostic, Span, did_you_mean
+from missionctl.units import UNITS
+
+#: length units a map may be written in
+MAP_UNITS = tuple(u for u, (dim, _) in UNITS.items() if dim == "length")
+#: how far (m) a door's end points may lie from its room's outline
+DOOR_TOLERANCE = 0.05
+#: wall thickness when a wall does not give one (m)
+DEFAULT_THICKNESS = 0.15
+#: segments per quarter circle of a circular obstacle
+CIRCLE_QUAD_SEGS = 4
+
+_TOP_KEYS = ("name", "units", "walls", "obstacles", "rooms", "places")
+_WALL_KEYS = ("points", "thickness")
+_OBSTACLE_KEYS = ("polygon", "circle", "radius", "name")
+_ROOM_KEYS = ("polygon", "door")
+
+
+@dataclass(frozen=True)
+class Place:
+    """A named pose of the map; ``heading`` in radians, None when not given."""
+
+    name: str
+    x: float
+    y: float
+    heading: float | None = None
+
+
+@dataclass(frozen=True)
+class Room:
+    """A named region with one door, given by the two end points of its opening."""
+
+    name: str
+    polygon: Polygon
+    door: tuple[tuple[float, float], tuple[float, float]]
+
+
+@dataclass(eq=False)
+class FloorMap:
+    """A floor plan in metres. Compared by identity, so planners can be memoised per map."""
+
+    name: str
+    path: str | None
+    walls: list[Polygon]
+    obstacles: list[Polygon]
+    rooms: dict[str, Room] = field(default_factory=dict)
+    places: dict[str, Place] = field(default_factory=dict)
+
+    @cached_property
+    def solid(self) -> shapely.Geometry:
+        """Everything the robot cannot pass through: walls and obstacles, as one geometry."""
+        return shapely.union_all(self.walls + self.obstacles)
+
+    @cached_property
+    def _segments(self) -> np.ndarray:
+        rings = shapely.get_rings(shapely.get_parts(self.solid))
+        coords, index = shapely.get_coordinates(rings, return_index=True)
+        same_ring = index[:-1] == index[1:]
+        segs = np.hstack([coords[:-1][same_ring], coords[1:][same_ring]])
+        segs.setflags(write=False)
+        return segs
+
+    def segments(self) -> np.ndarray:
+        """Every edge of the solid's outline as an (N, 4) array x1, y1, x2, y2 (for sonar and collisions)."""
+        return self._segments
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        """(minx, miny, maxx, maxy) of the walls and obstacles."""
+        if self.solid.is_empty:
+            pts = [(p.x, p.y) for p in self.places.values()] or [(0.0, 0.0)]
+            xs, ys = zip(*pts)
+            return (min(xs), min(ys), max(xs), max(ys))
+        return tuple(float(v) for v in self.solid.bounds)  # type: ignore[return-value]
+
+    def point(self, text_or_name: str) -> tuple[float, float]:
+        """A place name or ``"x,y"`` in metres, as a point; BadInput (with did-you-mean) otherwise."""
+        text = text_or_name.strip()
+        if text in self.places:
+            p = self.places[text]
+            return (p.x, p.y)
+        parts = text.split(",")
+        if len(parts) == 2:
+            try:
+                x, y = float(parts[0]), float(parts[1])
+            except ValueError:
+                pass
+            else:
+                if math.isfinite(x) and math.isfinite(y):
+                    return (x, y)
+        hint = did_you_mean(text, self.places) or (
+            f"places of map '{self.name}': {', '.join(sorted(self.places))}" if self.places else None)
+        raise BadInput.at(f"'{text}' is neither a place of map '{self.name}' nor a point x,y in metres",
+                          hint=hint)
+
+
+def load_map(path: str | Path) -> FloorMap:
+    """Read and validate a map file; BadInput with file:line:col for every problem found."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        raise BadInput.at(f"cannot read map file {path}: {getattr(e, 'strerror', None) or e}") from None
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        span = Span(str(path), mark.line + 1, mark.column + 1) if mark else None
+        problem = getattr(e, "problem", None) or str(e)
+        raise BadInput.at(f"not valid YAML: {problem}", span) from None
+    if node is None:
+        raise BadInput.at("the map file is empty", Span(str(path), 1, 1))
+    return _Reader(str(path)).floor_map(_Value.of_node(node, str(path)), default_name=path.stem)
+
+
+def map_from_dict(data: dict[str, Any], name: str = "generated") -> FloorMap:
+    """A map from a dict shaped like a map file (generated maps), with the same validation."""
+    return _Reader(None).floor_map(_Value.of_data(data), default_name=name)
+
+
+# -- the YAML value tree, with where each value was written --------------------------------------
+
+_LOADER = yaml.SafeLoader("")
+
+
+class _Value:
+    """A value of the map document with its span (None for dicts built in Python)."""
+
+    __slots__ = ("data", "span", "fields", "items")
+
+    def __init__(self, data: Any, span: Span | None, fields: dict[str, tuple[Span | None, _Value]] | None = None,
+                 items: list[_Value] | None = None):
+        self.data = data
+        self.span = span
+        self.fields = fields  # for mappings: key -> (key span, value)
+        self.items = items  # for sequences
+
+    @classmethod
+    def of_node(cls, node: yaml.Node, path: str) -> _Value:
+        span = Span(path, node.start_mark.line + 1, node.start_mark.column + 1,
+                    node.end_mark.line + 1, node.end_mark.column + 1)
+        if isinstance(node, yaml.MappingNode):
+            fields = {}
+            for k, v in node.value:
+                key = _LOADER.construct_object(k, deep=True)
+                kspan = Span(path, k.start_mark.line + 1, k.start_mark.column + 1,
+                             k.end_mark.line + 1, k.end_mark.column + 1)
+                fields[str(key)] = (kspan, cls.of_node(v, path))
+            return cls(None, span, fields=fields)
+        if isinstance(node, yaml.SequenceNode):
+            return cls(None, span, items=[cls.of_node(v, path) for v in node.value])
+        return cls(_LOADER.construct_object(node, deep=True), span)
+
+    @classmethod
+    def of_data(cls, data: Any) -> _Value:
+        if isinstance(data, dict):
+            return cls(None, None, fields={str(k): (None, cls.of_data(v)) for k, v in data.items()})
+        if isinstance(data, (list, tuple)):
+            return cls(None, None, items=[cls.of_data(v) for v in data])
+        return cls(data, None)
+
+    def describe(self) -> str:
+        if self.fields is not None:
+            return "a mapping"
+        if self.items is not None:
+            return "a list"
+        return repr(self.data)
+
+
+class _Reader:
+    """Turns a map document into a FloorMap, collecting every problem before raising."""
+
+    def __init__(self, path: str | None):
+        self.path = path
+        self.errors: list[Diagnostic] = []
+        self.scale = 1.0
+
+    def error(self, message: str, span: Span | None, hint: str | None = None) -> None:
+        self.errors.append(Diagnostic(message, span, hint=hint))
+
+    def check(self) -> None:
+        if self.errors:
+            raise BadInput(self.errors)
+
+    # -- shapes of values ----------------------------------------------------------------------
+
+    def mapping(self, v: _Value, what: str, keys: tuple[str, ...]) -> dict[str, tuple[Span | None, _Value]] | None:
+        if v.fields is None:
+            self.error(f"{what} must be a mapping, got {v.describe()}", v.span)
+            return None
+        for key, (kspan, _) in v.fields.items():
+            if key not in keys:
+                self.error(f"unknown key '{key}' in {what}", kspan,
+                           did_you_mean(key, keys) or f"expected one of: {', '.join(keys)}")
+        return v.fields
+
+    def sequence(self, v: _Value, what: str) -> list[_Value] | None:
+        if v.items is None:
+            self.error(f"{what} must be a list, got {v.describe()}", v.span)
+            return None
+        return v.items
+
+    def number(self, v: _Value, what: str) -> float | None:
+        if isinstance(v.data, bool) or not isinstance(v.data, (int, float)) or not math.isfinite(v.data):
+            self.error(f"{what} must be a number, got {v.describe()}", v.span)
+            return None
+        return float(v.data)
+
+    def length(self, v: _Value, what: str, positive: bool = True) -> float | None:
+        n = self.number(v, what)
+        if n is None:
+            return None
+        if positive and n <= 0:
+            self.error(f"{what} must be positive, got {v.data}", v.span)
+            return None
+        return n * self.scale
+
+    def xy(self, v: _Value, what: str, allow_heading: bool = False) -> tuple[float, ...] | None:
+        items = self.sequence(v, what)
+        if items is None:
+            return None
+        sizes = (2, 3) if allow_heading else (2,)
+        if len(items) not in sizes:
+            shape = "[x, y] or [x, y, heading_deg]" if allow_heading else "[x, y]"
+            self.error(f"{what} must be {shape}, got {len(items)} numbers", v.span)
+            return None
+        nums = [self.number(item, f"a coordinate of {what}") for item in items]
+        if any(n is None for n in nums):
+            return None
+        return (nums[0] * self.scale, nums[1] * self.scale, *nums[2:])  # type: ignore[operator]
+
+    def points(self, v: _Value, what: str, minimum: int) -> list[tuple[float, float]] | None:
+        items = self.sequence(v, what)
+        if items is None:
+            return None
+        pts = [self.xy(item, f"a point of {what}") for item in items]
+        if any(p is None for p in pts):
+            return None
+        if len(pts) < minimum:
+            self.error(f"{what} needs at least {minimum} points, got {len(pts)}", v.span)
+            return None
+        return pts  # type: ignore[return-value]
+
+    def polygon(self, v: _Value, what: str) -> Polygon | None:
+        pts = self.points(v, what, 3)
+        if pts is None:
+            return None
+        poly = Polygon(pts)
+        if not poly.is_valid or poly.area <= 0:
+            reason = shapely.is_valid_reason(poly)
+            where = _reason_location(reason)
+            detail = f"crosses itself near {where}" if "Self-intersection" in reason else f"is not a simple polygon ({reason})"
+            if poly.area <= 0 and poly.is_valid:
+                detail = "has no area"
+            self.error(f"{what} {detail}", v.span)
+            return None
+        return shapely.orient_polygons(poly)
+
+    # -- the document ----------------------------------------------------------------------------
+
+    def floor_map(self, doc: _Value, default_name: str) -> FloorMap:
+        top = self.mapping(doc, "the map", _TOP_KEYS)
+        if top is None:
+            self.check()
+        assert top is not None
+        name = default_name
+        if "name" in top:
+            nv = top["name"][1]
+            if isinstance(nv.data, str) and nv.data.strip():
+                name = nv.data
+            else:
+                self.error(f"name must be a text, got {nv.describe()}", nv.span)
+        if "units" in top:
+            uv = top["units"][1]
+            if uv.data in MAP_UNITS:
+                self.scale = UNITS[uv.data][1]
+            else:
+                self.error(f"unknown length unit {uv.describe()}", uv.span,
+                           did_you_mean(str(uv.data), MAP_UNITS) or f"units: {', '.join(MAP_UNITS)}")
+                self.check()
+        walls = list(self.walls(top["walls"][1])) if "walls" in top else []
+        obstacles = list(self.obstacles(top["obstacles"][1])) if "obstacles" in top else []
+        rooms = self.rooms(top["rooms"][1]) if "rooms" in top else {}
+        places = self.places(top["places"][1]) if "places" in top else {}
+        self.check()
+        fm = FloorMap(name=name, path=self.path, walls=[w for w, _ in walls], obstacles=[o for o, _ in obstacles],
+                      rooms={n: r for n, (r, _) in rooms.items()}, places={n: p for n, (p, _) in places.items()})
+        self.geometry(fm, walls, obstacles, rooms, places)
+        self.check()
+        return fm
+
+    def walls(self, v: _Value) -> Iterator[tuple[Polygon, Span | None]]:
+        for i, item in enumerate(self.sequence(v, "walls") or []):
+            fields = self.mapping(item, f"wall {i + 1}", _WALL_KEYS)
+            if fields is None:
+                continue
+            if "points" not in fields:
+                self.error(f"wall {i + 1} has no 'points'", item.span)
+                continue
+            thickness = DEFAULT_THICKNESS
+            if "thickness" in fields:
+                thickness = self.length(fields["thickness"][1], "a wall's thickness")
+                if thickness is None:
+                    continue
+            pts = self.points(fields["points"][1], f"wall {i + 1}", 2)
+            if pts is None:
+                continue
+            yield _thicken(pts, thickness), item.span
+
+    def obstacles(self, v: _Value) -> Iterator[tuple[Polygon, Span | None]]:
+        for i, item in enumerate(self.sequence(v, "obstacles") or []):
+            what = f"obstacle {i + 1}"
+            fields = self.mapping(item, what, _OBSTACLE_KEYS)
+            if fields is None:
+                continue
+            if "polygon" in fields and "circle" not in fields:
+                if "radius" in fields:
+                    self.error(f"{what}: 'radius' belongs to a circle, not a polygon", fields["radius"][0])
+                    continue
+                poly = self.polygon(fields["polygon"][1], what)
+                if poly is not None:
+                    yield poly, item.span
+            elif "circle" in fields and "polygon" not in fields:
+                centre = self.xy(fields["circle"][1], f"the centre of {what}")
+                if "radius" not in fields:
+                    self.error(f"{what} is a circle without a 'radius'", item.span)
+                    continue
+                radius = self.length(fields["radius"][1], f"the radius of {what}")
+                if centre is not None and radius is not None:
+                    yield Point(centre).buffer(radius, quad_segs=CIRCLE_QUAD_SEGS), item.span
+            else:
+                self.error(f"{what} must have exactly one of 'polygon' or 'circle'", item.span)
+
+    def rooms(self, v: _Value) -> dict[str, tuple[Room, Span | None]]:
+        out: dict[str, tuple[Room, Span | None]] = {}
+        if v.fields is None:
+            self.error(f"rooms must be a mapping of names to rooms, got {v.describe()}", v.span)
+            return out
+        for name, (kspan, item) in v.fields.items():
+            fields = self.mapping(item, f"room '{name}'", _ROOM_KEYS)
+            if fields is None:
+                continue
+            missing = [k for k in _ROOM_KEYS if k not in fields]
+            if missing:
+                self.error(f"room '{name}' has no '{missing[0]}'", kspan)
+                continue
+            poly = self.polygon(fields["polygon"][1], f"the outline of room '{name}'")
+            door = self.points(fields["door"][1], f"the door of room '{name}'", 2)
+            if door is not None and len(door) != 2:
+                self.error(f"the door of room '{name}' must be its opening's two end points", fields["door"][1].span)
+                continue
+            if poly is None or door is None:
+                continue
+            out[name] = (Room(name, poly, (door[0], door[1])), fields["door"][1].span)
+        return out
+
+    def places(self, v: _Value) -> dict[str, tuple[Place, Span | None]]:
+        out: dict[str, tuple[Place, Span | None]] = {}
+        if v.fields is None:
+            self.error(f"places must be a mapping of names to [x, y] or [x, y, heading_deg], got {v.describe()}",
+                       v.span)
+            return out
+        for name, (_, item) in v.fields.items():
+            pose = self.xy(item, f"place '{name}'", allow_heading=True)
+            if pose is None:
+                continue
+            heading = math.radians(pose[2]) if len(pose) == 3 else None
+            out[name] = (Place(name, pose[0], pose[1], heading), item.span)
+        return out
+
+    def geometry(self, fm: FloorMap, walls: list[tuple[Polygon, Span | None]],
+                 obstacles: list[tuple[Polygon, Span | None]], rooms: dict[str, tuple[Room, Span | None]],
+                 places: dict[str, tuple[Place, Span | None]]) -> None:
+        """Checks that need the whole map: places in walls, doors off their room or walled up."""
+        solid = fm.solid
+        shapely.prepare(solid)
+        for name, (room, span) in rooms.items():
+            boundary = room.polygon.exterior
+            for end in room.door:
+                d = boundary.distance(Point(end))
+                if d > DOOR_TOLERANCE:
+                    self.error(f"the door of room '{name}' is not on the room's outline: "
+                               f"({end[0]:g}, {end[1]:g}) is {d:.2f} m from it", span)
+                    break
+            else:
+                mid = ((room.door[0][0] + room.door[1][0]) / 2, (room.door[0][1] + room.door[1][1]) / 2)
+                if solid.contains(Point(mid)):
+                    self.error(f"the door of room '{name}' is walled up: there is no opening at "
+                               f"({mid[0]:.2f}, {mid[1]:.2f})", span)
+        for name, (place, span) in places.items():
+            pt = Point(place.x, place.y)
+            if not solid.intersects(pt):
+                continue
+            what = "a wall" if any(w.intersects(pt) for w, _ in walls) else "an obstacle"
+            self.error(f"place '{name}' at ({place.x:g}, {place.y:g}) is inside {what}", span)
+
+
+def _thicken(points: list[tuple[float, float]], thickness: float) -> Polygon:
+    """A wall polyline as a polygon: flat caps at open ends, mitred corners, closed rings stay closed."""
+    if len(points) > 3 and points[0] == points[-1]:
+        return LinearRing(points).buffer(thickness / 2, cap_style="flat", join_style="mitre")
+    return LineString(points).buffer(thickness / 2, cap_style="flat", join_style="mitre")
+
+
+def _reason_location(reason: str) -> str:
+    """The point in shapely's validity reason ("Self-intersection[3 4]") as "(3, 4)"."""
+    if "[" in reason and "]" in reason:
+        inner = reason[reason.index("[") + 1: reason.index("]")].split()
+        try:
+            return "(" + ", ".join(f"{float(c):g}" for c in inner[:2]) + ")"
+        except ValueError:
+            pass
+    return "an unknown point"

@@ -1,0 +1,263 @@
+"""The deliberative path planner (the paper's section 3.1): waypoints for GoTo.
+
+Read top to bottom: configuration space and convex regions are built once per
+map (``Planner.__init__``); a query locates its two ends in the regions, runs
+A* over the graph whose nodes are the mid-points of the edges shared by
+neighbouring regions (MissionLab's choice), and pulls the result taut through
+that chain of regions with the simple stupid funnel algorithm, so the path is
+the shortest one inside its corridor of regions. The query is plain Python on
+precomputed lists; shapely only locates the two ends.
+
+An end that lies in the clearance zone but not in a wall (the robot hugging a
+wall, a place near furniture) is snapped to the nearest free point; only an end
+truly inside a wall or obstacle, or with no room for the robot near it, fails.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+import weakref
+from dataclasses import dataclass
+from typing import Any
+
+import shapely
+from shapely.geometry import Point, Polygon
+from shapely.ops import nearest_points
+
+from missionctl.deliberative import places
+from missionctl.deliberative.cspace import free_space, grown_solid, guaranteed_margin
+from missionctl.deliberative.maps import FloorMap
+from missionctl.deliberative.regions import Decomposition, decompose
+from missionctl.diagnostics import BadInput, Diagnostic
+
+XY = tuple[float, float]
+
+#: the Nomad 200's radius (m)
+ROBOT_RADIUS = 0.23
+#: extra room beyond the radius (m): keeps 0.9 m doors open (free width 0.9 - 2 * 0.33 = 0.24 m)
+CLEARANCE = 0.10
+
+
+class PlanningError(BadInput):
+    """No plan: which end (``start``/``goal``, or None) is the problem, and where it is."""
+
+    def __init__(self, message: str, end: str | None = None, point: XY | None = None, hint: str | None = None):
+        super().__init__(Diagnostic(message, hint=hint))
+        self.end = end
+        self.point = point
+
+
+@dataclass(frozen=True)
+class Plan:
+    """Waypoints from the start (first) to the goal (last), their length (m) and regions traversed."""
+
+    waypoints: list[XY]
+    length: float
+    regions: int
+
+    def to_json(self) -> dict[str, Any]:
+        return {"waypoints": [[round(x, 4), round(y, 4)] for x, y in self.waypoints],
+                "length": round(self.length, 4), "regions": self.regions}
+
+
+class Planner:
+    """One map's configuration space, convex regions and region graph, built once, queried often."""
+
+    def __init__(self, floor_map: FloorMap, robot_radius: float = ROBOT_RADIUS, clearance: float = CLEARANCE):
+        self.floor_map = floor_map
+        self.robot_radius = robot_radius
+        self.clearance = clearance
+        self.margin = robot_radius + clearance
+        self.grown = grown_solid(floor_map, self.margin)
+        self.free_space = free_space(floor_map, self.margin)
+        self.decomposition: Decomposition = decompose(self.free_space)
+        d = self.decomposition
+        self._polygons = [Polygon(d.polygon(r)) for r in range(len(d.regions))]
+        self._tree = shapely.STRtree(self._polygons)
+        self._build_graph()
+
+    def _build_graph(self) -> None:
+        """A* states: (portal, side). State 2p enters region b of portal p, 2p+1 enters region a."""
+        d = self.decomposition
+        vx = d.vertices
+        self._mid = []
+        for p, (a, b, u, v) in enumerate(d.portals):
+            self._mid.append(((vx[u][0] + vx[v][0]) / 2, (vx[u][1] + vx[v][1]) / 2))
+        self._entered = []  # the region a state is in
+        for a, b, _, _ in d.portals:
+            self._entered += [b, a]
+        self._next: list[list[tuple[int, float]]] = []
+        for s, r in enumerate(self._entered):
+            p = s // 2
+            mx, my = self._mid[p]
+            out = []
+            for q in d.region_portals[r]:
+                if q != p:
+                    nx, ny = self._mid[q]
+                    out.append((2 * q + (0 if d.portals[q][0] == r else 1), math.hypot(nx - mx, ny - my)))
+            self._next.append(out)
+
+    # -- queries -------------------------------------------------------------------------------
+
+    def free(self, point: XY) -> bool:
+        """Whether the robot's centre may be at ``point`` (in free configuration space)."""
+        return self._locate(point) is not None
+
+    def door(self, room: str) -> XY:
+        """The mid-point of a room's door opening."""
+        return places.door(self.floor_map, room)
+
+    def outside(self, room: str, offset: float = 1.0) -> XY:
+        """A free point ``offset`` metres beyond a room's door, on the far side from the room."""
+        point = places.outside(self.floor_map, room, offset)
+        return self._settle(point, f"the point outside the door of room '{room}'")[1]
+
+    def plan(self, start: XY, goal: XY) -> Plan:
+        """The shortest path within the best chain of regions; PlanningError saying which end fails."""
+        start, goal = (float(start[0]), float(start[1])), (float(goal[0]), float(goal[1]))
+        s_region, s_free = self._settle(start, "start")
+        g_region, g_free = self._settle(goal, "goal")
+        d = self.decomposition
+        if d.component[s_region] != d.component[g_region]:
+            raise PlanningError(
+                f"goal ({goal[0]:.2f}, {goal[1]:.2f}) is unreachable from start ({start[0]:.2f}, {start[1]:.2f}): "
+                f"no free way for a robot of radius {self.robot_radius:g} m with {self.clearance:g} m clearance",
+                end="goal", point=goal, hint="is a door narrower than "
+                f"{2 * self.margin:.2f} m, or a room closed off?")
+        chain = [] if s_region == g_region else self._search(s_free, s_region, g_free, g_region)
+        portals = [(s_free, s_free)]
+        for s in chain:
+            _, _, u, v = d.portals[s // 2]
+            pu, pv = d.vertices[u], d.vertices[v]
+            portals.append((pv, pu) if s % 2 == 0 else (pu, pv))
+        portals.append((g_free, g_free))
+        path = _funnel(portals)
+        waypoints = ([start] if start != s_free else []) + path + ([goal] if goal != g_free else [])
+        length = sum(math.dist(a, b) for a, b in zip(waypoints, waypoints[1:]))
+        return Plan(waypoints, length, len(chain) + 1)
+
+    # -- the parts of a query ----------------------------------------------------------------------
+
+    def _locate(self, point: XY) -> int | None:
+        hits = self._tree.query(Point(point), predicate="intersects")
+        return int(hits[0]) if len(hits) else None
+
+    def _settle(self, point: XY, what: str) -> tuple[int, XY]:
+        """The region of ``point`` and the point itself, or the nearest free point if it is in the margin."""
+        region = self._locate(point)
+        if region is not None:
+            return region, point
+        pt = Point(point)
+        fm = self.floor_map
+        end = what if what in ("start", "goal") else None
+        at = f"({point[0]:.2f}, {point[1]:.2f})"
+        if fm.solid.intersects(pt):
+            inside = "a wall" if any(w.intersects(pt) for w in fm.walls) else "an obstacle"
+            raise PlanningError(f"{what} {at} is inside {inside}", end=end, point=point)
+        x0, y0, x1, y1 = fm.bounds()
+        if not (x0 <= point[0] <= x1 and y0 <= point[1] <= y1):
+            raise PlanningError(f"{what} {at} is outside map '{fm.name}' "
+                                f"(x {x0:.2f} .. {x1:.2f}, y {y0:.2f} .. {y1:.2f})", end=end, point=point)
+        if not self._polygons:
+            raise PlanningError(f"map '{fm.name}' has no room for the robot anywhere", end=end, point=point)
+        region = int(self._tree.query_nearest(pt)[0])
+        snapped, _ = nearest_points(self._polygons[region], pt)
+        # Within this distance the straight step to free space cannot cross a wall (it is shorter than
+        # any free point's distance to the solid), so snapping is safe.
+        reach = guaranteed_margin(self.margin) - 1e-9
+        gap = pt.distance(snapped)
+        if gap > reach:
+            raise PlanningError(f"{what} {at} has no room for the robot: it is {gap:.2f} m from the nearest point "
+                                f"a robot of radius {self.robot_radius:g} m (+{self.clearance:g} m) can stand",
+                                end=end, point=point)
+        return region, (snapped.x, snapped.y)
+
+    def _search(self, start: XY, s_region: int, goal: XY, g_region: int) -> list[int]:
+        """A* over portal mid-points, Euclidean heuristic; the states crossed, in order."""
+        d = self.decomposition
+        mid, entered, nxt = self._mid, self._entered, self._next
+        gx, gy = goal
+        hypot = math.hypot
+        best: dict[int, float] = {}
+        parent: dict[int, int] = {}
+        heap: list[tuple[float, float, int, int]] = []
+        for q in d.region_portals[s_region]:
+            s = 2 * q + (0 if d.portals[q][0] == s_region else 1)
+            mx, my = mid[q]
+            g = hypot(mx - start[0], my - start[1])
+            if g < best.get(s, math.inf):
+                best[s] = g
+                heapq.heappush(heap, (g + hypot(mx - gx, my - gy), g, s, -1))
+        GOAL = -2
+        while heap:
+            f, g, s, came = heapq.heappop(heap)
+            if s == GOAL:
+                chain = []
+                s = came
+                while s != -1:
+                    chain.append(s)
+                    s = parent[s]
+                return chain[::-1]
+            if s in parent or g > best.get(s, math.inf):
+                continue
+            parent[s] = came
+            mx, my = mid[s // 2]
+            if entered[s] == g_region:
+                heapq.heappush(heap, (g + hypot(mx - gx, my - gy), g + hypot(mx - gx, my - gy), GOAL, s))
+            for t, w in nxt[s]:
+                gt = g + w
+                if t not in parent and gt < best.get(t, math.inf):
+                    best[t] = gt
+                    tx, ty = mid[t // 2]
+                    heapq.heappush(heap, (gt + hypot(tx - gx, ty - gy), gt, t, s))
+        raise AssertionError("regions of one component are connected")  # the component check comes first
+
+
+def _cross(o: XY, a: XY, b: XY) -> float:
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+
+def _funnel(portals: list[tuple[XY, XY]]) -> list[XY]:
+    """Simple stupid funnel algorithm (Mononen): the taut path through (left, right) portals."""
+    apex = left = right = portals[0][0]
+    apex_i = left_i = right_i = 0
+    path = [apex]
+    i = 1
+    while i < len(portals):
+        pl, pr = portals[i]
+        if _cross(apex, right, pr) >= 0:  # the right side moves in (or stays)
+            if apex == right or _cross(apex, left, pr) < 0:
+                right, right_i = pr, i
+            else:  # it crossed the left side: the left point is a corner of the path
+                path.append(left)
+                apex, apex_i = left, left_i
+                right, right_i = apex, apex_i
+                i = apex_i + 1
+                continue
+        if _cross(apex, left, pl) <= 0:  # the left side moves in (or stays)
+            if apex == left or _cross(apex, right, pl) > 0:
+                left, left_i = pl, i
+            else:
+                path.append(right)
+                apex, apex_i = right, right_i
+                left, left_i = apex, apex_i
+                i = apex_i + 1
+                continue
+        i += 1
+    goal = portals[-1][0]
+    if path[-1] != goal:
+        path.append(goal)
+    return path
+
+
+_PLANNERS: "weakref.WeakKeyDictionary[FloorMap, dict[tuple, Planner]]" = weakref.WeakKeyDictionary()
+
+
+def planner_for(floor_map: FloorMap, **kw: float) -> Planner:
+    """The planner of ``floor_map`` with these settings, built on first use: one decomposition per map."""
+    per_map = _PLANNERS.setdefault(floor_map, {})
+    key = tuple(sorted(kw.items()))
+    if key not in per_map:
+        per_map[key] = Planner(floor_map, **kw)
+    return per_map[key]

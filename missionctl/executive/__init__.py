@@ -1,0 +1,1 @@
+"""The executive: the tick loop that runs a compiled mission on a robot."""

@@ -1,0 +1,432 @@
+"""The executive: one tick of the architecture, where the three parts meet.
+
+Each tick (architecture.md): sense; run the motivational processes that are
+due; run the reactions whose condition rose; test the current state's
+exceptions, then its transitions in file order, and take the first that holds;
+drive the current assemblage's vector; emit every change on the event stream.
+The executive never prints and never knows which robot it is driving.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+from dataclasses import dataclass
+from typing import Any, Callable
+
+from missionctl.compiler import fsa as F
+from missionctl.deliberative.exception_manager import ExceptionManager, Repair
+from missionctl.executive.events import EventStream
+from missionctl.executive.expressions import Evaluator, compile_expr
+from missionctl.executive.legs import Legs
+from missionctl.executive.monitor import ProcessMonitor
+from missionctl.language import ast
+from missionctl.motivation.processes import ProcessScheduler
+from missionctl.motivation.reactions import EdgeDetector
+from missionctl.motivation.vector import MotivationalVector
+from missionctl.reactive.assemblage import Assemblage
+from missionctl.reactive.schemas import Obstacle
+from missionctl.robots.base import OperatorEvent, Percepts, Robot
+
+Point = tuple[float, float]
+
+#: the speed the unit vector of MoveToGoal is driven at (m/s); the vector sum is clipped to the robot's maximum
+BASE_SPEED = 0.35
+MAX_SPEED = 0.5
+#: how often a ``sample`` event records the whole state of the run (s of mission time)
+SAMPLE_PERIOD = 1.0
+#: sonar echoes beyond this are no obstacle (the Nomad's sonar reaches 6.5 m)
+SONAR_MAX = 6.4
+
+
+class MissionError(Exception):
+    """The mission asked for something the world cannot answer (e.g. a place not on the map)."""
+
+
+class Context:
+    """What compiled conditions and motor schemas ask: percepts, places, the plan, the monitor.
+
+    Compiled expressions call its methods (``C.at_goal(goal, tolerance)``), so it
+    is the one place where the language's built-in percepts are defined.
+    """
+
+    def __init__(self, places: dict[str, Point], planner: Any | None, monitor: ProcessMonitor) -> None:
+        self._places = places
+        self._planner = planner
+        self._queries: dict[tuple, Point] = {}
+        self.monitor = monitor
+        self.t = 0.0
+        self.clock = 0.0
+        self.x = self.y = self.theta = 0.0
+        self.obstacles: list[Obstacle] = []
+        self.percepts: Percepts | None = None
+        self.time_in_state = 0.0
+        self.waypoint: Point = (0.0, 0.0)
+        self.requester: Point = (0.0, 0.0)
+        self.sound_source: Point = (0.0, 0.0)
+        self.pending: dict[tuple[str, str], list[OperatorEvent]] = {}
+
+    # --- places and deliberative queries
+    def place(self, name: str) -> Point:
+        try:
+            return self._places[name]
+        except KeyError:
+            raise MissionError(f"the mission refers to place '{name}', which the map does not have") from None
+
+    def door(self, room: str) -> Point:
+        return self._query("door", room)
+
+    def outside(self, room: str, offset: float) -> Point:
+        return self._query("outside", room, offset)
+
+    def _query(self, what: str, *args: Any) -> Point:
+        if (what, *args) not in self._queries:
+            if self._planner is None:
+                raise MissionError(f"{what}({args[0]}) needs a map")
+            self._queries[(what, *args)] = tuple(getattr(self._planner, what)(*args))
+        return self._queries[(what, *args)]
+
+    # --- percepts
+    def at_goal(self, goal: Point, tolerance: float) -> bool:
+        return math.hypot(goal[0] - self.x, goal[1] - self.y) <= tolerance
+
+    def distance_to(self, goal: Point) -> float:
+        return math.hypot(goal[0] - self.x, goal[1] - self.y)
+
+    def button(self, name: str) -> bool:
+        return bool(self.pending.get(("button", name)))
+
+    def request(self, name: str) -> bool:
+        return bool(self.pending.get(("request", name)))
+
+    def person_near(self, distance: float) -> bool:
+        return self.percepts is not None and self.percepts.nearest_person <= distance
+
+    def no_progress(self, window: float, distance: float) -> bool:
+        return self.monitor.no_progress(self.t, window, distance)
+
+    # --- bookkeeping
+    def consume(self, kind: str, name: str) -> None:
+        """A taken transition that tested ``button(name)`` / ``request(name)`` consumes one press."""
+        queue = self.pending.get((kind, name))
+        if queue:
+            event = queue.pop(0)
+            if kind == "request" and event.place is not None:
+                self.requester = event.place
+
+    def update(self, p: Percepts, radius: float, bearings: tuple[float, ...]) -> None:
+        """Take in this tick's percepts."""
+        self.percepts = p
+        self.t, self.clock = p.t, p.clock
+        self.x, self.y, self.theta = p.pose
+        for e in p.events:
+            self.pending.setdefault((e.kind, e.name), []).append(e)
+        if p.sound_source is not None and p.sound_level > 0:
+            self.sound_source = p.sound_source
+        obstacles = []
+        for r, b in zip(p.sonar, bearings):
+            if r < SONAR_MAX:
+                a = self.theta + b
+                c, s = math.cos(a), math.sin(a)
+                obstacles.append(Obstacle((radius + r) * c, (radius + r) * s, r))
+        self.obstacles = obstacles
+
+
+@dataclass
+class _Entry:
+    """How a state was entered: to go back to it with ``previous``, at the leg it was on."""
+
+    state: str
+    legs: Legs | None
+    previous: "_Entry | None"
+
+
+@dataclass
+class _StateRun:
+    """A state of the FSA with everything it runs compiled."""
+
+    state: F.State
+    assemblage: Assemblage
+    goal: Evaluator | None
+    exceptions: list[tuple[F.ExceptionRule, Evaluator, Callable[[], None]]]
+    transitions: list[tuple[F.Transition, Evaluator, Callable[[], None]]]
+    reactions: list[tuple[F.Reaction, Evaluator, Callable[[], None]]]
+    every: list[tuple[float, Callable[[], None]]]
+    on_enter: Callable[[], None]
+    on_exit: Callable[[], None]
+
+
+@dataclass(frozen=True)
+class RunResult:
+    outcome: str
+    sim_time: float
+    ticks: int
+
+
+class Executive:
+    """Runs one compiled mission on one robot, tick by tick."""
+
+    def __init__(self, mission: F.FSA, robot: Robot, stream: EventStream, *, planner: Any | None = None,
+                 places: dict[str, Point] | None = None, seed: int = 0, base_speed: float = BASE_SPEED,
+                 max_speed: float = MAX_SPEED) -> None:
+        self.fsa = mission
+        self.robot = robot
+        self.stream = stream
+        self.base_speed, self.max_speed = base_speed, min(max_speed, MAX_SPEED)
+        self.M = MotivationalVector(mission.motivations)
+        self.monitor = ProcessMonitor()
+        self.C = Context(dict(places or {}), planner, self.monitor)
+        self.deliberative = ExceptionManager(planner)
+        self._names = frozenset(self.M)
+        self._edges = EdgeDetector()
+        self._rng = random.Random(seed)
+        self._processes = ProcessScheduler(mission.processes, lambda p: self._actions(p.effects))
+        self._reactions = [(r, self._expr(r.condition), self._actions(r.actions)) for r in mission.reactions]
+        self._runs = {s.name: self._compile_state(s) for s in mission.states}
+        self.current: _StateRun = self._runs[mission.start.name]
+        self.legs: Legs | None = None
+        self.outcome: str | None = None
+        self.done = False
+        self.ticks = 0
+        self._previous: _Entry | None = None
+        self._entered_at = 0.0
+        self._every_due: list[float] = []
+        self._localizing = False
+        self._next_sample = 0.0
+
+    # ------------------------------------------------------------ compilation
+    def _expr(self, e: ast.Expr) -> Evaluator:
+        return compile_expr(e, self._names)
+
+    def _actions(self, actions: tuple[ast.Action, ...]) -> Callable[[], None]:
+        steps: list[Callable[[], None]] = []
+        for a in actions:
+            if isinstance(a, ast.Assign):
+                f = self._expr(a.value)
+                steps.append(lambda a=a, f=f: self.M.write(a.target, a.op, f(self.C, self.M, self.C.percepts)))
+            elif isinstance(a, ast.Say):
+                f = self._expr(a.text)
+                steps.append(lambda f=f: self._say(str(f(self.C, self.M, self.C.percepts))))
+            elif isinstance(a, ast.Outcome):
+                steps.append(lambda a=a: self._outcome(a.name))
+
+        def run() -> None:
+            for step in steps:
+                step()
+
+        return run
+
+    def _compile_state(self, s: F.State) -> _StateRun:
+        applies = [e for e in self.fsa.exceptions if (s.name in e.during) or (not e.during and not s.terminal)]
+        return _StateRun(
+            state=s,
+            assemblage=Assemblage(s.behavior, self._expr, self._rng),
+            goal=self._expr(s.behavior.planned_goal) if s.behavior.planned_goal is not None else None,
+            exceptions=[(e, self._expr(e.condition), self._actions(e.actions)) for e in applies],
+            transitions=[(t, self._expr(t.condition), self._actions(t.actions))
+                         for t in self.fsa.transitions_from(s.name)],
+            reactions=[(r, self._expr(r.condition), self._actions(r.actions)) for r in s.reactions],
+            every=[(period, self._actions(acts)) for period, acts in s.every],
+            on_enter=self._actions(s.on_enter),
+            on_exit=self._actions(s.on_exit),
+        )
+
+    # ------------------------------------------------------------------ run
+    def run(self, duration: float | None = None) -> RunResult:
+        """Tick until a terminal state is entered or ``duration`` of mission time has passed."""
+        p = self.robot.sense()
+        self._update(p)
+        self.stream.emit(p.t, "start", mission=self.fsa.name, state=self.current.state.name)
+        self._enter(self.current, p)
+        while True:
+            self.tick(p)
+            if self.done or (duration is not None and p.t + 1e-9 >= duration):
+                break
+            self.robot.advance()
+            p = self.robot.sense()
+            self._update(p)
+        self.robot.stop()
+        self._sample(p, force=True)
+        outcome = self.outcome or ("timeout" if not self.done else self.current.state.name)
+        error = math.dist(p.pose[:2], p.true_pose[:2]) if p.true_pose else None
+        self.stream.emit(p.t, "end", outcome=outcome, sim_time=round(p.t, 3), ticks=self.ticks,
+                         state=self.current.state.name, motivations=self._rounded(),
+                         pose_error=None if error is None else round(error, 4))
+        return RunResult(outcome, p.t, self.ticks)
+
+    def _update(self, p: Percepts) -> None:
+        self.C.update(p, self.robot.radius, self.robot.sonar_bearings)
+        self.C.time_in_state = p.t - self._entered_at
+
+    def tick(self, p: Percepts) -> None:
+        """One tick of the architecture on this tick's percepts."""
+        C, M = self.C, self.M
+        self.ticks += 1
+        run = self.current
+        self._processes.run_due(p.t, run.state.name)
+        for i, (period, actions) in enumerate(run.every):
+            if C.time_in_state + 1e-9 >= self._every_due[i]:
+                self._every_due[i] += period
+                actions()
+        for r, cond, actions in self._reactions:
+            if self._edges.rose(r, bool(cond(C, M, p))):
+                self.stream.emit(p.t, "reaction", label=r.label, state=run.state.name)
+                actions()
+        for r, cond, actions in run.reactions:
+            if self._edges.rose((run.state.name, r), bool(cond(C, M, p))):
+                self.stream.emit(p.t, "reaction", label=r.label, state=run.state.name)
+                actions()
+        if self._localizing:
+            self._localize_step(p)
+        elif not self._handle_exception(p):
+            self._take_transition(p)
+        if not self.done:
+            self._drive(p)
+        self._sample(p)
+
+    # --------------------------------------------------------- the FSA
+    def _handle_exception(self, p: Percepts) -> bool:
+        C, M = self.C, self.M
+        name = self.current.state.name
+        for rule, cond, effects in self.current.exceptions:
+            if rule.strategy == "state" and rule.target == name:
+                continue
+            if not cond(C, M, p):
+                continue
+            repair = self.deliberative.repair(p.t, rule, name)
+            self.stream.emit(p.t, "exception", name=rule.name, state=name, target=repair.target)
+            for kind, sym in rule.consumes:
+                C.consume(kind, sym)
+            effects()
+            self._apply(repair, p, cause=rule.name)
+            return True
+        return False
+
+    def _apply(self, repair: Repair, p: Percepts, cause: str) -> None:
+        if repair.state is not None:
+            self._switch(self._runs[repair.state], p, cause)
+        elif repair.localize:
+            self._localizing = True
+            self.robot.stop()
+            self.robot.localize()
+        elif repair.replan and self.current.goal is not None:
+            self._plan(p)
+
+    def _localize_step(self, p: Percepts) -> None:
+        """Hold still while the robot localizes; then restart the plan from the corrected pose."""
+        if p.localizing:
+            return
+        self._localizing = False
+        self.stream.emit(p.t, "localized", state=self.current.state.name, belief=_pose(p.pose))
+        if self.current.goal is not None:
+            self._plan(p)
+
+    def _take_transition(self, p: Percepts) -> None:
+        C, M = self.C, self.M
+        for tr, cond, actions in self.current.transitions:
+            if not cond(C, M, p):
+                continue
+            if tr.target == "previous" and self._previous is None:
+                continue
+            for kind, sym in tr.consumes:
+                C.consume(kind, sym)
+            self.stream.emit(p.t, "trigger", name=tr.cause, state=tr.source)
+            if tr.target == "previous":
+                back = self._previous
+                self._leave(p, back.state, tr.cause)
+                actions()
+                self._previous = back.previous
+                self._enter(self._runs[back.state], p, resume=back.legs)
+            else:
+                self._leave(p, tr.target, tr.cause)
+                actions()
+                self._previous = _Entry(self.current.state.name, self.legs, self._previous)
+                self._enter(self._runs[tr.target], p)
+            return
+
+    def _switch(self, target: _StateRun, p: Percepts, cause: str) -> None:
+        self._leave(p, target.state.name, cause)
+        self._previous = _Entry(self.current.state.name, self.legs, self._previous)
+        self._enter(target, p)
+
+    def _leave(self, p: Percepts, to: str, cause: str) -> None:
+        frm = self.current.state.name
+        self.current.on_exit()
+        self._edges.forget(lambda k: isinstance(k, tuple) and k[0] == frm)
+        self.stream.emit(p.t, "transition", **{"from": frm, "to": to, "cause": cause})
+
+    def _enter(self, run: _StateRun, p: Percepts, resume: Legs | None = None) -> None:
+        self.current = run
+        self._entered_at = p.t
+        self.C.time_in_state = 0.0
+        self._every_due = [period for period, _ in run.every]
+        self._localizing = False
+        self.legs = None
+        if run.goal is not None:
+            if resume is not None:
+                self.legs = resume
+                self.C.waypoint = resume.waypoint
+                self.monitor.reset(p.t)
+            else:
+                self._plan(p)
+        if run.assemblage.localizes:
+            self.robot.stop()
+            self.robot.localize()
+        run.on_enter()
+        if run.state.terminal:
+            self.done = True
+            self.robot.stop()
+
+    def _plan(self, p: Percepts) -> None:
+        """Ask the deliberative subsystem for this state's waypoints from the believed pose."""
+        run = self.current
+        goal = tuple(run.goal(self.C, self.M, p))
+        waypoints, failure = self.deliberative.plan((self.C.x, self.C.y), goal)
+        self.legs = Legs(waypoints, run.state.behavior.leg_tolerance)
+        self.C.waypoint = self.legs.waypoint
+        self.monitor.reset(p.t)
+        if failure:
+            self.stream.emit(p.t, "fault", kind="plan", detail=failure, state=run.state.name)
+        self.stream.emit(p.t, "plan", state=run.state.name, goal=[round(goal[0], 3), round(goal[1], 3)],
+                         waypoints=[[round(x, 3), round(y, 3)] for x, y in waypoints],
+                         start=[round(self.C.x, 3), round(self.C.y, 3)])
+
+    # ------------------------------------------------------------ acting
+    def _drive(self, p: Percepts) -> None:
+        C = self.C
+        if self.legs is not None:
+            if self.legs.follow(C.x, C.y):
+                C.waypoint = self.legs.waypoint
+            self.monitor.observe(p.t, self.legs.remaining(C.x, C.y))
+        if self._localizing:
+            self.robot.drive(0.0, 0.0)
+            return
+        vx, vy = self.current.assemblage.velocity(C, self.M, p)
+        vx, vy = vx * self.base_speed, vy * self.base_speed
+        speed = math.hypot(vx, vy)
+        if speed > self.max_speed:
+            vx, vy = vx * self.max_speed / speed, vy * self.max_speed / speed
+        self.robot.drive(vx, vy)
+
+    def _say(self, text: str) -> None:
+        self.robot.say(text)
+        self.stream.emit(self.C.t, "say", text=text, state=self.current.state.name)
+
+    def _outcome(self, name: str) -> None:
+        self.outcome = name
+        self.stream.emit(self.C.t, "outcome", name=name, state=self.current.state.name)
+
+    def _sample(self, p: Percepts, force: bool = False) -> None:
+        if p.t + 1e-9 < self._next_sample and not force:
+            return
+        self._next_sample = (math.floor(p.t / SAMPLE_PERIOD + 1e-9) + 1) * SAMPLE_PERIOD
+        truth = p.true_pose or p.pose
+        self.stream.emit(p.t, "sample", state=self.current.state.name, pose=_pose(truth), belief=_pose(p.pose),
+                         motivations=self._rounded())
+
+    def _rounded(self) -> dict[str, float]:
+        return {k: round(v, 4) for k, v in self.M.items()}
+
+
+def _pose(pose: tuple[float, float, float]) -> list[float]:
+    return [round(pose[0], 3), round(pose[1], 3), round(pose[2], 4)]

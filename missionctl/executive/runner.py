@@ -1,0 +1,87 @@
+"""Putting a run together: scenario -> map, mission, world, planner -> executive -> listeners.
+
+``simulate`` is what ``missionctl sim`` and ``missionctl batch`` call; the
+listeners (log, live view, recorder for plots, summary) are passed in, so a
+run can be watched or plotted without the executive knowing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterable
+
+from missionctl.executive.events import EventStream, Listener
+from missionctl.report.summary import Summary
+
+
+@dataclass
+class Prepared:
+    """Everything a simulated run needs, loaded and checked once."""
+
+    scenario: Any
+    floor_map: Any
+    mission: Any
+    planner: Any
+
+
+def prepare(scenario_name: str, libs: Iterable[Path] = (), overrides: str = "") -> Prepared:
+    """Load a scenario, its map and mission; build the planner's decomposition.
+
+    ``overrides`` (``"localization=map,duration=600"``) changes top-level settings
+    of the scenario, so variants can be compared without copying files.
+    """
+    from missionctl.compiler import compile_file
+    from missionctl.deliberative.maps import load_map
+    from missionctl.deliberative.planner import planner_for
+    from missionctl.scenarios import load_scenario
+
+    scenario = _override(load_scenario(scenario_name), overrides)
+    floor_map = load_map(scenario.map_path)
+    mission = compile_file(scenario.mission_path, libs=tuple(libs), floor_map=floor_map)
+    return Prepared(scenario, floor_map, mission, planner_for(floor_map))
+
+
+def _override(scenario: Any, overrides: str) -> Any:
+    import dataclasses
+
+    from missionctl.diagnostics import BadInput, did_you_mean
+
+    changes: dict[str, Any] = {}
+    fields = {f.name: f for f in dataclasses.fields(scenario)}
+    for item in filter(None, (x.strip() for x in overrides.split(","))):
+        key, _, value = item.partition("=")
+        if key not in fields or key in ("raw", "path", "name") or not value:
+            raise BadInput.at(f"cannot override '{item}': expected KEY=VALUE with KEY one of "
+                              f"{', '.join(k for k in fields if k not in ('raw', 'path', 'name'))}",
+                              hint=did_you_mean(key, fields))
+        current = getattr(scenario, key)
+        try:
+            changes[key] = type(current)(value) if isinstance(current, (int, float, str)) else value
+        except ValueError:
+            raise BadInput.at(f"cannot override '{item}': expected a {type(current).__name__}") from None
+    return dataclasses.replace(scenario, **changes) if changes else scenario
+
+
+def places_of(floor_map: Any) -> dict[str, tuple[float, float]]:
+    """Map places by name, as points."""
+    return {name: (p.x, p.y) for name, p in floor_map.places.items()}
+
+
+def simulate(prepared: Prepared, seed: int | None = None, listeners: Iterable[Listener] = ()) -> dict[str, Any]:
+    """Run the scenario's mission in the simulator; return the ``sim --json`` summary."""
+    from missionctl.executive.executive import Executive
+    from missionctl.scenarios import build_robot
+
+    sc = prepared.scenario
+    seed = sc.seed if seed is None else seed
+    summary = Summary(sc.name, seed)
+    stream = EventStream([*listeners, summary])
+    robot = build_robot(sc, seed=seed, floor_map=prepared.floor_map)
+    try:
+        executive = Executive(prepared.mission, robot, stream, planner=prepared.planner,
+                              places=places_of(prepared.floor_map), seed=seed)
+        executive.run(sc.duration)
+    finally:
+        robot.close()
+    return summary.data

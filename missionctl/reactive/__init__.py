@@ -1,0 +1,1 @@
+"""Reactive control: primitive motor schemas combined into assemblages."""

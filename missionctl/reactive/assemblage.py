@@ -1,0 +1,46 @@
+"""Assemblages: weighted motor schemas under cooperative coordination.
+
+An instantiated assemblage evaluates each member's arguments and weight every
+tick (so motivations modulate behavior, e.g. ``Noise(10) * (0.1 + 0.5 *
+curiosity)``) and returns the weighted vector sum, not normalised.
+"""
+
+from __future__ import annotations
+
+import random
+from typing import Any, Callable
+
+from missionctl.compiler.fsa import Behavior
+from missionctl.reactive import schemas
+
+_PRIMITIVES: dict[str, Callable[[random.Random], Callable[..., schemas.Vector]]] = {
+    "MoveToGoal": lambda rng: schemas.move_to_goal,
+    "AvoidStaticObstacles": lambda rng: schemas.avoid_static_obstacles,
+    "Noise": lambda rng: schemas.Noise(rng),
+    "Stop": lambda rng: schemas.stop,
+    "Localize": lambda rng: schemas.stop,  # the exception manager does the localizing
+}
+
+
+class Assemblage:
+    """One behavior of the FSA, ready to run: its schemas with compiled arguments and weights."""
+
+    def __init__(self, behavior: Behavior, compile_expr: Callable[[Any], Callable[..., Any]], rng: random.Random):
+        self.behavior = behavior
+        self._members = [
+            (_PRIMITIVES[s.name](rng), tuple(compile_expr(e) for _, e in s.args), compile_expr(s.weight))
+            for s in behavior.schemas
+        ]
+        self.localizes = any(s.name == "Localize" for s in behavior.schemas)
+
+    def velocity(self, C: Any, M: dict[str, float], P: Any) -> schemas.Vector:
+        """The weighted sum of the members' vectors for this tick."""
+        vx = vy = 0.0
+        for schema, args, weight in self._members:
+            w = weight(C, M, P)
+            if w == 0:
+                continue
+            x, y = schema(C, *(a(C, M, P) for a in args))
+            vx += w * x
+            vy += w * y
+        return vx, vy

@@ -1,0 +1,1 @@
+"""Event sinks: the JSONL log, the run summary, the live view and the plots."""

@@ -1,0 +1,151 @@
+"""Plots of a run: motivations over time (the paper's Fig. 7) and the trajectory (Fig. 3).
+
+A ``Recorder`` listens to the event stream; the drawing happens after the run,
+with matplotlib's non-interactive backend, imported only here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from missionctl.compiler import fsa as F
+from missionctl.executive.events import Event
+from missionctl.language import ast
+
+_COLORS = ["tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple", "tab:brown", "tab:pink", "tab:olive"]
+
+
+@dataclass
+class Recorder:
+    """Keeps what the plots need: samples, state changes, plans."""
+
+    samples: list[dict[str, Any]] = field(default_factory=list)
+    states: list[tuple[float, str]] = field(default_factory=list)
+    plans: list[list[list[float]]] = field(default_factory=list)
+    said: list[tuple[float, str]] = field(default_factory=list)
+    end: float = 0.0
+
+    def __call__(self, e: Event) -> None:
+        if e.type == "sample":
+            self.samples.append({"t": e.t, **e.data})
+        elif e.type == "start":
+            self.states.append((e.t, e.data["state"]))
+        elif e.type == "transition":
+            self.states.append((e.t, e.data["to"]))
+        elif e.type == "plan":
+            self.plans.append([e.data["start"], *e.data["waypoints"]])
+        elif e.type == "say":
+            self.said.append((e.t, e.data["text"]))
+        elif e.type == "end":
+            self.end = e.t
+
+
+def thresholds(mission: F.FSA) -> dict[str, set[float]]:
+    """The numbers each motivation is compared with anywhere in the mission."""
+    names = {m.name for m in mission.motivations}
+    found: dict[str, set[float]] = {n: set() for n in names}
+
+    def walk(e: Any) -> None:
+        if isinstance(e, ast.Binary):
+            if e.op in ("<", "<=", ">", ">="):
+                for a, b in ((e.left, e.right), (e.right, e.left)):
+                    if isinstance(a, ast.Name) and a.id in names and isinstance(b, ast.Number):
+                        found[a.id].add(b.si)
+            walk(e.left)
+            walk(e.right)
+        elif isinstance(e, ast.Unary):
+            walk(e.operand)
+
+    conditions = [t.condition for t in mission.transitions] + [x.condition for x in mission.exceptions]
+    conditions += [r.condition for r in mission.reactions]
+    conditions += [r.condition for s in mission.states for r in s.reactions]
+    for c in conditions:
+        walk(c)
+    return found
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_motivations(rec: Recorder, mission: F.FSA, path: Path | str, title: str = "") -> None:
+    """The paper's Fig. 7: each motivation over time, its thresholds dashed, the states as bands."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(10, 5.2), dpi=110)
+    names = [m.name for m in mission.motivations]
+    ts = [s["t"] for s in rec.samples]
+    limits = thresholds(mission)
+    for i, name in enumerate(names):
+        color = _COLORS[i % len(_COLORS)]
+        ax.plot(ts, [s["motivations"][name] for s in rec.samples], color=color, lw=1.8, label=name)
+        for th in sorted(limits.get(name, ())):
+            ax.axhline(th, color=color, ls="--", lw=0.8, alpha=0.7)
+    _state_bands(ax, rec)
+    ax.set_xlim(0, max(rec.end, ts[-1] if ts else 1))
+    ax.set_ylim(-0.02, 1.12)
+    ax.set_xlabel("mission time (s)")
+    ax.set_ylabel("activation")
+    ax.set_title(title or f"{mission.name}: motivational variables over time")
+    ax.legend(loc="upper left", ncol=len(names), fontsize=8, framealpha=0.9)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def _state_bands(ax: Any, rec: Recorder) -> None:
+    cmap = {}
+    palette = ["#e8eef7", "#f7efe4", "#e9f5e9", "#f6e6ee", "#eeeaf7", "#f4f4df", "#e3f3f3", "#f1e4e0"]
+    spans = rec.states + [(rec.end, "")]
+    for (t0, state), (t1, _) in zip(spans, spans[1:]):
+        color = cmap.setdefault(state, palette[len(cmap) % len(palette)])
+        ax.axvspan(t0, t1, ymin=0, ymax=1, color=color, lw=0, zorder=0)
+        if t1 - t0 > 0.035 * max(rec.end, 1):
+            ax.text((t0 + t1) / 2, 1.07, state, ha="center", va="center", fontsize=7, rotation=0, clip_on=True)
+
+
+def plot_trajectory(rec: Recorder, floor_map: Any, path: Path | str, title: str = "") -> None:
+    """The paper's Fig. 3: walls and furniture, planned paths, true and believed trajectories."""
+    plt = _pyplot()
+    from shapely.geometry import MultiPolygon, Polygon
+
+    minx, miny, maxx, maxy = floor_map.bounds()
+    w = 11.0
+    h = max(3.0, w * (maxy - miny) / max(maxx - minx, 1e-6) + 1.0)
+    fig, ax = plt.subplots(figsize=(w, h), dpi=110)
+    geoms = floor_map.solid.geoms if isinstance(floor_map.solid, MultiPolygon) else [floor_map.solid]
+    for g in geoms:
+        if isinstance(g, Polygon):
+            x, y = g.exterior.xy
+            ax.fill(x, y, color="0.25", lw=0)
+            for hole in g.interiors:
+                hx, hy = hole.xy
+                ax.fill(hx, hy, color="white", lw=0)
+    for name, p in floor_map.places.items():
+        ax.plot(p.x, p.y, marker=".", color="0.5", ms=3)
+        ax.annotate(name, (p.x, p.y), fontsize=5, color="0.4", xytext=(2, 2), textcoords="offset points")
+    for i, plan in enumerate(rec.plans):
+        xs, ys = zip(*plan)
+        ax.plot(xs, ys, color="tab:green", lw=1.0, ls="--", marker="o", ms=2.5,
+                label="planned paths" if i == 0 else None)
+    if rec.samples:
+        ax.plot([s["pose"][0] for s in rec.samples], [s["pose"][1] for s in rec.samples], color="tab:blue",
+                lw=1.4, label="true trajectory")
+        ax.plot([s["belief"][0] for s in rec.samples], [s["belief"][1] for s in rec.samples], color="tab:red",
+                lw=1.0, ls=":", label="believed trajectory")
+        ax.plot(*rec.samples[0]["pose"][:2], marker="s", color="k", label="start")
+        ax.plot(*rec.samples[-1]["pose"][:2], marker="*", color="k", ms=9, label="end")
+    ax.set_aspect("equal")
+    ax.set_xlim(minx - 0.5, maxx + 0.5)
+    ax.set_ylim(miny - 0.5, maxy + 0.5)
+    ax.set_title(title or "trajectory")
+    ax.legend(loc="upper right", fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)

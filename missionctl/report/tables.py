@@ -1,0 +1,65 @@
+"""Tables for people: a batch's outcomes and a comparison of two batches, drawn with rich."""
+
+from __future__ import annotations
+
+from contextlib import contextmanager
+from typing import Any, Callable, Iterator
+
+from missionctl.batch import SUCCESS, Comparison, Table, wilson
+
+
+@contextmanager
+def progress_bar(total: int, label: str, enabled: bool = True) -> Iterator[Callable[[Any], None]]:
+    """A rich progress bar on stderr; yields the function to call once a run is done."""
+    if not enabled:
+        yield lambda _row: None
+        return
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                  console=Console(stderr=True), transient=True) as progress:
+        task = progress.add_task(label, total=total)
+        yield lambda _row: progress.advance(task)
+
+
+def batch_table(t: Table) -> None:
+    """The paper's kind of table: outcomes with counts, success rate and interval, failures by cause."""
+    from rich.console import Console
+    from rich.table import Table as RichTable
+
+    console = Console()
+    n = len(t.rows)
+    table = RichTable(title=f"{t.scenario}: {n} runs, seed {t.seed}")
+    table.add_column("outcome")
+    table.add_column("runs", justify="right")
+    table.add_column("share", justify="right")
+    for outcome, count in t.outcomes.items():
+        mark = " (success)" if outcome in SUCCESS else ""
+        table.add_row(outcome + mark, str(count), f"{count / n:.0%}")
+    console.print(table)
+    lo, hi = wilson(t.successes, n)
+    console.print(f"success rate {t.successes}/{n} = {t.success_rate:.0%}  (95 % Wilson interval {lo:.0%} .. {hi:.0%})")
+    if t.failures:
+        console.print("failures by cause: " + ", ".join(f"{c} {k}" for c, k in t.failures.items()))
+
+
+def comparison_table(c: Comparison, labels: list[str]) -> None:
+    """Two batches side by side, with the difference in success rate and whether it is significant."""
+    from rich.console import Console
+    from rich.table import Table as RichTable
+
+    console = Console()
+    table = RichTable(title="comparison")
+    table.add_column("")
+    for label in labels:
+        table.add_column(label, justify="right")
+    outcomes = sorted(set(c.a.outcomes) | set(c.b.outcomes))
+    for o in outcomes:
+        table.add_row(o, str(c.a.outcomes.get(o, 0)), str(c.b.outcomes.get(o, 0)))
+    for name, side in (("success rate", lambda t: f"{t.success_rate:.0%}"),
+                       ("95 % interval", lambda t: "{:.0%} .. {:.0%}".format(*wilson(t.successes, len(t.rows))))):
+        table.add_row(name, side(c.a), side(c.b))
+    console.print(table)
+    verdict = "significant" if c.significant else "not significant"
+    console.print(f"difference {c.difference:+.0%} (two-proportion z-test p = {c.p_value:.3g}: {verdict} at 5 %)")

@@ -1,0 +1,70 @@
+"""``SimRobot``: the simulated Nomad 200 behind the Robot interface the executive drives.
+
+The executive's velocity vector is turned into synchro-drive commands with
+the robot's *believed* heading (synchro.py), exactly as on the real robot, and
+those commands move the *true* body: this is how odometry error becomes a
+real-world error, the paper's failure mode.
+"""
+
+from __future__ import annotations
+
+import math
+
+from missionctl.robots.base import Percepts, Robot
+from missionctl.robots.sim.sonar import BEARINGS
+from missionctl.robots.sim.world import World
+from missionctl.robots.synchro import steer_command
+
+_DAY = 24 * 3600.0
+
+
+class SimRobot(Robot):
+    """A Robot whose body, sensors and surroundings are a ``World``."""
+
+    sonar_bearings = BEARINGS
+
+    def __init__(self, world: World, tick: float = 0.1, clock: float = 0.0):
+        self.world = world
+        self.tick = tick
+        self.radius = world.body.radius
+        self._clock = clock
+        self._command = (0.0, 0.0)
+        self._closed = False
+
+    def sense(self) -> Percepts:
+        """The percepts of this tick: sonar and truth from the true pose, the belief from odometry."""
+        w = self.world
+        heard = w.hearing()
+        bx, by, bth = w.odometry_pose
+        if heard is None:
+            level, bearing, source = 0.0, 0.0, None
+        else:
+            level, bearing = heard.level, heard.bearing
+            source = (bx + heard.distance * math.cos(bth + bearing), by + heard.distance * math.sin(bth + bearing))
+        return Percepts(
+            t=w.t, clock=(self._clock + w.t) % _DAY, pose=(bx, by, bth), sonar=w.sonar(),
+            bumped=any(w.bumpers()), sound_level=level, sound_bearing=bearing, sound_source=source,
+            nearest_person=w.nearest_person(), events=w.pop_events(), localizing=w.localizing,
+            true_pose=w.true_pose)
+
+    def drive(self, vx: float, vy: float) -> None:
+        if not self._closed:
+            self._command = steer_command(vx, vy, self.world.odometry_pose[2])
+
+    def say(self, text: str) -> None:
+        self.world.hear(text)
+
+    def stop(self) -> None:
+        self._command = (0.0, 0.0)
+
+    def advance(self) -> float:
+        """One tick of simulated time with the last drive command (the motors decelerate after ``stop``)."""
+        self.world.step(self.tick, *self._command)
+        return self.world.t
+
+    def localize(self) -> None:
+        self.world.localize()
+
+    def close(self) -> None:
+        self.stop()
+        self._closed = True

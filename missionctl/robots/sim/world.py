@@ -1,0 +1,282 @@
+"""The simulated world: one Nomad 200 in a floor plan with people, sounds, an operator and a clock.
+
+``World`` is usable on its own, below the Robot interface: the software Nomad
+(``nomad-sim``) drives it with raw (translation, steering) commands through
+``step``, and reads ``sonar()``, ``bumpers()``, ``odometry_pose`` and
+``true_pose``. ``SimRobot`` (robot.py) wraps it for the executive.
+
+Every random draw comes from the seed, split into independent streams (sonar,
+odometry, presence, hearing, operator), so that how often one part is asked
+does not change another's draws: the same seed and the same calls give the
+same run, bit for bit.
+
+The sonar ring fires like the real one, a few transducers at a time (see
+``sonar_period``); the readings a caller sees are each transducer's latest.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Sequence
+
+import numpy as np
+
+from missionctl.robots.base import OperatorEvent
+from missionctl.robots.sim import sounds as sound_law
+from missionctl.robots.sim.body import BUMPER_TRAVEL, BUMPERS, RADIUS, SynchroBody
+from missionctl.robots.sim.grid import SegmentGrid, grid_for, nearest
+from missionctl.robots.sim.noise import Normals
+from missionctl.robots.sim.odometry import Odometry, OdometryModel
+from missionctl.robots.sim.people import Person, Walker
+from missionctl.robots.sim.sonar import COUNT, SonarRing
+from missionctl.robots.sim.sounds import Sound
+
+if TYPE_CHECKING:
+    from missionctl.deliberative.maps import FloorMap
+
+Pose = tuple[float, float, float]
+Point = tuple[float, float]
+
+#: a full ring every 0.4 s, four transducers 90 deg apart at a time (see docs/simulator.md)
+SONAR_PERIOD = 0.4
+SONAR_GROUPS = 4
+#: how far (m) the robot notices a person it has a line of sight to (its camera's useful range)
+PERSON_SENSING = 5.0
+#: the operator's delay and error when telling the robot where it is (``localization: operator``)
+LOCALIZATION_DELAY = 5.0
+LOCALIZATION_SIGMA = 0.05  # m, each axis
+LOCALIZATION_HEADING_SIGMA = math.radians(1.0)
+LOCALIZATION_MODES = ("none", "operator", "map")
+
+
+@dataclass(frozen=True)
+class ScheduledEvent:
+    """An operator event of the scenario: a request (from a place) or a button press, at a mission time."""
+
+    at: float
+    kind: str  # "request" | "button"
+    name: str
+    place: Point | None = None
+
+
+@dataclass(frozen=True)
+class Hearing:
+    """The loudest sound at the robot this instant, as its microphones measure it."""
+
+    level: float  # 0..5
+    bearing: float  # robot frame, rad, with measurement error
+    distance: float  # estimated from the level, m
+
+
+class World:
+    """Time, the robot's body and sensors, people, sounds and the operator, stepped together."""
+
+    def __init__(self, floor_map: "FloorMap", start: Pose, *, seed: int = 0,
+                 odometry: OdometryModel = OdometryModel(), people: Sequence[Person] = (),
+                 sounds: Sequence[Sound] = (), events: Sequence[ScheduledEvent] = (),
+                 localization: str = "none", localization_delay: float = LOCALIZATION_DELAY,
+                 sonar_period: float = SONAR_PERIOD, noise: bool = True, grid: SegmentGrid | None = None):
+        if localization not in LOCALIZATION_MODES:
+            raise ValueError(f"localization must be one of {', '.join(LOCALIZATION_MODES)}, got {localization!r}")
+        streams = [np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(5)]
+        sonar_rng, odometry_rng, presence_rng, hearing_rng, operator_rng = streams
+        self.floor_map = floor_map
+        self.grid = grid if grid is not None else grid_for(floor_map)
+        self.t = 0.0
+        self.body = SynchroBody(*start)
+        self.odometry = Odometry(odometry, start, Normals(odometry_rng) if noise else None)
+        self.ring = SonarRing(self.grid, Normals(sonar_rng) if noise else None, radius=self.body.radius)
+        drawn = presence_rng.random(len(people))
+        #: the people who turned up (each scenario person is there with probability ``present``)
+        self.people = [Walker(p) for p, u in zip(people, drawn) if u < p.present]
+        self._by_name = {w.spec.name: w for w in self.people}
+        self.sounds = tuple(sounds)
+        self._events = sorted(events, key=lambda e: e.at)
+        self._next_event = 0
+        self._pressed: list[OperatorEvent] = []
+        self.localization = localization
+        self.localization_delay = localization_delay
+        self._localize_due: float | None = None
+        self._hearing = Normals(hearing_rng, block=256)
+        self._operator = Normals(operator_rng, block=64)
+        self._noise = noise
+        # the wall clearance known at a point, so most moves need no geometry at all
+        self._known_x, self._known_y = start[0], start[1]
+        self._known_clear = self.grid.clearance(start[0], start[1])
+        if self._clearance(start[0], start[1]) < 0.0:
+            raise ValueError(f"the robot's start ({start[0]:.2f}, {start[1]:.2f}) overlaps a wall, "
+                             "an obstacle or a person")
+        # the ring: a full sweep at t = 0, then groups in turn
+        self._sonar_interval = sonar_period / SONAR_GROUPS if sonar_period > 0 else 0.0
+        self._groups = ([np.arange(g, COUNT, SONAR_GROUPS) for g in range(SONAR_GROUPS)]
+                        if sonar_period > 0 else [np.arange(COUNT)])
+        self._group = 0
+        self._next_fire = self._sonar_interval
+        self.ring.fire(*start, np.arange(COUNT), self._people_circles())
+
+    # -- what the world looks like ----------------------------------------------------------------
+
+    @property
+    def true_pose(self) -> Pose:
+        return self.body.pose
+
+    @property
+    def odometry_pose(self) -> Pose:
+        """The believed pose: dead reckoning, corrected by localizations."""
+        return self.odometry.pose
+
+    @property
+    def localizing(self) -> bool:
+        return self._localize_due is not None
+
+    def sonar(self) -> tuple[float, ...]:
+        """The 16 latest sonar ranges (m from the transducer face; inf = no echo), sonar i at i * 22.5 deg."""
+        return tuple(self.ring.ranges.tolist())
+
+    def bumpers(self) -> tuple[bool, ...]:
+        """The 20 bumpers, bumper i centred on bearing i * 18 deg of the robot frame."""
+        x, y, th = self.body.pose
+        touch = self.body.radius + BUMPER_TRAVEL
+        contacts: list[tuple[float, float]] = []
+        if self._known_clear - math.hypot(x - self._known_x, y - self._known_y) <= touch:
+            d, cx, cy = nearest(self.grid.near(x, y), x, y)
+            if d <= touch:
+                contacts.append((cx, cy))
+        for w in self.people:
+            gap = math.hypot(w.x - x, w.y - y)
+            if gap - w.spec.radius <= touch:
+                contacts.append((w.x, w.y))
+        pressed = [False] * BUMPERS
+        for cx, cy in contacts:
+            bearing = math.atan2(cy - y, cx - x) - th
+            pressed[round(bearing / (2.0 * math.pi / BUMPERS)) % BUMPERS] = True
+        return tuple(pressed)
+
+    def nearest_person(self) -> float:
+        """Centre-to-centre distance to the nearest person in sight within ``PERSON_SENSING``, else inf."""
+        x, y, _ = self.body.pose
+        best = math.inf
+        for w in sorted(self.people, key=lambda p: math.hypot(p.x - x, p.y - y)):
+            d = math.hypot(w.x - x, w.y - y)
+            if d > PERSON_SENSING:
+                break
+            if self.grid.entries(x, y, w.x, w.y) == 0:
+                best = d
+                break
+        return best
+
+    def hearing(self) -> Hearing | None:
+        """The loudest sound at the robot right now, or None in silence."""
+        x, y, th = self.body.pose
+        loudest: tuple[float, float, float] | None = None
+        for s in self.sounds:
+            if not s.sounding(self.t):
+                continue
+            if s.source is not None:
+                who = self._by_name.get(s.source)
+                if who is None:
+                    continue
+                sx, sy = who.x, who.y
+            else:
+                assert s.at is not None
+                sx, sy = s.at
+            d = math.hypot(sx - x, sy - y)
+            level = sound_law.heard_level(s.level, d, self.grid.entries(x, y, sx, sy) if d > 0 else 0)
+            if level > 0.0 and (loudest is None or level > loudest[0]):
+                loudest = (level, sx, sy)
+        if loudest is None:
+            return None
+        level, sx, sy = loudest
+        error = sound_law.BEARING_SIGMA * self._hearing.scalar() if self._noise else 0.0
+        bearing = math.remainder(math.atan2(sy - y, sx - x) - th + error, 2.0 * math.pi)
+        return Hearing(level, bearing, sound_law.estimated_distance(level))
+
+    # -- what happens in it -----------------------------------------------------------------------
+
+    def step(self, dt: float, trans_v: float, turn_rate: float) -> None:
+        """Let ``dt`` seconds pass with the motors commanded to (trans_v m/s, turn_rate rad/s)."""
+        ds, dth = self.body.step(dt, trans_v, turn_rate, self._clearance)
+        self.odometry.update(ds, dth)
+        x, y, th = self.body.pose
+        r = self.body.radius
+        for w in self.people:
+            w.walk(dt, x, y, r)
+        self.t = round(self.t + dt, 9)  # so that ten 0.1 s ticks make exactly 1 s
+        if self.t >= self._next_fire:
+            circles = self._people_circles()
+            while self.t >= self._next_fire:
+                self.ring.fire(x, y, th, self._groups[self._group], circles)
+                self._group = (self._group + 1) % len(self._groups)
+                self._next_fire += self._sonar_interval if self._sonar_interval > 0 else dt
+        for w in self.people:
+            if w.asked_at is not None and self.t >= w.asked_at + w.spec.response:
+                self._answer(w)
+        if self._localize_due is not None and self.t >= self._localize_due:
+            self._operator_localizes()
+
+    def hear(self, text: str) -> None:
+        """The robot speaks: people within earshot (and in the same room) who answer to it will respond."""
+        x, y, _ = self.body.pose
+        for w in self.people:
+            if (w.spec.answer is None or w.answered or w.asked_at is not None or not w.spec.hears(text)
+                    or not self._within_earshot(w, x, y)):
+                continue
+            w.asked_at = self.t
+
+    def pop_events(self) -> list[OperatorEvent]:
+        """Operator events that arrived since the last call (scenario events and people's button presses)."""
+        out = self._pressed
+        self._pressed = []
+        while self._next_event < len(self._events) and self._events[self._next_event].at <= self.t + 1e-9:
+            e = self._events[self._next_event]
+            out.append(OperatorEvent(e.kind, e.name, e.at, e.place))
+            self._next_event += 1
+        out.sort(key=lambda e: e.t)
+        return out
+
+    def localize(self) -> None:
+        """Ask the operator where the robot is (``localization: operator``); other modes do nothing yet."""
+        if self.localization == "operator" and self._localize_due is None:
+            self._localize_due = self.t + self.localization_delay
+
+    # -- inside -----------------------------------------------------------------------------------
+
+    def _clearance(self, x: float, y: float) -> float:
+        """Gap between the robot's rim at (x, y) and the nearest wall, obstacle or person (< 0: overlap)."""
+        r = self.body.radius
+        walls = self._known_clear - math.hypot(x - self._known_x, y - self._known_y)
+        if walls < r + BUMPER_TRAVEL:
+            walls = self.grid.clearance(x, y)
+            self._known_x, self._known_y, self._known_clear = x, y, walls
+        gap = walls - r
+        for w in self.people:
+            g = math.hypot(w.x - x, w.y - y) - w.spec.radius - r
+            if g < gap:
+                gap = g
+        return gap
+
+    def _people_circles(self) -> list[tuple[float, float, float]]:
+        return [(w.x, w.y, w.spec.radius) for w in self.people]
+
+    def _within_earshot(self, w: Walker, x: float, y: float) -> bool:
+        return (math.hypot(w.x - x, w.y - y) <= w.spec.earshot
+                and self.grid.entries(x, y, w.x, w.y) == 0)
+
+    def _answer(self, w: Walker) -> None:
+        """A person asked a while ago answers, if the robot is still there to be handed the fax."""
+        x, y, _ = self.body.pose
+        due = w.asked_at + w.spec.response  # type: ignore[operator]
+        w.asked_at = None
+        if self._within_earshot(w, x, y):
+            w.answered = True
+            self._pressed.append(OperatorEvent("button", w.spec.answer or "", due))
+
+    def _operator_localizes(self) -> None:
+        x, y, th = self.body.pose
+        if self._noise:
+            x += LOCALIZATION_SIGMA * self._operator.scalar()
+            y += LOCALIZATION_SIGMA * self._operator.scalar()
+            th += LOCALIZATION_HEADING_SIGMA * self._operator.scalar()
+        self.odometry.reset((x, y, math.remainder(th, 2.0 * math.pi)))
+        self._localize_due = None

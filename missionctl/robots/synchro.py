@@ -1,0 +1,46 @@
+"""Synchro-drive steering: from the executive's velocity vector to (translation, steering) commands.
+
+A Nomad 200 has no lateral motion: its three wheels steer together, so to
+follow a world-frame velocity the robot must first turn its wheels toward it.
+This is the one place that decision is made, for the simulator and for the
+real robot alike, so a mission tuned in simulation steers the same way on the
+hardware. Pure functions of their arguments, no state.
+"""
+
+from __future__ import annotations
+
+import math
+
+#: Nomad 200 limits, as set by the drivers of ndirect-protocol.md (SP 200, 450; AC 200, 300 in 1/10 in, 1/10 deg)
+MAX_SPEED = 0.5  # m/s (SP 200 = 20 in/s = 0.51 m/s)
+MAX_TURN = math.radians(45.0)  # rad/s (SP 450)
+MAX_ACCEL = 0.5  # m/s^2 (AC 200 = 20 in/s^2 = 0.51 m/s^2)
+MAX_TURN_ACCEL = math.radians(30.0)  # rad/s^2 (AC 300)
+#: proportional steering gain, 1/s: a 10 deg heading error asks for 15 deg/s
+STEER_GAIN = 1.5
+
+
+def wrap_angle(a: float) -> float:
+    """``a`` in [-pi, pi]: the short way round, so the robot never turns 350 degrees for a 10 degree error."""
+    return math.remainder(a, 2.0 * math.pi)
+
+
+def steer_command(vx: float, vy: float, believed_heading: float, max_speed: float = MAX_SPEED,
+                  max_turn: float = MAX_TURN, turn_accel: float = MAX_TURN_ACCEL,
+                  gain: float = STEER_GAIN) -> tuple[float, float]:
+    """(trans_v m/s, turn_rate rad/s) that steer toward the world-frame velocity (vx, vy).
+
+    The turn rate is proportional to the heading error, clipped to ``max_turn``
+    and to sqrt(2 * turn_accel * |error|), the fastest rate from which the
+    steering can still stop at the goal heading without overshooting. The
+    translation is the vector's magnitude clipped to ``max_speed`` and scaled
+    by max(0, cos(error)): the robot does not drive while facing away.
+    ``believed_heading`` is the robot's own estimate, so on a robot with
+    odometry error the true path deviates exactly as much as the belief is off.
+    """
+    speed = math.hypot(vx, vy)
+    if speed < 1e-9:
+        return 0.0, 0.0
+    err = wrap_angle(math.atan2(vy, vx) - believed_heading)
+    rate = min(max_turn, gain * abs(err), math.sqrt(2.0 * turn_accel * abs(err)) * 0.9)
+    return min(speed, max_speed) * max(0.0, math.cos(err)), math.copysign(rate, err)

@@ -1,0 +1,18 @@
+# First draft (simulator engineer): person2 in the fax room loads the fax when asked.
+name: helpers
+map: ../../maps/office.yaml
+mission: ../fax_delivery.cdl
+seed: 1
+tick: 0.1 s
+duration: 900 s
+clock: "09:00"
+robot:
+  start: home
+  odometry: {distance_sigma: 0.01, heading_sigma_deg: 0.5, drift_deg_per_m: 0.0}
+people:
+  - {name: person1, at: office_12, picks_up: true, response: 3 s}
+  - {name: person2, at: [23.8, 8.6], helps: true, response: 15 s}
+events:
+  - {at: 5 s, request: fax_delivery, from: office_12}
+localization: operator
+localization_delay: 5 s

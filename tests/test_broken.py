@@ -1,0 +1,48 @@
+"""The broken corpus: every kind of mistake gets its message, at its line and column, and exit 1.
+
+Each ``tests/broken/<kind>.cdl`` holds one mistake; its first lines say what
+``missionctl check`` must print: ``// expect: LINE:COL: <part of the message>``.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from missionctl.cli import main
+
+ROOT = Path(__file__).resolve().parent.parent
+CORPUS = sorted((ROOT / "tests" / "broken").glob("*.cdl"))
+_EXPECT = re.compile(r"^//\s*expect:\s*(\d+):(\d+):\s*(.+?)\s*$")
+
+
+def expectations(path: Path) -> list[tuple[int, int, str]]:
+    out = []
+    for line in path.read_text(encoding="utf-8").splitlines():
+        m = _EXPECT.match(line)
+        if m:
+            out.append((int(m.group(1)), int(m.group(2)), m.group(3)))
+        elif not line.startswith("//"):
+            break
+    return out
+
+
+def test_the_corpus_has_at_least_30_kinds_of_mistake() -> None:
+    assert len(CORPUS) >= 30
+    assert all(expectations(p) for p in CORPUS), [p.name for p in CORPUS if not expectations(p)]
+
+
+@pytest.mark.parametrize("path", CORPUS, ids=[p.stem for p in CORPUS])
+def test_broken_mission_is_reported_where_it_is_wrong(path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(ROOT)
+    shown = f"tests/broken/{path.name}"
+    result = CliRunner().invoke(main, ["check", shown])
+    assert result.exit_code == 1, result.output
+    assert "Traceback" not in result.output
+    for line, col, message in expectations(path):
+        prefix = f"{shown}:{line}:{col}: error: "
+        hits = [ln for ln in result.output.splitlines() if ln.startswith(prefix)]
+        assert any(message in h for h in hits), f"expected {prefix}...{message}\ngot:\n{result.output}"

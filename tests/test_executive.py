@@ -1,0 +1,196 @@
+"""The executive on the real simulator: ticks, transitions, plans, exceptions, the event stream."""
+
+from __future__ import annotations
+
+import json
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from missionctl.executive.events import Event
+from missionctl.executive.runner import prepare, simulate
+from missionctl.report.log import JsonlLog
+
+DATA = Path(__file__).parent / "data" / "exec"
+
+
+def run(tmp_path: Path, mission: str, *, duration: float = 60, people: str = "", localization: str = "operator",
+        events: str = "  - {at: 2 s, request: go, from: east}", seed: int = 7):
+    """Run ``mission`` (CDL text) in the two-room test world; return (summary, events)."""
+    (tmp_path / "m.cdl").write_text(textwrap.dedent(mission))
+    (tmp_path / "s.yaml").write_text(textwrap.dedent(f"""\
+        name: exec_test
+        map: {DATA / 'two_rooms.yaml'}
+        mission: m.cdl
+        seed: {seed}
+        tick: 0.1 s
+        duration: {duration} s
+        clock: "09:00"
+        robot:
+          start: home
+          odometry: {{distance_sigma: 0.0, heading_sigma_deg: 0.0, drift_deg_per_m: 0.0}}
+        people:
+        {people or '  []'}
+        events:
+        {events}
+        localization: {localization}
+        """).replace("people:\n  []", "people: []"))
+    seen: list[Event] = []
+    summary = simulate(prepare(str(tmp_path / "s.yaml")), listeners=[seen.append])
+    return summary, seen
+
+
+def of(events, kind):
+    return [e for e in events if e.type == kind]
+
+
+GO_EAST = """
+    import "standard.cdl";
+    motivation boredom = 0.2;
+    process Bored every 5 s { boredom += 0.1; }
+    mission GoEast {
+        start state Idle: Stop();
+        state Go: GoTo(requester) { on enter { say "going"; } }
+        terminal state There: Stop() { on enter { outcome arrived; } }
+        Idle -> Go when request(go);
+        Go -> There when AtGoal(requester);
+    }
+"""
+
+
+def test_a_planned_state_drives_through_the_door_leg_by_leg(tmp_path):
+    summary, events = run(tmp_path, GO_EAST)
+    assert summary["outcome"] == "arrived"
+    plans = of(events, "plan")
+    assert len(plans) == 1 and len(plans[0].data["waypoints"]) >= 2  # through the door, not through the wall
+    assert plans[0].data["goal"] == [10.0, 4.0]  # the requester's place
+    end = of(events, "sample")[-1].data["pose"]
+    assert abs(end[0] - 10) < 0.6 and abs(end[1] - 4) < 0.6
+    assert [(t["from"], t["to"]) for t in summary["transitions"]] == [("Idle", "Go"), ("Go", "There")]
+    assert summary["transitions"][0]["cause"] == "request(go)"
+    assert summary["said"][0]["text"] == "going"
+
+
+def test_processes_run_every_period_and_samples_come_every_second(tmp_path):
+    summary, events = run(tmp_path, GO_EAST)
+    samples = {round(e.t, 1): e.data["motivations"]["boredom"] for e in of(events, "sample")}
+    assert samples[4.0] == pytest.approx(0.2)
+    assert samples[5.0] == pytest.approx(0.3)
+    assert samples[12.0] == pytest.approx(0.4)
+    times = sorted(samples)
+    assert all(b - a <= 1.0 + 1e-6 for a, b in zip(times, times[1:]))
+
+
+def test_transitions_are_tested_in_file_order_and_only_one_a_tick(tmp_path):
+    summary, _ = run(tmp_path, """
+        mission Order {
+            start state Idle: Stop();
+            state A: Stop();
+            state B: Stop();
+            terminal state End: Stop();
+            Idle -> A when t > 1 s;
+            Idle -> B when t > 1 s;
+            A -> End when t > 1 s;
+            B -> End when t > 1 s;
+        }
+    """)
+    steps = [(t["from"], t["to"], t["t"]) for t in summary["transitions"]]
+    assert [(a, b) for a, b, _ in steps] == [("Idle", "A"), ("A", "End")]
+    assert steps[1][2] > steps[0][2]  # the second transition waits for the next tick
+
+
+def test_previous_resumes_the_interrupted_plan_at_its_leg(tmp_path):
+    summary, events = run(tmp_path, """
+        import "standard.cdl";
+        motivation paused = 0;
+        mission Detour {
+            start state Go: GoTo(far_east);
+            state Pause: Stop();
+            terminal state There: Stop() { on enter { outcome arrived; } }
+            Go -> Pause when t > 12 s and paused < 0.5 { paused = 1; }
+            Pause -> previous when time_in_state > 2 s;
+            Go -> There when AtGoal(far_east);
+        }
+    """)
+    assert [(t["from"], t["to"]) for t in summary["transitions"]] == [
+        ("Go", "Pause"), ("Pause", "Go"), ("Go", "There")]
+    assert len(of(events, "plan")) == 1  # resumed, not planned again
+    assert summary["outcome"] == "arrived"
+
+
+def test_an_exception_switches_state_and_is_recorded_with_its_cause(tmp_path):
+    summary, events = run(tmp_path, GO_EAST.replace(
+        "Go -> There when AtGoal(requester);",
+        "Go -> There when AtGoal(requester);\n state Rest: Stop();\n"
+        "exception Tired when boredom > 0.35 during Go -> Rest;"))
+    assert summary["exceptions"][0]["name"] == "Tired"
+    assert summary["exceptions"][0]["state"] == "Go"
+    assert summary["exceptions"][0]["target"] == "Rest"
+    assert summary["exceptions"][0]["t"] == pytest.approx(10.0)  # boredom 0.4 at t = 10 s
+    assert ("Go", "Rest", "Tired") in [(t["from"], t["to"], t["cause"]) for t in summary["transitions"]]
+    assert summary["outcome"] == "timeout"
+
+
+BLOCKED = """
+    import "standard.cdl";
+    mission Blocked {
+        start state Go: GoTo(east);
+        terminal state There: Stop() { on enter { outcome arrived; } }
+        Go -> There when AtGoal(east);
+        exception Stuck when no_progress(8 s) -> STRATEGY;
+    }
+"""
+BLOCKER = "  - {name: blocker, at: doorway}"
+
+
+def test_no_progress_recovers_by_localization_then_restarts_the_plan(tmp_path):
+    summary, events = run(tmp_path, BLOCKED.replace("STRATEGY", "recover localize"), people=BLOCKER, duration=45)
+    stuck = [x for x in summary["exceptions"] if x["name"] == "Stuck"]
+    assert stuck and stuck[0]["target"] == "recover localize"
+    first = stuck[0]["t"]
+    assert first >= 8.0
+    localized = [e for e in of(events, "localized") if e.t > first]
+    assert localized, "the robot localizes after the exception"
+    replans = [e for e in of(events, "plan") if e.t >= localized[0].t]
+    assert replans and replans[0].t == pytest.approx(localized[0].t)
+
+
+def test_replan_plans_the_current_goal_again_from_where_the_robot_is(tmp_path):
+    summary, events = run(tmp_path, BLOCKED.replace("STRATEGY", "replan"), people=BLOCKER, duration=30)
+    stuck = [x for x in summary["exceptions"] if x["name"] == "Stuck"]
+    assert stuck and stuck[0]["target"] == "replan"
+    plans = of(events, "plan")
+    assert len(plans) >= 2 and plans[1].t == pytest.approx(stuck[0]["t"])
+    assert plans[1].data["start"] != plans[0].data["start"]
+
+
+def test_reactions_fire_once_per_rising_edge_and_state_blocks_every_period(tmp_path):
+    summary, events = run(tmp_path, """
+        motivation m = 0;
+        on t > 3 s { m += 0.5; }
+        mission Wait {
+            start state Idle: Stop() { every 2 s { say "tick"; } }
+            Idle -> Idle when false;
+        }
+    """, duration=9)
+    assert len(of(events, "reaction")) == 1
+    assert summary["motivations_final"]["m"] == 0.5
+    assert [s["t"] for s in summary["said"]] == pytest.approx([2.0, 4.0, 6.0, 8.0])
+
+
+def test_the_same_scenario_and_seed_give_the_same_log_byte_for_byte(tmp_path):
+    logs = []
+    for i in range(2):
+        path = tmp_path / f"run{i}.jsonl"
+        log = JsonlLog(path)
+        (tmp_path / "m.cdl").write_text(textwrap.dedent(GO_EAST))
+        run(tmp_path, GO_EAST)  # writes the scenario
+        simulate(prepare(str(tmp_path / "s.yaml")), listeners=[log])
+        log.close()
+        logs.append(path.read_bytes())
+    assert logs[0] == logs[1]
+    lines = [json.loads(x) for x in logs[0].splitlines()]
+    assert {"sample", "transition", "say", "outcome", "plan"} <= {x["type"] for x in lines}
+    sample = next(x for x in lines if x["type"] == "sample")
+    assert set(sample) >= {"t", "type", "state", "pose", "belief", "motivations"}

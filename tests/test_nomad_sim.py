@@ -1,0 +1,125 @@
+"""`missionctl nomad-sim` as a user runs it: a separate process on a pty or a TCP port."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Iterator
+
+import pytest
+
+from missionctl.diagnostics import RobotFailure
+from missionctl.resources import scenario_path
+from missionctl.robots.nomad.driver import NomadConfig, connect
+
+MISSIONCTL = str(Path(sys.executable).with_name("missionctl"))
+
+
+@pytest.fixture
+def nomad_sim() -> Iterator:
+    procs: list[subprocess.Popen] = []
+
+    def start(*args: str) -> tuple[subprocess.Popen, str]:
+        proc = subprocess.Popen([MISSIONCTL, "nomad-sim", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                text=True)
+        procs.append(proc)
+        assert proc.stdout is not None
+        return proc, proc.stdout.readline().strip()
+
+    yield start
+    for p in procs:
+        p.kill()
+        p.wait(5)
+
+
+def _log_faults(path: Path):  # type: ignore[no-untyped-def]
+    """A JSONL fault log written line by line, as the executive's log is."""
+    f = path.open("a", encoding="utf-8")
+
+    def on_fault(kind: str, detail: str) -> None:
+        f.write(json.dumps({"type": "fault", "kind": kind, "detail": detail}) + "\n")
+        f.flush()
+
+    return on_fault
+
+
+def test_killed_robot_is_a_failure_within_3_s_and_the_log_is_intact(nomad_sim, tmp_path: Path) -> None:
+    proc, port = nomad_sim("--pty", "--empty")
+    assert port.startswith("/dev/")
+    log = tmp_path / "run.jsonl"
+    robot = connect(port, 38400, (0.0, 0.0, 0.0), on_fault=_log_faults(log))
+    with pytest.raises(RobotFailure):
+        with robot:
+            for i in range(1000):
+                robot.sense()
+                robot.drive(0.2, 0.0)
+                robot.advance()
+                if i == 5:
+                    proc.kill()
+                    killed = time.monotonic()
+    assert time.monotonic() - killed < 3.0
+    lines = [json.loads(line) for line in log.read_text().splitlines()]
+    assert lines and lines[-1]["kind"] == "link"
+
+
+def test_faulty_tcp_link_keeps_the_mission_going_and_logs_faults(nomad_sim, tmp_path: Path) -> None:
+    proc, url = nomad_sim("--listen", "127.0.0.1:0", "--empty", "--corrupt", "0.08", "--noise", "0.1",
+                          "--seed", "2", "--trace")
+    assert url.startswith("socket://127.0.0.1:")
+    log = tmp_path / "run.jsonl"
+    with connect(url, 38400, (0.0, 0.0, 0.0), on_fault=_log_faults(log),
+                 config=NomadConfig(reply_timeout=0.3)) as robot:
+        for _ in range(40):
+            robot.sense()
+            robot.drive(0.2, 0.0)
+        assert robot.pose[0] > 0.05
+    proc.terminate()
+    _, err = proc.communicate(timeout=5)
+    kinds = {json.loads(line)["kind"] for line in log.read_text().splitlines()}
+    assert "stray" in kinds and kinds & {"checksum", "framing"}
+    received = [line for line in err.splitlines() if line.startswith("nomad-sim: command: ")]
+    assert "nomad-sim: command: vm(79, 0, 0)" in received and received[-1] == "nomad-sim: command: st"
+    assert "nomad-sim: fault: reply corrupted" in err
+
+
+def test_die_after_disconnects_the_robot(nomad_sim) -> None:
+    proc, port = nomad_sim("--empty", "--die-after", "0.5")
+    t0 = time.monotonic()
+    with pytest.raises(RobotFailure, match="lost the link"):
+        with connect(port, 38400, (0.0, 0.0, 0.0)) as robot:
+            while time.monotonic() - t0 < 5:
+                robot.sense()
+                robot.drive(0.1, 0.0)
+                robot.advance()
+    assert proc.wait(5) == 0
+
+
+@pytest.mark.parametrize("args, code, message", [
+    (["--listen", "nonsense"], 1, "--listen expects HOST:PORT"),
+    (["--corrupt", "2"], 2, "--corrupt"),
+    (["--pty", "--listen", "127.0.0.1:0"], 2, "not both"),
+])
+def test_bad_options_are_clear_errors(args: list[str], code: int, message: str) -> None:
+    r = subprocess.run([MISSIONCTL, "nomad-sim", "--empty", *args], capture_output=True, text=True, timeout=20)
+    assert r.returncode == code and message in r.stderr and "Traceback" not in r.stderr
+
+
+def test_unknown_scenario_is_bad_input() -> None:
+    r = subprocess.run([MISSIONCTL, "nomad-sim", "--scenario", "no_such_scenario"], capture_output=True, text=True,
+                       timeout=20)
+    assert r.returncode == 1 and "no_such_scenario" in r.stderr and "Traceback" not in r.stderr
+
+
+@pytest.mark.skipif(not scenario_path("helpers").exists(), reason="the helpers scenario is not shipped yet")
+def test_scenario_world_is_the_body(nomad_sim) -> None:
+    proc, port = nomad_sim("--scenario", "helpers")
+    with connect(port, 38400, (0.0, 0.0, 0.0)) as robot:
+        for _ in range(10):
+            p = robot.sense()
+            robot.drive(0.2, 0.0)
+            robot.advance()
+        assert any(r < 6.5 for r in p.sonar), "the walls echo"
+        assert robot.pose[0] > 0.05
