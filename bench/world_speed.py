@@ -21,6 +21,7 @@ from missionctl.deliberative.maps import FloorMap, load_map
 from missionctl.resources import data_dir
 from missionctl.robots.sim import SimRobot, World
 from missionctl.robots.sim.grid import SegmentGrid, grid_for
+from missionctl.robots.sim.odometry import OdometryModel
 from missionctl.robots.sim.people import Person
 
 STEPS = 20_000
@@ -32,14 +33,17 @@ def patrol(floor_map: FloorMap, grid: SegmentGrid, steps: int) -> float:
     mid = (west.x + east.x) / 2
     people = [Person("standing", ((mid, west.y + 0.7),)),
               Person("walking", ((west.x + 2, west.y - 0.5), (east.x - 2, west.y - 0.5)), speed=0.8)]
-    robot = SimRobot(World(floor_map, (west.x + 1, west.y, 0.0), seed=1, people=people, grid=grid))
+    # no heading error: without the executive's obstacle avoidance a drifting robot would end against a wall
+    odometry = OdometryModel(distance_sigma=0.01, heading_sigma=0.0)
+    robot = SimRobot(World(floor_map, (west.x + 1, west.y, 0.0), seed=1, people=people, grid=grid,
+                           odometry=odometry))
     goals = [(east.x - 1, east.y), (west.x + 1, west.y)]
     leg = 0
     start = time.perf_counter()
     for _ in range(steps):
         p = robot.sense()
-        gx, gy = goals[leg]
-        dx, dy = gx - p.pose[0], gy - p.pose[1]
+        gx, gy = goals[leg]  # steered on the truth: this measures the world, not the robot's navigation
+        dx, dy = gx - p.true_pose[0], gy - p.true_pose[1]
         if math.hypot(dx, dy) < 0.5:
             leg = 1 - leg
         robot.drive(dx, dy)

@@ -194,11 +194,40 @@ def sim_cmd(scenario: str, seed: int | None, log_path: Path | None, plot: Path |
 @click.option("--log", "log_path", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--events", "events_path", type=click.Path(dir_okay=False, path_type=Path),
               help="Scripted operator commands instead of the terminal.")
+@_lib_option
+@click.option("--speed", type=click.FloatRange(min=0.01), default=1.0, show_default=True,
+              help="Mission seconds per wall-clock second: only to rehearse against `nomad-sim --speed`.")
+@click.option("--quiet", is_flag=True, help="Do not echo the mission's events on stderr.")
 @_reports_errors
 def run_cmd(robot: str, port: str, baud: int, map_path: Path, start: str, mission: Path,
-            log_path: Path | None, events_path: Path | None) -> None:
-    """Run MISSION on a real Nomad 200."""
-    raise click.UsageError("run is not implemented yet")
+            log_path: Path | None, events_path: Path | None, libs: tuple[Path, ...], speed: float,
+            quiet: bool) -> None:
+    """Run MISSION on a real Nomad 200.
+
+    While it runs, type operator commands on standard input, one a line:
+    `request fax_delivery from office_12`, `press fax_loaded`.
+    """
+    from missionctl.executive.runner import run_on_robot
+    from missionctl.report.console import EventEcho
+
+    listeners: list[Any] = [] if quiet else [EventEcho(lambda line: click.echo(line, err=True))]
+    log = None
+    if log_path:
+        from missionctl.report.log import JsonlLog
+
+        log = JsonlLog(log_path)
+        listeners.insert(0, log)
+    try:
+        summary = run_on_robot(mission, map_path, port, baud, start, events_path=events_path,
+                               operator_stream=sys.stdin, speed=speed, libs=libs, listeners=listeners,
+                               on_operator_error=lambda msg: click.echo(f"operator: {msg}", err=True))
+    except KeyboardInterrupt:
+        click.echo("interrupted: the robot was told to stop", err=True)
+        sys.exit(130)
+    finally:
+        if log:
+            log.close()
+    click.echo(f"{summary['scenario']}: outcome {summary['outcome']} after {summary['sim_time']:.1f} s")
 
 
 _probability = click.FloatRange(0.0, 1.0)
@@ -224,11 +253,13 @@ _probability = click.FloatRange(0.0, 1.0)
 @click.option("--watchdog-resets", type=click.Choice(["motion", "any"]), default="motion", show_default=True,
               help="Which commands reset the conf_tm watchdog.")
 @click.option("--trace", is_flag=True, help="Print every command received (stderr).")
+@click.option("--speed", type=click.FloatRange(min=0.01), default=1.0, show_default=True,
+              help="Robot seconds per wall-clock second (rehearse faster with `run --speed` the same).")
 @_reports_errors
 def nomad_sim_cmd(use_pty: bool, listen: str | None, scenario: str, empty: bool, drop: float, corrupt: float,
                   nak: float, noise: float, delay: float, die_after: float | None, hang_after: float | None,
                   baud: int | None, seed: int, bumper_lsb_first: bool, zr_time: float, zr_reply_when_done: bool,
-                  watchdog_resets: str, trace: bool) -> None:
+                  watchdog_resets: str, trace: bool, speed: float) -> None:
     """A software Nomad 200 speaking Ndirect, its body moved by the simulator.
 
     The first line printed is what to give `run --port`: the pseudo-terminal's
@@ -236,6 +267,8 @@ def nomad_sim_cmd(use_pty: bool, listen: str | None, scenario: str, empty: bool,
     requests and button presses, as an operator types them for `run`. It
     serves until interrupted.
     """
+    import time
+
     from missionctl.robots.nomad import server as nomad
 
     if use_pty and listen:
@@ -257,7 +290,7 @@ def nomad_sim_cmd(use_pty: bool, listen: str | None, scenario: str, empty: bool,
 
     robot = nomad.NomadServer(body, faults=faults, bumper_msb_first=not bumper_lsb_first, zr_duration=zr_time,
                               zr_reply_when_done=zr_reply_when_done, watchdog_resets=watchdog_resets,
-                              on_event=report)
+                              on_event=report, clock=lambda: time.monotonic() * speed)
     try:
         nomad.serve_forever(robot, listen, announce)
     except KeyboardInterrupt:

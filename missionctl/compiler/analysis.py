@@ -181,6 +181,7 @@ class _Checker:
         self.checked: set[str] = set()  # triggers / assemblages whose bodies were checked
         self.checking: list[str] = []  # the chain being checked, for cycles
         self.decl_at: dict[str, Span | None] = {}
+        self.lines: dict[str, list[str]] = {}  # path -> its lines, for the source line of a diagnostic
 
     # ------------------------------------------------------------ diagnostics
     def error(self, message: str, span: Span | None, hint: str | None = None) -> None:
@@ -192,7 +193,9 @@ class _Checker:
     def _add(self, message: str, span: Span | None, hint: str | None, severity: str) -> None:
         line = None
         if span is not None and span.path in self.sources:
-            lines = self.sources[span.path].splitlines()
+            if span.path not in self.lines:
+                self.lines[span.path] = self.sources[span.path].splitlines()
+            lines = self.lines[span.path]
             line = lines[span.line - 1] if 0 < span.line <= len(lines) else None
         if span is None:
             span = Span(self.main_path, 1, 1)
@@ -201,7 +204,7 @@ class _Checker:
     # -------------------------------------------------------------- the walk
     def run(self) -> None:
         self.declare()
-        for name, (decl, *_rest) in list(self.a.motivations.items()):
+        for decl, *_ in list(self.a.motivations.values()):
             self.motivation(decl)
         for decl in list(self.a.triggers.values()) + list(self.a.assemblages.values()):
             if decl.span is None or decl.span.path == self.main_path:
@@ -713,7 +716,7 @@ class _Checker:
             self.a.places[n] = None
             return POINT
         names = [*self.a.motivations, *(b.name for b in BUILTINS.values() if not b.callable), *self.a.triggers,
-                 *(scope or {})]
+                 *(scope or {}), *(fm.places if fm is not None else ())]
         self.error(f"unknown name '{n}'", e.span, did_you_mean(n, names))
         return UNKNOWN
 

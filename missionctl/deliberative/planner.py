@@ -21,12 +21,13 @@ import weakref
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
 import shapely
-from shapely.geometry import Point, Polygon
+from shapely.geometry import Point
 from shapely.ops import nearest_points
 
 from missionctl.deliberative import places
-from missionctl.deliberative.cspace import free_space, grown_solid, guaranteed_margin
+from missionctl.deliberative.cspace import configuration_space
 from missionctl.deliberative.maps import FloorMap
 from missionctl.deliberative.regions import Decomposition, decompose
 from missionctl.diagnostics import BadInput, Diagnostic
@@ -69,11 +70,10 @@ class Planner:
         self.robot_radius = robot_radius
         self.clearance = clearance
         self.margin = robot_radius + clearance
-        self.grown = grown_solid(floor_map, self.margin)
-        self.free_space = free_space(floor_map, self.margin)
+        self.grown, self.free_space = configuration_space(floor_map, self.margin)
         self.decomposition: Decomposition = decompose(self.free_space)
         d = self.decomposition
-        self._polygons = [Polygon(d.polygon(r)) for r in range(len(d.regions))]
+        self._polygons = _polygons(d)
         self._tree = shapely.STRtree(self._polygons)
         self._build_graph()
 
@@ -159,13 +159,13 @@ class Planner:
         if not (x0 <= point[0] <= x1 and y0 <= point[1] <= y1):
             raise PlanningError(f"{what} {at} is outside map '{fm.name}' "
                                 f"(x {x0:.2f} .. {x1:.2f}, y {y0:.2f} .. {y1:.2f})", end=end, point=point)
-        if not self._polygons:
+        if not len(self._polygons):
             raise PlanningError(f"map '{fm.name}' has no room for the robot anywhere", end=end, point=point)
         region = int(self._tree.query_nearest(pt)[0])
         snapped, _ = nearest_points(self._polygons[region], pt)
         # Within this distance the straight step to free space cannot cross a wall (it is shorter than
         # any free point's distance to the solid), so snapping is safe.
-        reach = guaranteed_margin(self.margin) - 1e-9
+        reach = self.margin - 1e-9
         gap = pt.distance(snapped)
         if gap > reach:
             raise PlanningError(f"{what} {at} has no room for the robot: it is {gap:.2f} m from the nearest point "
@@ -212,6 +212,15 @@ class Planner:
                     tx, ty = mid[t // 2]
                     heapq.heappush(heap, (gt + hypot(tx - gx, ty - gy), gt, t, s))
         raise AssertionError("regions of one component are connected")  # the component check comes first
+
+
+def _polygons(d: Decomposition) -> np.ndarray:
+    """The regions as shapely polygons, built in one vectorised call."""
+    if not d.regions:
+        return np.empty(0, dtype=object)
+    order = np.concatenate([np.asarray(r) for r in d.regions])
+    ring = np.repeat(np.arange(len(d.regions)), [len(r) for r in d.regions])
+    return shapely.polygons(shapely.linearrings(np.asarray(d.vertices)[order], indices=ring))
 
 
 def _cross(o: XY, a: XY, b: XY) -> float:

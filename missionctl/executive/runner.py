@@ -85,3 +85,69 @@ def simulate(prepared: Prepared, seed: int | None = None, listeners: Iterable[Li
     finally:
         robot.close()
     return summary.data
+
+
+def start_pose(floor_map: Any, text: str) -> tuple[float, float, float]:
+    """``--start``: a place of the map (its heading, else 0) or ``x,y,heading_deg``."""
+    import math
+
+    from missionctl.diagnostics import BadInput, did_you_mean
+
+    if text in floor_map.places:
+        p = floor_map.places[text]
+        return (p.x, p.y, p.heading or 0.0)
+    parts = text.split(",")
+    try:
+        x, y, *rest = (float(v) for v in parts)
+        if len(rest) > 1:
+            raise ValueError
+    except ValueError:
+        raise BadInput.at(f"--start: expected a place of the map or x,y,heading_deg, got '{text}'",
+                          hint=did_you_mean(text, floor_map.places)) from None
+    return (x, y, math.radians(rest[0]) if rest else 0.0)
+
+
+def run_on_robot(mission_path: Path, map_path: Path, port: str, baud: int, start: str, *,
+                 events_path: Path | None = None, operator_stream: Any = None, speed: float = 1.0,
+                 libs: Iterable[Path] = (), listeners: Iterable[Listener] = (),
+                 on_operator_error: Any = None) -> dict[str, Any]:
+    """Run a mission on a Nomad 200 until a terminal state; the robot is stopped on every way out.
+
+    Link faults become ``fault`` events on the stream; a dead link raises
+    RobotFailure after the robot was told to stop, with the log intact.
+    """
+    import dataclasses
+
+    from missionctl.compiler import compile_file
+    from missionctl.deliberative.maps import load_map
+    from missionctl.deliberative.planner import planner_for
+    from missionctl.diagnostics import RobotFailure
+    from missionctl.executive.executive import Executive
+    from missionctl.robots.nomad.driver import NomadConfig, connect, sigterm_exits
+    from missionctl.robots.nomad.operator import ScriptedEvents, TerminalInput
+
+    floor_map = load_map(map_path)
+    mission = compile_file(mission_path, libs=tuple(libs), floor_map=floor_map)
+    pose = start_pose(floor_map, start)
+    planner = planner_for(floor_map)
+    if events_path is not None:
+        operator = ScriptedEvents.from_file(events_path, resolve=floor_map.point)
+    else:
+        operator = TerminalInput(operator_stream, resolve=floor_map.point, on_error=on_operator_error)
+    summary = Summary(mission.name, None)
+    stream = EventStream([*listeners, summary])
+    clock = {"robot": None}
+
+    def on_fault(kind: str, detail: str) -> None:
+        robot = clock["robot"]
+        stream.emit(robot.now() if robot is not None else 0.0, "fault", kind=kind, detail=detail)
+
+    config = dataclasses.replace(NomadConfig(), time_scale=speed)
+    with sigterm_exits(), connect(port, baud, pose, on_fault=on_fault, operator=operator, config=config) as robot:
+        clock["robot"] = robot
+        try:
+            Executive(mission, robot, stream, planner=planner, places=places_of(floor_map)).run(None)
+        except RobotFailure as e:
+            stream.emit(robot.now(), "fault", kind="robot", detail=str(e))
+            raise
+    return summary.data

@@ -55,6 +55,7 @@ class NomadConfig:
     misses_allowed: int = 3
     max_speed: float = MAX_SPEED  # m/s
     max_turn: float = MAX_TURN  # rad/s
+    time_scale: float = 1.0  # mission seconds per wall-clock second: >1 only to rehearse against `nomad-sim --speed`
 
     def mask(self) -> StateMask:
         """Only what the executive uses: sensors, bumpers and the x, y, steer registers."""
@@ -165,15 +166,16 @@ class NomadRobot(Robot):
     def advance(self) -> float:
         """Wait for the next 10 Hz slot of the wall clock; a late cycle skips to the next one ahead."""
         now = time.monotonic()
-        self._slot = max(self._slot + 1, math.ceil((now - self._t0) / self.tick))
-        target = self._t0 + self._slot * self.tick
+        period = self.tick / self.config.time_scale
+        self._slot = max(self._slot + 1, math.ceil((now - self._t0) / period))
+        target = self._t0 + self._slot * period
         if target > now:
             time.sleep(target - now)
         return self.now()
 
     def now(self) -> float:
-        """Mission time: seconds since the set-up finished."""
-        return time.monotonic() - self._t0
+        """Mission time: seconds since the set-up finished (times ``time_scale`` in a rehearsal)."""
+        return (time.monotonic() - self._t0) * self.config.time_scale
 
     def close(self) -> None:
         """Send st and release the port; a Ctrl-C or SIGTERM meanwhile waits until it is done."""

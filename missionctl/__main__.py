@@ -1,0 +1,5 @@
+"""``python -m missionctl``: the same as the ``missionctl`` command."""
+
+from missionctl.cli import main
+
+main()

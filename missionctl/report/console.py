@@ -1,0 +1,31 @@
+"""A plain running commentary of a run on stderr: what a person at a real robot wants to see."""
+
+from __future__ import annotations
+
+from typing import Callable
+
+from missionctl.executive.events import Event
+
+_SHOWN = ("transition", "exception", "say", "outcome", "fault", "localized", "end")
+
+
+class EventEcho:
+    """A listener writing one line per notable event."""
+
+    def __init__(self, write: Callable[[str], None]) -> None:
+        self._write = write
+
+    def __call__(self, e: Event) -> None:
+        if e.type not in _SHOWN:
+            return
+        d = e.data
+        text = {
+            "transition": lambda: f"{d['from']} -> {d['to']}  ({d['cause']})",
+            "exception": lambda: f"exception {d['name']} in {d['state']}: {d['target']}",
+            "say": lambda: f'says "{d["text"]}"',
+            "outcome": lambda: f"outcome {d['name']}",
+            "fault": lambda: f"fault ({d['kind']}): {d['detail']}",
+            "localized": lambda: f"localized at {d['belief']}",
+            "end": lambda: f"end: {d['outcome']}",
+        }[e.type]()
+        self._write(f"{e.t:8.1f} s  {text}")

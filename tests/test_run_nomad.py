@@ -1,0 +1,110 @@
+"""`missionctl run --robot nomad` end to end against `missionctl nomad-sim` on a pseudo-terminal."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = Path(__file__).parent / "data" / "exec"
+MISSIONCTL = [sys.executable, "-m", "missionctl"]
+
+WANDER = """
+import "standard.cdl";
+mission Patrol {
+    start state Go: GoTo(east);
+    state Back: GoTo(west);
+    Go -> Back when AtGoal(east);
+    Back -> Go when AtGoal(west);
+}
+"""
+
+
+def nomad_sim(*args: str) -> tuple[subprocess.Popen, str]:
+    sim = subprocess.Popen([*MISSIONCTL, "nomad-sim", "--pty", *args], stdout=subprocess.PIPE,
+                           stderr=subprocess.PIPE, text=True, cwd=ROOT)
+    port = sim.stdout.readline().strip()
+    assert port.startswith("/dev/"), sim.stderr.read()
+    return sim, port
+
+
+def stop(proc: subprocess.Popen) -> str:
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(5)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+    return proc.stderr.read() if proc.stderr else ""
+
+
+def test_the_helpers_mission_is_delivered_on_the_wire_as_in_simulation(tmp_path):
+    sim, port = nomad_sim("--scenario", "helpers", "--speed", "10")
+    log = tmp_path / "run.jsonl"
+    try:
+        run = subprocess.run(
+            [*MISSIONCTL, "run", "--robot", "nomad", "--port", port, "--map", str(ROOT / "maps" / "office.yaml"),
+             "--speed", "10", "--log", str(log), str(ROOT / "missions" / "fax_delivery.cdl")],
+            stdin=sim.stdout, capture_output=True, text=True, timeout=150, cwd=ROOT)
+    finally:
+        stop(sim)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert "outcome delivered" in run.stdout
+    lines = [json.loads(x) for x in log.read_text().splitlines()]
+    assert [x["name"] for x in lines if x["type"] == "outcome"] == ["delivered"]
+
+
+def _patrol(tmp_path: Path, port: str, *extra: str) -> subprocess.Popen:
+    (tmp_path / "patrol.cdl").write_text(WANDER)
+    return subprocess.Popen(
+        [*MISSIONCTL, "run", "--robot", "nomad", "--port", port, "--map", str(DATA / "two_rooms.yaml"),
+         "--log", str(tmp_path / "run.jsonl"), *extra, str(tmp_path / "patrol.cdl")],
+        stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+
+
+def test_a_robot_that_dies_mid_run_stops_the_mission_with_exit_3_and_the_log_intact(tmp_path):
+    sim, port = nomad_sim("--empty", "--die-after", "2")
+    try:
+        run = _patrol(tmp_path, port)
+        run.wait(timeout=20)
+    finally:
+        stop(sim)
+    err = run.stderr.read()
+    assert run.returncode == 3, err
+    assert "robot failure" in err
+    lines = [json.loads(x) for x in (tmp_path / "run.jsonl").read_text().splitlines()]
+    assert lines and lines[0]["type"] == "start"
+    assert any(x["type"] == "fault" for x in lines)
+
+
+def _wait_until_driving(log: Path, run: subprocess.Popen, timeout: float = 30) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and run.poll() is None:
+        if log.exists() and '"type":"sample"' in log.read_text():
+            time.sleep(0.5)
+            return
+        time.sleep(0.1)
+    raise AssertionError("the run never started driving")
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_sigterm_and_ctrl_c_stop_the_robot(tmp_path, sig):
+    sim, port = nomad_sim("--empty", "--trace")
+    try:
+        run = _patrol(tmp_path, port)
+        _wait_until_driving(tmp_path / "run.jsonl", run)
+        run.send_signal(sig)
+        run.wait(timeout=10)
+    finally:
+        trace = stop(sim)
+    assert run.returncode != 0
+    commands = [line for line in trace.splitlines() if "command" in line]
+    assert commands, trace[-2000:]
+    assert " st" in commands[-1] or commands[-1].rstrip().endswith("st"), commands[-3:]
