@@ -39,7 +39,7 @@ def patrol(floor_map: FloorMap, grid: SegmentGrid, steps: int) -> float:
                            odometry=odometry))
     goals = [(east.x - 1, east.y), (west.x + 1, west.y)]
     leg = 0
-    start = time.perf_counter()
+    start = time.process_time()
     for _ in range(steps):
         p = robot.sense()
         gx, gy = goals[leg]  # steered on the truth: this measures the world, not the robot's navigation
@@ -48,7 +48,7 @@ def patrol(floor_map: FloorMap, grid: SegmentGrid, steps: int) -> float:
             leg = 1 - leg
         robot.drive(dx, dy)
         robot.advance()
-    return steps / (time.perf_counter() - start)
+    return steps / (time.process_time() - start)
 
 
 def main() -> None:

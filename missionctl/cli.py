@@ -9,6 +9,7 @@ so ``missionctl --help`` starts fast.
 from __future__ import annotations
 
 import functools
+import os
 import sys
 from pathlib import Path
 from typing import Any, Callable
@@ -36,6 +37,14 @@ def _reports_errors(fn: Callable[..., Any]) -> Callable[..., Any]:
         except RobotFailure as e:
             click.echo(f"robot failure: {e}", err=True)
             sys.exit(3)
+        except (click.exceptions.Exit, click.ClickException, KeyboardInterrupt, SystemExit):
+            raise
+        except Exception as e:  # a bug of ours, not the user's input: say so briefly
+            if os.environ.get("MISSIONCTL_DEBUG"):
+                raise
+            click.echo(f"missionctl: internal error: {type(e).__name__}: {e}\n"
+                       "(set MISSIONCTL_DEBUG=1 to see the traceback, and please report it)", err=True)
+            sys.exit(70)
 
     return wrapper
 
@@ -114,7 +123,23 @@ def check_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...]) -> N
 @_reports_errors
 def plan_cmd(map_path: Path, start: str, goal: str, as_json: bool, plot: Path | None) -> None:
     """Plan a path between two places of a floor plan."""
-    raise click.UsageError("plan is not implemented yet")
+    import json
+
+    from missionctl.deliberative.maps import load_map
+    from missionctl.deliberative.planner import plan_between, planner_for
+
+    floor_map = load_map(map_path)
+    result = plan_between(floor_map, start, goal)
+    if plot is not None:
+        from missionctl.deliberative.plot import save_plan_plot
+
+        save_plan_plot(plot, planner_for(floor_map), result)
+    if as_json:
+        click.echo(json.dumps(result.to_json()))
+        return
+    click.echo(f"{floor_map.name}: {start} -> {goal}: {result.length:.2f} m through {result.regions} regions")
+    for x, y in result.waypoints:
+        click.echo(f"  {x:8.3f} {y:8.3f}")
 
 
 @main.command("sim")

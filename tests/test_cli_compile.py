@@ -123,3 +123,12 @@ def test_help_does_not_import_the_heavy_modules() -> None:
              "print(sorted(m for m in ('numpy', 'shapely', 'matplotlib', 'lark', 'rich') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=60)
     assert out.stdout.strip() == "[]", out.stdout + out.stderr
+
+
+def test_a_planned_goal_the_map_cannot_reach_is_an_error_at_its_state(tmp_path: Path, office: str) -> None:
+    path = tmp_path / "far.cdl"
+    path.write_text('import "standard.cdl";\nmission M {\n    start state A: GoTo((100 m, 100 m));\n'
+                    "    terminal state B;\n    A -> B when AtGoal((100 m, 100 m));\n}\n")
+    code, out = run("compile", str(path), "--map", office)
+    assert code == 1
+    assert f"{path}:3:5: error: cannot plan state 'A' from 'home' on map 'office'" in out

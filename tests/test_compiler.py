@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import re
+from pathlib import Path
+
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -324,6 +327,8 @@ mission M {
 """)
     assert any(x.startswith("6:5: never taken: the transition from 'A' on line 5 is always true") for x in w)
     assert "6:21: threshold 1.5 lies outside the range of 'm' (0 .. 1)" in w
+    assert any("'m > 1' never holds" in x for x in warnings(MINIMAL.replace("time_in_state > 5 s", "m > 1")
+                                                              .replace("mission", "motivation m = 0.5;\nmission")))
     assert len([x for x in w if "never taken" in x]) == 3
 
 
@@ -345,3 +350,11 @@ def test_a_bare_zero_stands_for_zero_of_any_quantity() -> None:
     f = compile_source(MINIMAL.replace("time_in_state > 5 s", "sound_bearing > 0 and distance_to(home) > 0"))
     assert format_expr(f.transitions[0].condition) == "sound_bearing > 0 and distance_to(home) > 0"
     assert errors(MINIMAL.replace("time_in_state > 5 s", "sound_bearing > 1"))
+
+
+def test_the_example_of_the_language_tour_compiles() -> None:
+    tour = (Path(__file__).resolve().parent.parent / "docs" / "language.md").read_text(encoding="utf-8")
+    example = re.search(r"```\n(import .*?)```", tour, re.S)
+    assert example is not None
+    f = compile_source(example.group(1))
+    assert f.name == "Patrol" and f.warnings == ()

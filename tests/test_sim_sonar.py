@@ -15,7 +15,6 @@ from missionctl.robots.sim.noise import Normals
 from missionctl.robots.sim.sonar import BEARINGS, MAX_RANGE, SonarRing
 from missionctl.robots.sim.world import World
 
-ALL = np.arange(16)
 HALF = math.radians(12.5)
 R = 0.23
 # a 6 x 4 m room: inner faces at x = 0.1 and 5.9, y = 0.1 and 3.9
@@ -47,13 +46,13 @@ def analytic(x: float, y: float, theta: float) -> list[float]:
 @given(st.floats(0.5, 5.5), st.floats(0.5, 3.5), st.floats(-math.pi, math.pi))
 def test_sonar_ranges_in_a_known_room_are_the_cone_models(room_grid, x, y, theta):
     ring = SonarRing(room_grid, None)
-    got = ring.cast(x, y, theta, ALL) - R
+    got = ring.cast(x, y, theta) - R
     assert got == pytest.approx(analytic(x, y, theta), abs=1e-9)
 
 
 def test_sonar_from_the_room_centre(room_grid):
     ring = SonarRing(room_grid, None)
-    ring.fire(3.0, 2.0, 0.0, ALL)
+    ring.fire(3.0, 2.0, 0.0)
     r = ring.ranges
     assert r[0] == pytest.approx(2.9 - R)  # straight at the east wall
     assert r[4] == pytest.approx(1.9 - R)  # north
@@ -63,9 +62,9 @@ def test_sonar_from_the_room_centre(room_grid):
 def test_nothing_beyond_range_and_people_are_seen():
     hall = map_from_dict({"walls": [{"points": [[0, 0], [20, 0], [20, 8], [0, 8], [0, 0]], "thickness": 0.2}]})
     ring = SonarRing(grid_for(hall), None)
-    ring.fire(1.0, 4.0, 0.0, ALL)
+    ring.fire(1.0, 4.0, 0.0)
     assert ring.ranges[0] == math.inf and ring.ranges[8] == pytest.approx(0.9 - R)
-    ring.fire(1.0, 4.0, 0.0, ALL, people=[(4.0, 4.0, 0.25)])
+    ring.fire(1.0, 4.0, 0.0, people=[(4.0, 4.0, 0.25)])
     assert ring.ranges[0] == pytest.approx(3.0 - 0.25 - R)
     assert ring.ranges[4] == pytest.approx(3.9 - R)  # the person is not in the side cones
 
@@ -73,9 +72,9 @@ def test_nothing_beyond_range_and_people_are_seen():
 def test_noise_is_one_percent_and_echoes_are_sometimes_missed(room_grid):
     ring = SonarRing(room_grid, Normals(np.random.default_rng(3)))
     readings = []
-    for _ in range(3000):
-        ring.fire(3.0, 2.0, 0.0, np.array([0]))
-        readings.append(ring.ranges[0])
+    for _ in range(200):
+        ring.fire(3.0, 2.0, 0.0)
+        readings += ring.ranges[[0, 8]].tolist()  # both 2.67 m from a wall
     a = np.array(readings)
     hit = a[np.isfinite(a)]
     assert 0.01 < 1 - len(hit) / len(a) < 0.03  # 2 % missed
@@ -97,7 +96,7 @@ def test_the_grid_prefilter_gives_the_brute_force_answer():
         if shapely.distance(fm.solid, shapely.Point(x, y)) < 0.25:
             continue
         th = rng.uniform(-math.pi, math.pi)
-        a, b = fast.cast(x, y, th, ALL), slow.cast(x, y, th, ALL)
+        a, b = fast.cast(x, y, th), slow.cast(x, y, th)
         b[b > MAX_RANGE + R] = math.inf
         a[a > MAX_RANGE + R] = math.inf
         assert a == pytest.approx(b, abs=1e-9)
@@ -105,12 +104,17 @@ def test_the_grid_prefilter_gives_the_brute_force_answer():
         checked += 1
 
 
-def test_ring_fires_four_sonars_per_tick_and_all_at_start(room_grid):
+def test_the_ring_fires_every_sonar_period_and_at_start():
     world = World(map_from_dict(ROOM), (3.0, 2.0, 0.7), noise=False)
     before = world.sonar()
     assert all(math.isfinite(r) for r in before)
-    for group in ({0, 4, 8, 12}, {1, 5, 9, 13}, {2, 6, 10, 14}, {3, 7, 11, 15}):
-        world.step(0.1, 0.5, 0.0)  # moving: the group that fired reads new ranges, the others keep theirs
-        after = world.sonar()
-        assert {i for i, (a, b) in enumerate(zip(before, after)) if a != b} == group
-        before = after
+    changed = []
+    for _ in range(8):
+        world.step(0.1, 0.5, 0.0)  # moving: new ranges only when the ring fires
+        changed.append(world.sonar() != before)
+        before = world.sonar()
+    assert changed == [False, False, False, True] * 2
+    every_step = World(map_from_dict(ROOM), (3.0, 2.0, 0.7), noise=False, sonar_period=0.0)
+    before = every_step.sonar()
+    every_step.step(0.1, 0.5, 0.0)
+    assert every_step.sonar() != before

@@ -65,20 +65,27 @@ def planned_legs(fsa: FSA, floor_map: Any, start: str = "home") -> dict[str, lis
     planner = planner_for(floor_map)
     origin = (floor_map.places[start].x, floor_map.places[start].y)
     legs: dict[str, list[tuple[float, float]]] = {}
+    problems: list[Diagnostic] = []
     for state in fsa.states:
         goal = state.behavior.planned_goal
-        xy: Any = None
-        if isinstance(goal, ast.Name) and goal.id in floor_map.places:
-            xy = (floor_map.places[goal.id].x, floor_map.places[goal.id].y)
-        elif isinstance(goal, ast.Call) and goal.func in ("door", "outside") and isinstance(goal.args[0], ast.Name):
-            room = goal.args[0].id
-            xy = planner.door(room) if goal.func == "door" else planner.outside(room, const_value(goal.args[1]))
-        elif isinstance(goal, ast.PointLit):
-            x, y = const_value(goal.x), const_value(goal.y)
-            xy = (x, y) if x is not None and y is not None else None
-        if xy is not None:
-            plan = planner.plan(origin, tuple(xy))
-            legs[state.name] = [tuple(w) for w in plan.waypoints]
+        try:
+            xy: Any = None
+            if isinstance(goal, ast.Name) and goal.id in floor_map.places:
+                xy = (floor_map.places[goal.id].x, floor_map.places[goal.id].y)
+            elif isinstance(goal, ast.Call) and goal.func in ("door", "outside") and isinstance(goal.args[0], ast.Name):
+                room = goal.args[0].id
+                xy = planner.door(room) if goal.func == "door" else planner.outside(room, const_value(goal.args[1]))
+            elif isinstance(goal, ast.PointLit):
+                x, y = const_value(goal.x), const_value(goal.y)
+                xy = (x, y) if x is not None and y is not None else None
+            if xy is not None:
+                legs[state.name] = [tuple(w) for w in planner.plan(origin, tuple(xy)).waypoints]
+        except BadInput as e:
+            problems += [Diagnostic(f"cannot plan state '{state.name}' from '{start}' on map "
+                                    f"'{floor_map.name}': {d.message}", state.span, hint=d.hint)
+                         for d in e.diagnostics]
+    if problems:
+        raise BadInput(problems)
     return legs
 
 

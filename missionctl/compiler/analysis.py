@@ -671,13 +671,19 @@ class _Checker:
         return None
 
     def threshold(self, e: ast.Binary) -> None:
-        """Warn about a motivation compared with a constant it can never reach."""
-        for m, c in ((e.left, e.right), (e.right, e.left)):
+        """Warn about a motivation compared with a constant it can never reach (or only just: ``m > 1``)."""
+        flipped = {"<": ">", ">": "<", "<=": ">=", ">=": "<=", "==": "==", "!=": "!="}
+        for m, c, op in ((e.left, e.right, e.op), (e.right, e.left, flipped[e.op])):
             if isinstance(m, ast.Name) and m.id in self.a.motivations:
                 v = const_value(c)
+                if not isinstance(v, (int, float)) or isinstance(v, bool):
+                    continue
                 _, _, lo, hi = self.a.motivations[m.id]
-                if isinstance(v, (int, float)) and not isinstance(v, bool) and not lo <= v <= hi:
+                if not lo <= v <= hi:
                     self.warn(f"threshold {_fmt(v)} lies outside the range of '{m.id}' ({_fmt(lo)} .. {_fmt(hi)})",
+                              c.span)
+                elif (op == ">" and v == hi) or (op == "<" and v == lo):
+                    self.warn(f"'{m.id} {op} {_fmt(v)}' never holds: '{m.id}' is clamped to {_fmt(lo)} .. {_fmt(hi)}",
                               c.span)
 
     def _is_param(self, e: ast.Expr, scope: dict[str, ParamInfo] | None) -> bool:

@@ -43,7 +43,8 @@ def to_dict(fsa: FSA, legs: Legs | None = None) -> dict[str, Any]:
                          "line": t.span.line if t.span else None} for t in fsa.transitions],
         "exceptions": [{"name": x.name, "when": format_expr(x.condition), "during": list(x.during),
                         "strategy": x.strategy, "target": x.target, "actions": _acts(x.actions),
-                        "consumes": [list(c) for c in x.consumes]} for x in fsa.exceptions],
+                        "consumes": [list(c) for c in x.consumes], "line": x.span.line if x.span else None}
+                       for x in fsa.exceptions],
         "places": list(fsa.places),
         "outcomes": list(fsa.outcomes),
         "warnings": [{"message": w.message, "line": w.span.line if w.span else None,
@@ -58,9 +59,11 @@ def to_json(fsa: FSA, legs: Legs | None = None) -> str:
 def _state(s: State, legs: Legs | None) -> dict[str, Any]:
     out: dict[str, Any] = {
         "name": s.name, "start": s.start, "terminal": s.terminal, "assemblage": s.behavior.text,
+        "line": s.span.line if s.span else None,
         "schemas": [{"name": x.name, "args": {k: format_expr(v) for k, v in x.args}, "weight": format_expr(x.weight)}
                     for x in s.behavior.schemas],
         "planned_goal": format_expr(s.behavior.planned_goal) if s.behavior.planned_goal is not None else None,
+        "leg_tolerance": s.behavior.leg_tolerance,
         "on_enter": _acts(s.on_enter), "on_exit": _acts(s.on_exit),
         "every": [{"period": p, "actions": _acts(a)} for p, a in s.every],
         "reactions": [{"label": r.label, "when": format_expr(r.condition), "actions": _acts(r.actions)}

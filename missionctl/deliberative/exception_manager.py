@@ -40,6 +40,7 @@ class ExceptionManager:
     def __init__(self, planner: Any | None = None) -> None:
         self.planner = planner
         self.record: list[tuple[float, str, str]] = []  # (t, exception, state)
+        self._free: Any = None
 
     def repair(self, t: float, rule: ExceptionRule, state: str) -> Repair:
         """Record the exception and choose its repair."""
@@ -49,6 +50,19 @@ class ExceptionManager:
         if rule.strategy == "replan":
             return Repair(replan=True)
         return Repair(state=rule.target)
+
+    def sees(self, a: Point, b: Point) -> bool:
+        """Whether the straight line from ``a`` to ``b`` stays in free configuration space."""
+        if self.planner is None:
+            return True
+        if self._free is None:
+            import shapely
+
+            self._free = self.planner.free_space
+            shapely.prepare(self._free)
+        from shapely import LineString
+
+        return bool(self._free.covers(LineString([a, b])))
 
     def plan(self, start: Point, goal: Point) -> tuple[list[Point], str | None]:
         """Waypoints from ``start`` to ``goal`` (start excluded), and why planning failed if it did.

@@ -196,6 +196,12 @@ class _Reader:
         self.path = path
         self.errors: list[Diagnostic] = []
         self.scale = 1.0
+        self.unit = "m"
+
+    def at(self, x: float, y: float) -> str:
+        """A point (m) as the file wrote it, in the file's units."""
+        unit = "" if self.unit == "m" else f" {self.unit}"
+        return f"({round(x / self.scale, 6):g}, {round(y / self.scale, 6):g}){unit}"
 
     def error(self, message: str, span: Span | None, hint: str | None = None) -> None:
         self.errors.append(Diagnostic(message, span, hint=hint))
@@ -270,7 +276,7 @@ class _Reader:
         poly = Polygon(pts)
         if not poly.is_valid or poly.area <= 0:
             reason = shapely.is_valid_reason(poly)
-            where = _reason_location(reason)
+            where = _reason_location(reason, self)
             detail = f"crosses itself near {where}" if "Self-intersection" in reason else f"is not a simple polygon ({reason})"
             if poly.area <= 0 and poly.is_valid:
                 detail = "has no area"
@@ -295,7 +301,7 @@ class _Reader:
         if "units" in top:
             uv = top["units"][1]
             if uv.data in MAP_UNITS:
-                self.scale = UNITS[uv.data][1]
+                self.scale, self.unit = UNITS[uv.data][1], uv.data
             else:
                 self.error(f"unknown length unit {uv.describe()}", uv.span,
                            did_you_mean(str(uv.data), MAP_UNITS) or f"units: {', '.join(MAP_UNITS)}")
@@ -402,19 +408,18 @@ class _Reader:
                 d = boundary.distance(Point(end))
                 if d > DOOR_TOLERANCE:
                     self.error(f"the door of room '{name}' is not on the room's outline: "
-                               f"({end[0]:g}, {end[1]:g}) is {d:.2f} m from it", span)
+                               f"{self.at(*end)} is {d:.2f} m from it", span)
                     break
             else:
                 mid = ((room.door[0][0] + room.door[1][0]) / 2, (room.door[0][1] + room.door[1][1]) / 2)
                 if solid.contains(Point(mid)):
-                    self.error(f"the door of room '{name}' is walled up: there is no opening at "
-                               f"({mid[0]:.2f}, {mid[1]:.2f})", span)
+                    self.error(f"the door of room '{name}' is walled up: there is no opening at {self.at(*mid)}", span)
         for name, (place, span) in places.items():
             pt = Point(place.x, place.y)
             if not solid.intersects(pt):
                 continue
             what = "a wall" if any(w.intersects(pt) for w, _ in walls) else "an obstacle"
-            self.error(f"place '{name}' at ({place.x:g}, {place.y:g}) is inside {what}", span)
+            self.error(f"place '{name}' at {self.at(place.x, place.y)} is inside {what}", span)
 
 
 def _thicken(points: list[tuple[float, float]], thickness: float) -> Polygon:
@@ -424,12 +429,12 @@ def _thicken(points: list[tuple[float, float]], thickness: float) -> Polygon:
     return LineString(points).buffer(thickness / 2, cap_style="flat", join_style="mitre")
 
 
-def _reason_location(reason: str) -> str:
-    """The point in shapely's validity reason ("Self-intersection[3 4]") as "(3, 4)"."""
+def _reason_location(reason: str, reader: _Reader) -> str:
+    """The point in shapely's validity reason ("Self-intersection[3 4]"), in the file's units."""
     if "[" in reason and "]" in reason:
         inner = reason[reason.index("[") + 1: reason.index("]")].split()
         try:
-            return "(" + ", ".join(f"{float(c):g}" for c in inner[:2]) + ")"
-        except ValueError:
+            return reader.at(float(inner[0]), float(inner[1]))
+        except (ValueError, IndexError):
             pass
     return "an unknown point"

@@ -40,6 +40,10 @@ ROBOT_RADIUS = 0.23
 CLEARANCE = 0.10
 
 
+_K = 3  # graph nodes per portal crossing: one end, the mid-point, the other end
+_GOAL = -2  # the A* state of having reached the goal
+
+
 class PlanningError(BadInput):
     """No plan: which end (``start``/``goal``, or None) is the problem, and where it is."""
 
@@ -78,25 +82,31 @@ class Planner:
         self._build_graph()
 
     def _build_graph(self) -> None:
-        """A* states: (portal, side). State 2p enters region b of portal p, 2p+1 enters region a."""
+        """The region graph, as A* states: a portal crossed one way, at its mid-point or one of its ends.
+
+        Crossing c = 2p enters region b of portal p, 2p + 1 enters region a. The mid-points are
+        MissionLab's nodes; the ends are added because shortest paths bend at exactly those
+        corners, so edge costs between ends are honest and A* picks the right way round an
+        obstacle where mid-points alone would mislead it (seen on random maps: 14 % too long).
+        Every edge joins two points of one convex region, so it is a straight line in free space.
+        """
         d = self.decomposition
         vx = d.vertices
-        self._mid = []
-        for p, (a, b, u, v) in enumerate(d.portals):
-            self._mid.append(((vx[u][0] + vx[v][0]) / 2, (vx[u][1] + vx[v][1]) / 2))
-        self._entered = []  # the region a state is in
-        for a, b, _, _ in d.portals:
+        self.nodes: list[XY] = []  # MissionLab's graph nodes: the portals' mid-points, in portal order
+        self._xy: list[XY] = []  # the point of each state
+        self._entered: list[int] = []  # the region each crossing enters
+        for a, b, u, v in d.portals:
+            mid = ((vx[u][0] + vx[v][0]) / 2, (vx[u][1] + vx[v][1]) / 2)
+            self.nodes.append(mid)
+            self._xy += [vx[u], mid, vx[v]] * 2
             self._entered += [b, a]
         self._next: list[list[tuple[int, float]]] = []
-        for s, r in enumerate(self._entered):
-            p = s // 2
-            mx, my = self._mid[p]
-            out = []
-            for q in d.region_portals[r]:
-                if q != p:
-                    nx, ny = self._mid[q]
-                    out.append((2 * q + (0 if d.portals[q][0] == r else 1), math.hypot(nx - mx, ny - my)))
-            self._next.append(out)
+        for c, r in enumerate(self._entered):
+            outs = [2 * q + (0 if d.portals[q][0] == r else 1) for q in d.region_portals[r] if q != c // 2]
+            for k in range(_K):
+                x, y = self._xy[c * _K + k]
+                self._next.append([(t, math.hypot(self._xy[t][0] - x, self._xy[t][1] - y))
+                                   for o in outs for t in range(o * _K, o * _K + _K)])
 
     # -- queries -------------------------------------------------------------------------------
 
@@ -174,42 +184,41 @@ class Planner:
         return region, (snapped.x, snapped.y)
 
     def _search(self, start: XY, s_region: int, goal: XY, g_region: int) -> list[int]:
-        """A* over portal mid-points, Euclidean heuristic; the states crossed, in order."""
+        """A* over the region graph with the Euclidean heuristic; the crossings of the best chain, in order."""
         d = self.decomposition
-        mid, entered, nxt = self._mid, self._entered, self._next
+        xy, entered, nxt = self._xy, self._entered, self._next
         gx, gy = goal
         hypot = math.hypot
         best: dict[int, float] = {}
         parent: dict[int, int] = {}
         heap: list[tuple[float, float, int, int]] = []
         for q in d.region_portals[s_region]:
-            s = 2 * q + (0 if d.portals[q][0] == s_region else 1)
-            mx, my = mid[q]
-            g = hypot(mx - start[0], my - start[1])
-            if g < best.get(s, math.inf):
+            c = 2 * q + (0 if d.portals[q][0] == s_region else 1)
+            for s in range(c * _K, c * _K + _K):
+                x, y = xy[s]
+                g = hypot(x - start[0], y - start[1])
                 best[s] = g
-                heapq.heappush(heap, (g + hypot(mx - gx, my - gy), g, s, -1))
-        GOAL = -2
+                heapq.heappush(heap, (g + hypot(x - gx, y - gy), g, s, -1))
         while heap:
-            f, g, s, came = heapq.heappop(heap)
-            if s == GOAL:
+            _, g, s, came = heapq.heappop(heap)
+            if s == _GOAL:
                 chain = []
-                s = came
-                while s != -1:
-                    chain.append(s)
-                    s = parent[s]
+                while came != -1:
+                    chain.append(came // _K)
+                    came = parent[came]
                 return chain[::-1]
-            if s in parent or g > best.get(s, math.inf):
+            if s in parent or g > best[s]:
                 continue
             parent[s] = came
-            mx, my = mid[s // 2]
-            if entered[s] == g_region:
-                heapq.heappush(heap, (g + hypot(mx - gx, my - gy), g + hypot(mx - gx, my - gy), GOAL, s))
+            x, y = xy[s]
+            if entered[s // _K] == g_region:
+                h = hypot(x - gx, y - gy)
+                heapq.heappush(heap, (g + h, g + h, _GOAL, s))
             for t, w in nxt[s]:
                 gt = g + w
-                if t not in parent and gt < best.get(t, math.inf):
+                if gt < best.get(t, math.inf):
                     best[t] = gt
-                    tx, ty = mid[t // 2]
+                    tx, ty = xy[t]
                     heapq.heappush(heap, (gt + hypot(tx - gx, ty - gy), gt, t, s))
         raise AssertionError("regions of one component are connected")  # the component check comes first
 
@@ -258,6 +267,20 @@ def _funnel(portals: list[tuple[XY, XY]]) -> list[XY]:
     if path[-1] != goal:
         path.append(goal)
     return path
+
+
+def plan_between(floor_map: FloorMap, start: str, goal: str, **kw: float) -> Plan:
+    """Plan between two places given as names or ``"x,y"``; errors name the place as the user wrote it."""
+    a, b = floor_map.point(start), floor_map.point(goal)
+    try:
+        return planner_for(floor_map, **kw).plan(a, b)
+    except PlanningError as e:
+        written = {"start": start, "goal": goal}.get(e.end or "")
+        if written is None or written not in floor_map.places:
+            raise
+        d = e.diagnostics[0]
+        raise PlanningError(d.message.replace(f"{e.end} (", f"{e.end} '{written}' (", 1), e.end, e.point,
+                            d.hint) from None
 
 
 _PLANNERS: "weakref.WeakKeyDictionary[FloorMap, dict[tuple, Planner]]" = weakref.WeakKeyDictionary()

@@ -16,6 +16,7 @@ from typing import Any, Callable
 
 from missionctl.compiler import fsa as F
 from missionctl.deliberative.exception_manager import ExceptionManager, Repair
+from missionctl.diagnostics import BadInput, Diagnostic
 from missionctl.executive.events import EventStream
 from missionctl.executive.expressions import Evaluator, compile_expr
 from missionctl.executive.legs import Legs
@@ -39,8 +40,11 @@ SAMPLE_PERIOD = 1.0
 SONAR_MAX = 6.4
 
 
-class MissionError(Exception):
+class MissionError(BadInput):
     """The mission asked for something the world cannot answer (e.g. a place not on the map)."""
+
+    def __init__(self, message: str) -> None:
+        super().__init__(Diagnostic(message))
 
 
 class Context:
@@ -395,7 +399,7 @@ class Executive:
     def _drive(self, p: Percepts) -> None:
         C = self.C
         if self.legs is not None:
-            if self.legs.follow(C.x, C.y):
+            if self.legs.follow(C.x, C.y, self.deliberative.sees):
                 C.waypoint = self.legs.waypoint
             self.monitor.observe(p.t, self.legs.remaining(C.x, C.y))
         if self._localizing:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Callable
 
 Point = tuple[float, float]
 
@@ -37,12 +38,24 @@ class Legs:
     def goal(self) -> Point:
         return self.waypoints[-1]
 
-    def follow(self, x: float, y: float) -> bool:
-        """Move on to the next leg if this one's waypoint is reached; True if the leg changed."""
-        if self.leg < len(self.waypoints) - 1 and math.hypot(self.waypoint[0] - x, self.waypoint[1] - y) <= self.tolerance:
-            self.leg += 1
-            return True
-        return False
+    def follow(self, x: float, y: float, sees: Callable[[Point, Point], bool] | None = None) -> bool:
+        """Move on to the next leg once this one's AtGoal fires; True if the leg changed.
+
+        A waypoint is usually a corner the path bends round; from 0.5 m short of
+        it the straight line to the next one can cut through the wall. So when
+        ``sees`` (free line of sight in configuration space) is given, the robot
+        keeps closing on the corner until it sees the next waypoint, or is
+        within a quarter of the tolerance.
+        """
+        if self.leg >= len(self.waypoints) - 1:
+            return False
+        d = math.hypot(self.waypoint[0] - x, self.waypoint[1] - y)
+        if d > self.tolerance:
+            return False
+        if sees is not None and d > self.tolerance / 4 and not sees((x, y), self.waypoints[self.leg + 1]):
+            return False
+        self.leg += 1
+        return True
 
     def remaining(self, x: float, y: float) -> float:
         """Distance still to go along the plan."""

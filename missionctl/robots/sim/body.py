@@ -64,11 +64,12 @@ class SynchroBody:
     def step(self, dt: float, trans_v: float, turn_rate: float,
              clearance: Callable[[float, float], float]) -> tuple[float, float]:
         """Drive for ``dt`` seconds toward the commanded velocities; return (distance, turn) actually made."""
+        if dt <= MAX_SUBSTEP:
+            return self._substep(dt, trans_v, turn_rate, clearance)
         moved = turned = 0.0
-        n = max(1, math.ceil(dt / MAX_SUBSTEP - 1e-9))
-        h = dt / n
+        n = math.ceil(dt / MAX_SUBSTEP - 1e-9)
         for _ in range(n):
-            ds, dth = self._substep(h, trans_v, turn_rate, clearance)
+            ds, dth = self._substep(dt / n, trans_v, turn_rate, clearance)
             moved += ds
             turned += dth
         return moved, turned

@@ -37,8 +37,8 @@ _GRIDS: "weakref.WeakKeyDictionary[FloorMap, SegmentGrid]" = weakref.WeakKeyDict
 class CellSegments:
     """The front-facing edges of one cell, as flat arrays (start A, unit direction e, left normal n, length)."""
 
-    __slots__ = ("ax", "ay", "bx", "by", "ex", "ey", "nx", "ny", "length", "normal_offset", "along_offset", "psi",
-                 "proj", "size")
+    __slots__ = ("ax", "ay", "bx", "by", "ex", "ey", "nx", "ny", "length", "normal_offset", "along_offset",
+                 "end_offsets", "psi", "proj", "size")
 
     def __init__(self, segs: np.ndarray):
         self.size = len(segs)
@@ -53,8 +53,10 @@ class CellSegments:
         self.along_offset = ex * ax + ey * ay
         #: direction from the robot to the foot of its perpendicular on the edge's line (that is, -n)
         self.psi = np.arctan2(-ny, -nx)
-        #: one matrix product gives n . P and e . P for all edges
-        self.proj = np.vstack([np.concatenate([nx, ex]), np.concatenate([ny, ey])])
+        #: e . (A - P) and e . (B - P) = end_offsets - e . P, as a (2, K) array
+        self.end_offsets = np.vstack([self.along_offset, self.along_offset + length])
+        #: one matrix product gives n . P, then e . P twice (for both ends), for all edges
+        self.proj = np.vstack([np.concatenate([nx, ex, ex]), np.concatenate([ny, ey, ey])])
 
 
 class SegmentGrid:
@@ -152,7 +154,7 @@ def nearest(segs: CellSegments, x: float, y: float) -> tuple[float, float, float
     if k == 0:
         return math.inf, x, y
     g = np.array((x, y)) @ segs.proj
-    along = g[k:] - segs.along_offset  # (P - A) . e
+    along = g[k:2 * k] - segs.along_offset  # (P - A) . e
     beyond = np.maximum(np.maximum(-along, along - segs.length), 0.0)
     dist = np.hypot(g[:k] - segs.normal_offset, beyond)
     i = int(dist.argmin())

@@ -43,7 +43,7 @@ class SimRobot(Robot):
             source = (bx + heard.distance * math.cos(bth + bearing), by + heard.distance * math.sin(bth + bearing))
         return Percepts(
             t=w.t, clock=(self._clock + w.t) % _DAY, pose=(bx, by, bth), sonar=w.sonar(),
-            bumped=any(w.bumpers()), sound_level=level, sound_bearing=bearing, sound_source=source,
+            bumped=w.bumped(), sound_level=level, sound_bearing=bearing, sound_source=source,
             nearest_person=w.nearest_person(), events=w.pop_events(), localizing=w.localizing,
             true_pose=w.true_pose)
 

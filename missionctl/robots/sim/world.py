@@ -10,8 +10,8 @@ odometry, presence, hearing, operator), so that how often one part is asked
 does not change another's draws: the same seed and the same calls give the
 same run, bit for bit.
 
-The sonar ring fires like the real one, a few transducers at a time (see
-``sonar_period``); the readings a caller sees are each transducer's latest.
+The sonar ring fires every ``sonar_period`` (0.4 s), not every step; the
+readings a caller sees are the latest firing's.
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ from missionctl.robots.sim.grid import SegmentGrid, grid_for, nearest
 from missionctl.robots.sim.noise import Normals
 from missionctl.robots.sim.odometry import Odometry, OdometryModel
 from missionctl.robots.sim.people import Person, Walker
-from missionctl.robots.sim.sonar import COUNT, SonarRing
+from missionctl.robots.sim.sonar import SonarRing
 from missionctl.robots.sim.sounds import Sound
 
 if TYPE_CHECKING:
@@ -38,11 +38,12 @@ if TYPE_CHECKING:
 Pose = tuple[float, float, float]
 Point = tuple[float, float]
 
-#: a full ring every 0.4 s, four transducers 90 deg apart at a time (see docs/simulator.md)
+#: the sonar ring fires every 0.4 s (see docs/simulator.md for why)
 SONAR_PERIOD = 0.4
-SONAR_GROUPS = 4
 #: how far (m) the robot notices a person it has a line of sight to (its camera's useful range)
 PERSON_SENSING = 5.0
+#: how far (m, robot and person together) either may move before their line of sight is checked again
+SIGHT_RECHECK = 0.2
 #: the operator's delay and error when telling the robot where it is (``localization: operator``)
 LOCALIZATION_DELAY = 5.0
 LOCALIZATION_SIGMA = 0.05  # m, each axis
@@ -91,6 +92,7 @@ class World:
         #: the people who turned up (each scenario person is there with probability ``present``)
         self.people = [Walker(p) for p, u in zip(people, drawn) if u < p.present]
         self._by_name = {w.spec.name: w for w in self.people}
+        self._sight: dict[str, tuple[float, float, float, float, bool]] = {}
         self.sounds = tuple(sounds)
         self._events = sorted(events, key=lambda e: e.at)
         self._next_event = 0
@@ -107,13 +109,10 @@ class World:
         if self._clearance(start[0], start[1]) < 0.0:
             raise ValueError(f"the robot's start ({start[0]:.2f}, {start[1]:.2f}) overlaps a wall, "
                              "an obstacle or a person")
-        # the ring: a full sweep at t = 0, then groups in turn
-        self._sonar_interval = sonar_period / SONAR_GROUPS if sonar_period > 0 else 0.0
-        self._groups = ([np.arange(g, COUNT, SONAR_GROUPS) for g in range(SONAR_GROUPS)]
-                        if sonar_period > 0 else [np.arange(COUNT)])
-        self._group = 0
-        self._next_fire = self._sonar_interval
-        self.ring.fire(*start, np.arange(COUNT), self._people_circles())
+        # the ring fires at t = 0, then every sonar_period (every step if 0)
+        self._sonar_period = sonar_period
+        self._next_fire = sonar_period
+        self.ring.fire(*start, self._people_circles())
 
     # -- what the world looks like ----------------------------------------------------------------
 
@@ -133,6 +132,15 @@ class World:
     def sonar(self) -> tuple[float, ...]:
         """The 16 latest sonar ranges (m from the transducer face; inf = no echo), sonar i at i * 22.5 deg."""
         return tuple(self.ring.ranges.tolist())
+
+    def bumped(self) -> bool:
+        """Whether any bumper is pressed (the cheap question, asked every tick)."""
+        x, y, _ = self.body.pose
+        touch = self.body.radius + BUMPER_TRAVEL
+        if self._known_clear - math.hypot(x - self._known_x, y - self._known_y) > touch and all(
+                math.hypot(w.x - x, w.y - y) - w.spec.radius > touch for w in self.people):
+            return False
+        return any(self.bumpers())
 
     def bumpers(self) -> tuple[bool, ...]:
         """The 20 bumpers, bumper i centred on bearing i * 18 deg of the robot frame."""
@@ -156,15 +164,13 @@ class World:
     def nearest_person(self) -> float:
         """Centre-to-centre distance to the nearest person in sight within ``PERSON_SENSING``, else inf."""
         x, y, _ = self.body.pose
-        best = math.inf
-        for w in sorted(self.people, key=lambda p: math.hypot(p.x - x, p.y - y)):
-            d = math.hypot(w.x - x, w.y - y)
+        near = sorted((math.hypot(w.x - x, w.y - y), i) for i, w in enumerate(self.people))
+        for d, i in near:
             if d > PERSON_SENSING:
                 break
-            if self.grid.entries(x, y, w.x, w.y) == 0:
-                best = d
-                break
-        return best
+            if self._in_sight(self.people[i], x, y):
+                return d
+        return math.inf
 
     def hearing(self) -> Hearing | None:
         """The loudest sound at the robot right now, or None in silence."""
@@ -200,19 +206,18 @@ class World:
         self.odometry.update(ds, dth)
         x, y, th = self.body.pose
         r = self.body.radius
+        self.t = t = round(self.t + dt, 9)  # so that ten 0.1 s ticks make exactly 1 s
         for w in self.people:
             w.walk(dt, x, y, r)
-        self.t = round(self.t + dt, 9)  # so that ten 0.1 s ticks make exactly 1 s
-        if self.t >= self._next_fire:
-            circles = self._people_circles()
-            while self.t >= self._next_fire:
-                self.ring.fire(x, y, th, self._groups[self._group], circles)
-                self._group = (self._group + 1) % len(self._groups)
-                self._next_fire += self._sonar_interval if self._sonar_interval > 0 else dt
-        for w in self.people:
-            if w.asked_at is not None and self.t >= w.asked_at + w.spec.response:
+            if w.asked_at is not None and t >= w.asked_at + w.spec.response:
                 self._answer(w)
-        if self._localize_due is not None and self.t >= self._localize_due:
+        if t >= self._next_fire:
+            self.ring.fire(x, y, th, self._people_circles())
+            if self._sonar_period == 0.0:
+                self._next_fire = t
+            while self._next_fire <= t and self._sonar_period > 0.0:
+                self._next_fire = round(self._next_fire + self._sonar_period, 9)
+        if self._localize_due is not None and t >= self._localize_due:
             self._operator_localizes()
 
     def hear(self, text: str) -> None:
@@ -226,12 +231,16 @@ class World:
 
     def pop_events(self) -> list[OperatorEvent]:
         """Operator events that arrived since the last call (scenario events and people's button presses)."""
+        events, i = self._events, self._next_event
+        if not self._pressed and (i >= len(events) or events[i].at > self.t + 1e-9):
+            return []
         out = self._pressed
         self._pressed = []
-        while self._next_event < len(self._events) and self._events[self._next_event].at <= self.t + 1e-9:
-            e = self._events[self._next_event]
+        while i < len(events) and events[i].at <= self.t + 1e-9:
+            e = events[i]
             out.append(OperatorEvent(e.kind, e.name, e.at, e.place))
-            self._next_event += 1
+            i += 1
+        self._next_event = i
         out.sort(key=lambda e: e.t)
         return out
 
@@ -258,6 +267,16 @@ class World:
 
     def _people_circles(self) -> list[tuple[float, float, float]]:
         return [(w.x, w.y, w.spec.radius) for w in self.people]
+
+    def _in_sight(self, w: Walker, x: float, y: float) -> bool:
+        """Line of sight to a person, re-checked only when one of the two has moved ``SIGHT_RECHECK``."""
+        seen = self._sight.get(w.spec.name)
+        if seen is not None and (abs(seen[0] - x) + abs(seen[1] - y) + abs(seen[2] - w.x) + abs(seen[3] - w.y)
+                                 < SIGHT_RECHECK):
+            return seen[4]
+        visible = self.grid.entries(x, y, w.x, w.y) == 0
+        self._sight[w.spec.name] = (x, y, w.x, w.y, visible)
+        return visible
 
     def _within_earshot(self, w: Walker, x: float, y: float) -> bool:
         return (math.hypot(w.x - x, w.y - y) <= w.spec.earshot

@@ -1,0 +1,76 @@
+"""A plan drawn as the paper's Fig. 3: walls, grown obstacles, convex regions, the region graph, the path.
+
+Only the CLI and reports import this (matplotlib is heavy).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import shapely  # noqa: E402
+from matplotlib.axes import Axes  # noqa: E402
+from matplotlib.patches import PathPatch  # noqa: E402
+from matplotlib.path import Path as MplPath  # noqa: E402
+
+from missionctl.deliberative.planner import Plan, Planner  # noqa: E402
+
+
+def draw_plan(ax: Axes, planner: Planner, plan: Plan | None = None, labels: bool = True) -> None:
+    """Draw the planner's map, C-space, regions and graph (and a plan) into ``ax``."""
+    fm, d = planner.floor_map, planner.decomposition
+    _fill(ax, planner.grown, color="#f4c7a1", zorder=1)
+    _fill(ax, fm.solid, color="#333333", zorder=3)
+    for r in range(len(d.regions)):
+        xs, ys = zip(*(d.polygon(r) + d.polygon(r)[:1]))
+        ax.plot(xs, ys, color="#9db8d9", lw=0.4, zorder=2)
+    for r, ports in enumerate(d.region_portals):
+        mids = [planner.nodes[p] for p in ports]
+        for i, (x0, y0) in enumerate(mids):
+            for x1, y1 in mids[i + 1:]:
+                ax.plot([x0, x1], [y0, y1], color="#7fbf7f", lw=0.3, zorder=2)
+    if planner.nodes:
+        mx, my = zip(*planner.nodes)
+        ax.scatter(mx, my, s=2, color="#2e8b57", zorder=4)
+    if labels:
+        for p in fm.places.values():
+            ax.annotate(p.name, (p.x, p.y), fontsize=4, color="#555555", ha="center", va="bottom", zorder=5)
+    if plan is not None:
+        xs, ys = zip(*plan.waypoints)
+        ax.plot(xs, ys, color="#d62728", lw=1.6, zorder=6)
+        ax.scatter(xs[1:-1], ys[1:-1], s=8, color="#d62728", zorder=7)
+        ax.annotate("Start", plan.waypoints[0], fontsize=7, weight="bold", zorder=8)
+        ax.annotate("End", plan.waypoints[-1], fontsize=7, weight="bold", zorder=8)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+
+
+def save_plan_plot(path: str | Path, planner: Planner, plan: Plan | None = None) -> None:
+    """Write the drawing to ``path`` (PNG, or any format matplotlib knows by the suffix)."""
+    x0, y0, x1, y1 = planner.floor_map.bounds()
+    width = 10.0
+    fig, ax = plt.subplots(figsize=(width, max(2.5, width * (y1 - y0) / max(x1 - x0, 1e-9)) + 0.8))
+    try:
+        draw_plan(ax, planner, plan)
+        title = f"{planner.floor_map.name}: {len(planner.decomposition.regions)} convex regions"
+        if plan is not None:
+            title += f", path {plan.length:.2f} m through {plan.regions} regions"
+        ax.set_title(title, fontsize=9)
+        fig.tight_layout()
+        fig.savefig(path, dpi=200)
+    finally:
+        plt.close(fig)
+
+
+def _fill(ax: Axes, geom: shapely.Geometry, **style: object) -> None:
+    """Fill polygons with their holes left open (exterior CCW, holes CW: the non-zero rule)."""
+    for poly in shapely.get_parts(shapely.orient_polygons(geom)):
+        if poly.geom_type != "Polygon" or poly.is_empty:
+            continue
+        rings = [MplPath(list(poly.exterior.coords), closed=True)]
+        rings += [MplPath(list(h.coords), closed=True) for h in poly.interiors]
+        ax.add_patch(PathPatch(MplPath.make_compound_path(*rings), lw=0, **style))

@@ -1,0 +1,145 @@
+"""Map files: the shipped office, and clear errors (with file:line:col) for maps that cannot be used."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from shapely.geometry import Point
+
+from missionctl.deliberative.generate import office, office_data
+from missionctl.deliberative.maps import load_map, map_from_dict
+from missionctl.diagnostics import BadInput
+from missionctl.resources import data_dir
+
+OFFICE = data_dir("maps") / "office.yaml"
+
+GOOD = """\
+name: tiny
+units: {units}
+walls:
+  - {{points: [[0, 0], [1000, 0], [1000, 600], [0, 600], [0, 0]], thickness: 15}}
+obstacles:
+  - {{polygon: [[200, 200], [300, 200], [300, 300], [200, 300]]}}
+  - {{circle: [700, 300], radius: 30}}
+rooms:
+  lab: {{polygon: [[600, 0], [1000, 0], [1000, 600], [600, 600]], door: [[600, 100], [600, 200]]}}
+places:
+  home: [100, 100, 90]
+  lab: [800, 500]
+"""
+
+
+def write(tmp_path: Path, text: str) -> Path:
+    p = tmp_path / "m.yaml"
+    p.write_text(text)
+    return p
+
+
+def errors(path: Path) -> list[str]:
+    with pytest.raises(BadInput) as e:
+        load_map(path)
+    return [d.render() for d in e.value.diagnostics]
+
+
+def test_office_has_the_places_the_fax_mission_needs() -> None:
+    m = load_map(OFFICE)
+    needed = {"home", "fax_room", "corridor_w", "corridor_e"} | {f"office_{i}" for i in range(1, 13)}
+    assert needed <= set(m.places)
+    assert "fax_room" in m.rooms and sum(r.startswith("office_") for r in m.rooms) >= 12
+    for room in m.rooms.values():
+        (x0, y0), (x1, y1) = room.door
+        assert 0.9 <= math.hypot(x1 - x0, y1 - y0) <= 1.0 + 1e-9
+    assert m.obstacles  # furniture
+    assert m.places["home"].heading is not None
+
+
+def test_office_file_is_the_generated_office() -> None:
+    shipped, generated = load_map(OFFICE), office(14, seed=3)
+    assert shipped.solid.symmetric_difference(generated.solid).area < 1e-9
+    assert {n: (p.x, p.y) for n, p in shipped.places.items()} == {n: (p.x, p.y) for n, p in generated.places.items()}
+
+
+def test_units_scale_every_length(tmp_path: Path) -> None:
+    m = load_map(write(tmp_path, GOOD.format(units="cm")))
+    assert m.name == "tiny"
+    assert m.bounds() == pytest.approx((-0.075, -0.075, 10.075, 6.075))
+    assert m.point("home") == pytest.approx((1.0, 1.0))
+    assert m.places["home"].heading == pytest.approx(math.pi / 2)
+    assert m.obstacles[1].area == pytest.approx(math.pi * 0.3**2, rel=0.1)
+    assert np.allclose(m.rooms["lab"].door, ((6.0, 1.0), (6.0, 2.0)))
+
+
+def test_segments_outline_the_solid() -> None:
+    m = load_map(OFFICE)
+    segs = m.segments()
+    assert segs.ndim == 2 and segs.shape[1] == 4 and len(segs) > 100
+    mids = (segs[:, :2] + segs[:, 2:]) / 2
+    boundary = m.solid.boundary
+    assert max(boundary.distance(Point(p)) for p in mids[::7]) < 1e-9
+    assert m.segments() is segs  # cached: the simulator casts rays against it every tick
+
+
+def test_point_takes_names_and_coordinates() -> None:
+    m = load_map(OFFICE)
+    assert m.point("fax_room") == (m.places["fax_room"].x, m.places["fax_room"].y)
+    assert m.point(" 3.5, 4 ") == (3.5, 4.0)
+    with pytest.raises(BadInput) as e:
+        m.point("fax_rom")
+    assert "did you mean 'fax_room'?" in e.value.diagnostics[0].render()
+    with pytest.raises(BadInput):
+        m.point("3,nan")
+
+
+@pytest.mark.parametrize("old, new, message, where", [
+    ("units: cm", "unit: cm", "unknown key 'unit' in the map", "2:1"),
+    ("units: cm", "units: cms", "unknown length unit 'cms'", "2:8"),
+    ("thickness: 15}", "thikness: 15}", "unknown key 'thikness' in wall 1", "4:"),
+    ("[300, 200], [300, 300]", "[300, 300], [300, 200]", "obstacle 1 crosses itself near (250, 250) cm", "6:"),
+    ("radius: 30", "radius: -30", "the radius of obstacle 2 must be positive, got -30", "7:"),
+    ("[[600, 100], [600, 200]]", "[[650, 100], [650, 200]]", "the door of room 'lab' is not on the room's outline",
+     "9:"),
+    ("home: [100, 100, 90]", "home: [0, 100, 90]", "place 'home' at (0, 100) cm is inside a wall", "11:"),
+    ("lab: [800, 500]", "lab: [250, 250]", "place 'lab' at (250, 250) cm is inside an obstacle", "12:"),
+])
+def test_bad_maps_say_what_and_where(tmp_path: Path, old: str, new: str, message: str, where: str) -> None:
+    good = GOOD.format(units="cm")
+    assert old in good
+    rendered = "\n".join(errors(write(tmp_path, good.replace(old, new))))
+    assert message in rendered
+    assert f"m.yaml:{where}" in rendered
+    assert "^" in rendered  # the caret under the offending text
+
+
+def test_did_you_mean_for_unknown_keys(tmp_path: Path) -> None:
+    text = GOOD.format(units="cm").replace("places:", "place:")
+    rendered = "\n".join(errors(write(tmp_path, text)))
+    assert "unknown key 'place' in the map" in rendered and "did you mean 'places'?" in rendered
+
+
+def test_walled_up_door(tmp_path: Path) -> None:
+    text = GOOD.format(units="cm").replace("walls:\n", "walls:\n  - {points: [[600, 0], [600, 600]], thickness: 15}\n")
+    assert any("the door of room 'lab' is walled up" in e for e in errors(write(tmp_path, text)))
+
+
+def test_broken_yaml_and_empty_files(tmp_path: Path) -> None:
+    assert "not valid YAML" in errors(write(tmp_path, "walls: [[0, 0]\nplaces: {"))[0]
+    assert "the map file is empty" in errors(write(tmp_path, ""))[0]
+    assert "must be a mapping" in errors(write(tmp_path, "- 1\n- 2\n"))[0]
+    assert "cannot read map file" in errors(tmp_path / "missing.yaml")[0]
+
+
+def test_map_from_dict_validates_too() -> None:
+    data = office_data(3)
+    data["places"]["lost"] = [0.0, 0.0]
+    with pytest.raises(BadInput, match="place 'lost' at \\(0, 0\\) is inside a wall"):
+        map_from_dict(data)
+
+
+def test_generated_offices_scale_and_are_deterministic() -> None:
+    big = office(160, pillars=True, seed=5)
+    assert sum(r.startswith("office_") for r in big.rooms) == 160
+    assert np.array_equal(big.segments(), office(160, pillars=True, seed=5).segments())
+    assert not np.array_equal(office(20, seed=1).segments(), office(20, seed=2).segments())
