@@ -23,12 +23,13 @@ from missionctl.resources import data_dir
 FAX = data_dir("missions") / "fax_delivery.cdl"
 
 
-def median_ms(fn: Callable[[], object], runs: int) -> float:
+def median_ms(fn: Callable[[], object], runs: int, clock: Callable[[], float] = time.perf_counter) -> float:
+    """Median time of ``runs`` calls; ``clock=time.process_time`` is CPU time, steady on a busy machine."""
     times = []
     for _ in range(runs):
-        t0 = time.perf_counter()
+        t0 = clock()
         fn()
-        times.append(time.perf_counter() - t0)
+        times.append(clock() - t0)
     return statistics.median(times) * 1e3
 
 
@@ -54,7 +55,8 @@ def main() -> None:
     compile_file(FAX)  # warm: the grammar is analysed once per process
     fax = median_ms(lambda: compile_file(FAX), 50)
     fax_parse = median_ms(lambda: load_program(FAX), 50)
-    print(f"fax mission compile: {fax:.2f} ms median of 50 (target < 30 ms); "
+    fax_cpu = median_ms(lambda: compile_file(FAX), 50, time.process_time)
+    print(f"fax mission compile: {fax:.2f} ms median of 50 (target < 30 ms), {fax_cpu:.2f} ms CPU; "
           f"baseline parse+imports only: {fax_parse:.2f} ms")
 
     with tempfile.TemporaryDirectory() as tmp:
@@ -64,9 +66,11 @@ def main() -> None:
         count = text.count("\n")
         fsa = compile_file(big)
         big_ms = median_ms(lambda: compile_file(big), 5)
+        big_cpu = median_ms(lambda: compile_file(big), 5, time.process_time)
         big_parse = median_ms(lambda: load_program(big), 5)
         print(f"{count}-line mission ({len(fsa.states)} states, {len(fsa.transitions)} transitions): "
-              f"{big_ms:.0f} ms median of 5 (target < 1000 ms); baseline parse+imports only: {big_parse:.0f} ms")
+              f"{big_ms:.0f} ms median of 5 (target < 1000 ms), {big_cpu:.0f} ms CPU; "
+              f"baseline parse+imports only: {big_parse:.0f} ms")
 
     exe = Path(sys.executable).with_name("missionctl")
     cmd = [str(exe), "--help"] if exe.exists() else [sys.executable, "-m", "missionctl.cli", "--help"]

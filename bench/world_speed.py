@@ -16,6 +16,8 @@ from __future__ import annotations
 import math
 import time
 
+import numpy as np
+
 from missionctl.deliberative.generate import office
 from missionctl.deliberative.maps import FloorMap, load_map
 from missionctl.resources import data_dir
@@ -51,11 +53,21 @@ def patrol(floor_map: FloorMap, grid: SegmentGrid, steps: int) -> float:
     return steps / (time.process_time() - start)
 
 
+def numpy_call_us() -> float:
+    """What one small numpy operation costs on this machine now: the unit the sonar's cost is made of."""
+    a = np.zeros(16)
+    start = time.process_time()
+    for _ in range(100_000):
+        np.add(a, a)
+    return (time.process_time() - start) * 10
+
+
 def main() -> None:
     shipped = data_dir("maps") / "office.yaml"
     small = load_map(shipped) if shipped.exists() else office(14, seed=3)
     big = office(160)
-    print(f"world steps per second (sense + move), {STEPS} steps each, one core")
+    print(f"world steps per second (sense + move), {STEPS} steps each, one core (process time)")
+    print(f"this machine, this run: one small numpy operation = {numpy_call_us():.2f} us")
     print(f"{'map':<28}{'edges':>7}{'grid':>12}{'no prefilter':>15}")
     for label, fm in ((f"{small.name} ({'maps/office.yaml' if shipped.exists() else 'generated'})", small),
                       ("office160 (160 rooms)", big)):

@@ -39,6 +39,9 @@ def _reports_errors(fn: Callable[..., Any]) -> Callable[..., Any]:
             sys.exit(3)
         except (click.exceptions.Exit, click.ClickException, KeyboardInterrupt, SystemExit):
             raise
+        except BrokenPipeError:  # `missionctl ... | head`: the reader has gone, nothing more to say
+            sys.stderr.close()
+            os._exit(0)
         except Exception as e:  # a bug of ours, not the user's input: say so briefly
             if os.environ.get("MISSIONCTL_DEBUG"):
                 raise

@@ -96,10 +96,14 @@ def build_robot(scenario: Scenario, seed: int | None = None, floor_map: "FloorMa
     from missionctl.robots.sim.robot import SimRobot
 
     fm = floor_map if floor_map is not None else load_map(scenario.map_path)
-    world = World(fm, scenario.start, seed=scenario.seed if seed is None else seed, odometry=scenario.odometry,
-                  people=scenario.people, sounds=scenario.sounds, events=scenario.events,
-                  localization=scenario.localization, localization_delay=scenario.localization_delay,
-                  sonar_period=scenario.sonar_period)
+    try:
+        world = World(fm, scenario.start, seed=scenario.seed if seed is None else seed, odometry=scenario.odometry,
+                      people=scenario.people, sounds=scenario.sounds, events=scenario.events,
+                      localization=scenario.localization, localization_delay=scenario.localization_delay,
+                      sonar_period=scenario.sonar_period)
+    except ValueError as e:  # a start on a person, a mode set by hand: still the scenario's fault
+        raise BadInput.at(f"scenario '{scenario.name}' cannot be simulated: {e}", Span(str(scenario.path), 1, 1)) \
+            from None
     return SimRobot(world, tick=scenario.tick, clock=scenario.clock)
 
 
@@ -278,7 +282,7 @@ class _Reader:
         sounds = self.sounds(top["sounds"][1], {p.name for p in people}) if "sounds" in top else ()
         events = self.events(top["events"][1]) if "events" in top else ()
         if self.errors:
-            raise BadInput(self.errors)
+            raise BadInput(sorted(self.errors, key=lambda d: (d.span.line, d.span.col) if d.span else (0, 0)))
         assert mission_path is not None and name is not None and tick and duration and delay is not None
         return Scenario(name=name, path=self.path, map_path=map_path, mission_path=mission_path, seed=seed,
                         tick=tick, duration=duration, clock=clock, start=start, odometry=odometry,

@@ -70,7 +70,8 @@ def test_fax_mission_attends_sounds_and_habituates(fax) -> None:
     assert attend and all(t.cause == "DetectSoundMotivated" for t in attend)
     cond = format_expr(attend[0].condition)
     assert cond == "sound_level > 3 and curiosity > 0.4"
-    assert [(a.target, a.op, format_expr(a.value)) for a in attend[0].actions] == [("curiosity", "-=", "0.015")]
+    assert all(("curiosity", "-=", "0.015") in [(a.target, a.op, format_expr(a.value)) for a in t.actions
+                                                 if isinstance(a, ast.Assign)] for t in attend)
     assert any(t.source == "AttendSound" and t.target == "previous" for t in fax.transitions)
     assert any("anger > 0.75" in r.label and r.actions for r in fax.reactions)
 
@@ -84,11 +85,20 @@ def test_fax_mission_operator_events_are_consumed(fax) -> None:
 def test_goto_is_flattened_into_weighted_primitives_with_a_waypoint(fax) -> None:
     b = fax.state("GoToFaxRoom").behavior
     assert b.text == "GoTo(fax_room)" and b.planned_goal == ast.Name("fax_room")
-    schemas = {s.name: ({k: format_expr(v) for k, v in s.args}, format_expr(s.weight)) for s in b.schemas}
+    assert [s.name for s in b.schemas] == ["MoveToGoal", "AvoidStaticObstacles", "Noise"]
+    assert b.schemas[0].args == (("goal", ast.Waypoint()),)
+    assert "fax_room" in fax.places and "home" in fax.places
+
+
+def test_goto_arguments_reach_the_primitives() -> None:
+    f = compile_source('import "standard.cdl";\n' + MINIMAL.replace(
+        "start state Idle: Stop();",
+        "start state Idle: GoTo(fax_room, avoid_gain = 1.0, sphere = 1.5 m, safety_margin = 0.5 m);"))
+    schemas = {s.name: ({k: format_expr(v) for k, v in s.args}, format_expr(s.weight))
+               for s in f.state("Idle").behavior.schemas}
     assert schemas == {"MoveToGoal": ({"goal": "<waypoint>"}, "1"),
                        "AvoidStaticObstacles": ({"sphere": "1.5 m", "safety_margin": "0.5 m"}, "1"),
                        "Noise": ({"persistence": "10"}, "0.1")}
-    assert "fax_room" in fax.places and "home" in fax.places
 
 
 # ------------------------------------------------------------- spec examples
@@ -358,3 +368,20 @@ def test_the_example_of_the_language_tour_compiles() -> None:
     assert example is not None
     f = compile_source(example.group(1))
     assert f.name == "Patrol" and f.warnings == ()
+
+
+@settings(max_examples=30, deadline=None)
+@given(n=st.integers(2, 7), edges=st.lists(st.tuples(st.integers(0, 6), st.integers(0, 6)), max_size=12))
+def test_exactly_the_states_no_path_reaches_are_warned_unreachable(n: int, edges: list[tuple[int, int]]) -> None:
+    edges = [(a % n, b % n) for a, b in edges]
+    lines = ["mission M {", "    start state S0: Stop();"] + [f"    state S{i}: Stop();" for i in range(1, n)]
+    lines += [f"    S{a} -> S{b} when t > {k + 1} s;" for k, (a, b) in enumerate(edges)] + ["}"]
+    reached, frontier = {0}, [0]
+    while frontier:
+        here = frontier.pop()
+        for a, b in edges:
+            if a == here and b not in reached:
+                reached.add(b)
+                frontier.append(b)
+    warned = {w.message.split("'")[1] for w in compile_source("\n".join(lines)).warnings if "unreachable" in w.message}
+    assert warned == {f"S{i}" for i in range(n) if i not in reached}

@@ -97,3 +97,10 @@ def test_broken_yaml_says_where(tmp_path):
 def test_shipped_scenarios_load_and_build(name):
     robot = build_robot(load_scenario(name))
     assert robot.sense().sonar
+
+
+def test_a_person_standing_on_the_robot_is_a_bad_input_not_a_crash(tmp_path):
+    p = write(tmp_path, "people:\n  - {name: a, at: home}\n")
+    with pytest.raises(BadInput) as e:
+        build_robot(load_scenario(str(p)))
+    assert "overlaps a wall, an obstacle or a person" in str(e.value)

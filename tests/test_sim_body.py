@@ -100,3 +100,16 @@ def test_simrobot_steers_to_a_new_direction_without_overshooting(open_floor):
     assert max(headings) < math.radians(90 + 3)
     assert headings[-1] == pytest.approx(math.pi / 2, abs=math.radians(1))
     assert robot.world.true_pose[1] > 2.0  # and it drove there
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(st.tuples(st.floats(-0.5, 0.5), st.floats(-1.0, 1.0)), min_size=20, max_size=20),
+       st.integers(0, 1000))
+def test_nothing_passes_through_walls_whatever_the_commands(room, commands, seed):
+    world = World(room, (2.0, 2.0, 0.0), seed=seed)
+    for trans, turn in commands:
+        for _ in range(15):  # each command held 1.5 s
+            world.step(0.1, trans, turn)
+            x, y, _ = world.true_pose
+            assert world.grid.clearance(x, y) >= world.body.radius - 1e-6
+            assert 0.0 < x < 10.0 and 0.0 < y < 4.0

@@ -40,7 +40,8 @@ ROBOT_RADIUS = 0.23
 CLEARANCE = 0.10
 
 
-_K = 3  # graph nodes per portal crossing: one end, the mid-point, the other end
+#: the most distance (m) between two crossing points of a portal in the region graph
+NODE_SPACING = 1.0
 _GOAL = -2  # the A* state of having reached the goal
 
 
@@ -82,31 +83,39 @@ class Planner:
         self._build_graph()
 
     def _build_graph(self) -> None:
-        """The region graph, as A* states: a portal crossed one way, at its mid-point or one of its ends.
+        """The region graph, as A* states: a portal crossed one way, at one of its crossing points.
 
-        Crossing c = 2p enters region b of portal p, 2p + 1 enters region a. The mid-points are
-        MissionLab's nodes; the ends are added because shortest paths bend at exactly those
-        corners, so edge costs between ends are honest and A* picks the right way round an
-        obstacle where mid-points alone would mislead it (seen on random maps: 14 % too long).
-        Every edge joins two points of one convex region, so it is a straight line in free space.
+        Crossing c = 2p enters region b of portal p, 2p + 1 enters region a. A portal's crossing
+        points are its mid-point (MissionLab's node), its two ends and, on long portals, points
+        at most ``NODE_SPACING`` apart: shortest paths bend at portal ends, and a long portal
+        crossed far from any node made A* go the wrong way round an obstacle on random maps
+        (14 % too long with mid-points alone). Every edge joins two points of one convex region,
+        so it is a straight line in free space.
         """
         d = self.decomposition
         vx = d.vertices
         self.nodes: list[XY] = []  # MissionLab's graph nodes: the portals' mid-points, in portal order
         self._xy: list[XY] = []  # the point of each state
+        self._crossing: list[int] = []  # the crossing of each state
+        self._states: list[range] = []  # the states of each crossing
         self._entered: list[int] = []  # the region each crossing enters
         for a, b, u, v in d.portals:
-            mid = ((vx[u][0] + vx[v][0]) / 2, (vx[u][1] + vx[v][1]) / 2)
-            self.nodes.append(mid)
-            self._xy += [vx[u], mid, vx[v]] * 2
-            self._entered += [b, a]
+            (x0, y0), (x1, y1) = vx[u], vx[v]
+            self.nodes.append(((x0 + x1) / 2, (y0 + y1) / 2))
+            n = max(2, 2 * math.ceil(math.hypot(x1 - x0, y1 - y0) / (2 * NODE_SPACING)))  # even: keeps the mid
+            points = [(x0 + (x1 - x0) * k / n, y0 + (y1 - y0) * k / n) for k in range(n + 1)]
+            for region in (b, a):
+                self._states.append(range(len(self._xy), len(self._xy) + len(points)))
+                self._crossing += [len(self._entered)] * len(points)
+                self._xy += points
+                self._entered.append(region)
         self._next: list[list[tuple[int, float]]] = []
-        for c, r in enumerate(self._entered):
-            outs = [2 * q + (0 if d.portals[q][0] == r else 1) for q in d.region_portals[r] if q != c // 2]
-            for k in range(_K):
-                x, y = self._xy[c * _K + k]
-                self._next.append([(t, math.hypot(self._xy[t][0] - x, self._xy[t][1] - y))
-                                   for o in outs for t in range(o * _K, o * _K + _K)])
+        for s, (x, y) in enumerate(self._xy):
+            c = self._crossing[s]
+            r = self._entered[c]
+            self._next.append([(t, math.hypot(self._xy[t][0] - x, self._xy[t][1] - y))
+                               for q in d.region_portals[r] if q != c // 2
+                               for t in self._states[2 * q + (0 if d.portals[q][0] == r else 1)]])
 
     # -- queries -------------------------------------------------------------------------------
 
@@ -186,15 +195,14 @@ class Planner:
     def _search(self, start: XY, s_region: int, goal: XY, g_region: int) -> list[int]:
         """A* over the region graph with the Euclidean heuristic; the crossings of the best chain, in order."""
         d = self.decomposition
-        xy, entered, nxt = self._xy, self._entered, self._next
+        xy, entered, nxt, crossing = self._xy, self._entered, self._next, self._crossing
         gx, gy = goal
         hypot = math.hypot
         best: dict[int, float] = {}
         parent: dict[int, int] = {}
         heap: list[tuple[float, float, int, int]] = []
         for q in d.region_portals[s_region]:
-            c = 2 * q + (0 if d.portals[q][0] == s_region else 1)
-            for s in range(c * _K, c * _K + _K):
+            for s in self._states[2 * q + (0 if d.portals[q][0] == s_region else 1)]:
                 x, y = xy[s]
                 g = hypot(x - start[0], y - start[1])
                 best[s] = g
@@ -204,14 +212,14 @@ class Planner:
             if s == _GOAL:
                 chain = []
                 while came != -1:
-                    chain.append(came // _K)
+                    chain.append(crossing[came])
                     came = parent[came]
                 return chain[::-1]
             if s in parent or g > best[s]:
                 continue
             parent[s] = came
             x, y = xy[s]
-            if entered[s // _K] == g_region:
+            if entered[crossing[s]] == g_region:
                 h = hypot(x - gx, y - gy)
                 heapq.heappush(heap, (g + h, g + h, _GOAL, s))
             for t, w in nxt[s]:

@@ -32,7 +32,7 @@ from missionctl.robots.base import OperatorEvent, Percepts, Robot
 Point = tuple[float, float]
 
 #: the speed the unit vector of MoveToGoal is driven at (m/s); the vector sum is clipped to the robot's maximum
-BASE_SPEED = 0.35
+BASE_SPEED = 0.45
 MAX_SPEED = 0.5
 #: how often a ``sample`` event records the whole state of the run (s of mission time)
 SAMPLE_PERIOD = 1.0
@@ -344,7 +344,8 @@ class Executive:
             else:
                 self._leave(p, tr.target, tr.cause)
                 actions()
-                self._previous = _Entry(self.current.state.name, self.legs, self._previous)
+                if tr.target != tr.source:  # re-entering a state keeps what it will go back to
+                    self._previous = _Entry(self.current.state.name, self.legs, self._previous)
                 self._enter(self._runs[tr.target], p)
             return
 

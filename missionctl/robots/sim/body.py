@@ -39,7 +39,7 @@ def _ramp(current: float, target: float, change: float) -> float:
 
 
 class SynchroBody:
-    """The true state of the robot: pose, velocities, and whether its bumpers are pressed.
+    """The true state of the robot: pose and velocities.
 
     ``clearance(x, y)`` is the world's answer to "how far can the robot's rim
     be from every solid with its centre at (x, y)" (negative when it would
@@ -55,7 +55,6 @@ class SynchroBody:
         self.radius = radius
         self.max_speed, self.max_turn = max_speed, max_turn
         self.accel, self.turn_accel = accel, turn_accel
-        self.contact = False  # the last move ended against a solid
 
     @property
     def pose(self) -> tuple[float, float, float]:
@@ -91,7 +90,6 @@ class SynchroBody:
         if clearance(self.x + dx, self.y + dy) >= 0.0:
             self.x += dx
             self.y += dy
-            self.contact = False
             return ds, dth
         # conservative advancement: the gap is 1-Lipschitz, so moving by it never overshoots the contact
         length, done, gap = abs(ds), 0.0, clearance(self.x, self.y)
@@ -107,5 +105,4 @@ class SynchroBody:
         self.x += lo * dx
         self.y += lo * dy
         self.v = self.w = 0.0  # the bumper stops the motors
-        self.contact = True
         return lo * ds, dth

@@ -58,6 +58,8 @@ class SonarRing:
         self._bearings = np.array(BEARINGS)[:, None]  # one row per transducer
         self._factors = np.ones(0)
         self._used = 0
+        self._cast_at: tuple[float, float, float] | None = None  # a robot standing still needs no new cast
+        self._cast = np.zeros(COUNT)
         #: the latest reading of every transducer, m from its face; inf = no echo
         self.ranges = np.full(COUNT, math.inf)
 
@@ -89,8 +91,10 @@ class SonarRing:
 
         ``people`` are (x, y, radius) circles, seen by every cone they fall into.
         """
-        ranges = self.cast(x, y, theta)
-        ranges -= self.radius
+        if self._cast_at != (x, y, theta):
+            self._cast = self.cast(x, y, theta) - self.radius
+            self._cast_at = (x, y, theta)
+        ranges = self._cast.copy()
         if people:
             self._see_people(ranges, x, y, theta, people)
         np.maximum(ranges, MIN_RANGE, out=ranges)
