@@ -109,13 +109,21 @@ class Planner:
                 self._crossing += [len(self._entered)] * len(points)
                 self._xy += points
                 self._entered.append(region)
-        self._next: list[list[tuple[int, float]]] = []
-        for s, (x, y) in enumerate(self._xy):
-            c = self._crossing[s]
-            r = self._entered[c]
-            self._next.append([(t, math.hypot(self._xy[t][0] - x, self._xy[t][1] - y))
-                               for q in d.region_portals[r] if q != c // 2
-                               for t in self._states[2 * q + (0 if d.portals[q][0] == r else 1)]])
+        # The edges out of each state, made when A* first expands it and kept for later queries.
+        self._next: list[list[tuple[int, float]] | None] = [None] * len(self._xy)
+
+    def _edges(self, s: int) -> list[tuple[int, float]]:
+        """The edges out of state ``s``: to every crossing point of the other portals of its region."""
+        d = self.decomposition
+        c = self._crossing[s]
+        r = self._entered[c]
+        x, y = self._xy[s]
+        xy = self._xy
+        edges = [(t, math.hypot(xy[t][0] - x, xy[t][1] - y))
+                 for q in d.region_portals[r] if q != c // 2
+                 for t in self._states[2 * q + (0 if d.portals[q][0] == r else 1)]]
+        self._next[s] = edges
+        return edges
 
     # -- queries -------------------------------------------------------------------------------
 
@@ -222,7 +230,7 @@ class Planner:
             if entered[crossing[s]] == g_region:
                 h = hypot(x - gx, y - gy)
                 heapq.heappush(heap, (g + h, g + h, _GOAL, s))
-            for t, w in nxt[s]:
+            for t, w in nxt[s] or self._edges(s):
                 gt = g + w
                 if gt < best.get(t, math.inf):
                     best[t] = gt

@@ -45,7 +45,7 @@ _NOISE_BLOCK = 1024  # readings' noise factors drawn at once (a multiple of 16)
 
 
 class SonarRing:
-    """The 16 transducers' latest readings, and the cone casting that refreshes a group of them."""
+    """The 16 transducers' latest readings, and the cone casting that refreshes them."""
 
     def __init__(self, grid: SegmentGrid, normals: Normals | None, radius: float = 0.23,
                  noise: float = RANGE_NOISE, missed: float = MISSED_ECHO, beam_width: float = BEAM_WIDTH):
