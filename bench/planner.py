@@ -107,7 +107,8 @@ def main() -> None:
             print(f"{rooms:>5} {str(pillars):>7} {r['regions']:>7} "
                   f"{r['build_med_ms']:>6.1f} /{r['build_min_ms']:>5.1f} {r['query_med_ms']:>8.3f} "
                   f"{r['ref_prep_s']:>10.2f} {r['ref_query_med_ms']:>12.1f} "
-                  f"{r['ref_query_med_ms'] / r['query_med_ms']:>7.0f}x {r['ratio_med']:>14.4f} {r['ratio_max']:>6.4f} {r['ref_invalid']:>7}",
+                  f"{r['ref_query_med_ms'] / r['query_med_ms']:>7.0f}x {r['ratio_med']:>14.4f} "
+                  f"{r['ratio_max']:>6.4f} {r['ref_invalid']:>7}",
                   flush=True)
     print("targets: 20 rooms map->path < 20 ms; query < 1 ms at 20 rooms, < 3 ms at 160; >= 20x faster per query "
           "than the reference; length within 2 % of optimal")

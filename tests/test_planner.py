@@ -52,7 +52,8 @@ def random_maps(draw: st.DrawFn) -> FloorMap:
         w, h = draw(st.floats(0.2, 2.5)), draw(st.floats(0.2, 2.5))
         obstacles.append({"polygon": [[x, y], [x + w, y], [x + w, y + h], [x, y + h]]})
     for _ in range(draw(st.integers(0, 3))):
-        obstacles.append({"circle": [draw(st.floats(1, 11)), draw(st.floats(1, 7))], "radius": draw(st.floats(0.1, 0.6))})
+        centre = [draw(st.floats(1, 11)), draw(st.floats(1, 7))]
+        obstacles.append({"circle": centre, "radius": draw(st.floats(0.1, 0.6))})
     walls = [{"points": [[0, 0], [12, 0], [12, 8], [0, 8], [0, 0]], "thickness": 0.2}]
     for _ in range(draw(st.integers(0, 2))):
         x, gap_at, gap = draw(st.floats(2, 10)), draw(st.floats(0.5, 6.5)), draw(st.floats(0.3, 1.4))
@@ -179,6 +180,8 @@ def test_one_decomposition_per_map() -> None:
 def test_same_region_is_a_straight_line() -> None:
     plan = planner_for(OFFICE).plan((3.0, 5.0), (10.0, 5.0))
     assert plan.waypoints == [(3.0, 5.0), (10.0, 5.0)] and plan.length == pytest.approx(7.0)
+    here = planner_for(OFFICE).plan(OFFICE.point("home"), OFFICE.point("home"))
+    assert here.waypoints == [OFFICE.point("home")] * 2 and here.length == 0
 
 
 def test_json_shape() -> None:

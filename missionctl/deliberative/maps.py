@@ -277,7 +277,8 @@ class _Reader:
         if not poly.is_valid or poly.area <= 0:
             reason = shapely.is_valid_reason(poly)
             where = _reason_location(reason, self)
-            detail = f"crosses itself near {where}" if "Self-intersection" in reason else f"is not a simple polygon ({reason})"
+            detail = (f"crosses itself near {where}" if "Self-intersection" in reason
+                      else f"is not a simple polygon ({reason})")
             if poly.area <= 0 and poly.is_valid:
                 detail = "has no area"
             self.error(f"{what} {detail}", v.span)

@@ -2,11 +2,12 @@
 
 Read top to bottom: configuration space and convex regions are built once per
 map (``Planner.__init__``); a query locates its two ends in the regions, runs
-A* over the graph whose nodes are the mid-points of the edges shared by
-neighbouring regions (MissionLab's choice), and pulls the result taut through
-that chain of regions with the simple stupid funnel algorithm, so the path is
-the shortest one inside its corridor of regions. The query is plain Python on
-precomputed lists; shapely only locates the two ends.
+A* over the graph whose nodes sit on the edges shared by neighbouring regions
+(their mid-points, MissionLab's choice, plus their ends and, on long edges,
+points between), and pulls the result taut through that chain of regions with
+the simple stupid funnel algorithm, so the path is the shortest one inside its
+corridor of regions. The query is plain Python on precomputed lists; shapely
+only locates the two ends.
 
 An end that lies in the clearance zone but not in a wall (the robot hugging a
 wall, a place near furniture) is snapped to the nearest free point; only an end
@@ -38,8 +39,6 @@ XY = tuple[float, float]
 ROBOT_RADIUS = 0.23
 #: extra room beyond the radius (m): keeps 0.9 m doors open (free width 0.9 - 2 * 0.33 = 0.24 m)
 CLEARANCE = 0.10
-
-
 #: the most distance (m) between two crossing points of a portal in the region graph
 NODE_SPACING = 1.0
 _GOAL = -2  # the A* state of having reached the goal
@@ -280,7 +279,7 @@ def _funnel(portals: list[tuple[XY, XY]]) -> list[XY]:
                 continue
         i += 1
     goal = portals[-1][0]
-    if path[-1] != goal:
+    if path[-1] != goal or len(path) == 1:  # a plan always has its start and its goal
         path.append(goal)
     return path
 

@@ -24,7 +24,7 @@ import numpy as np
 
 from missionctl.robots.base import OperatorEvent
 from missionctl.robots.sim import sounds as sound_law
-from missionctl.robots.sim.body import BUMPER_TRAVEL, BUMPERS, RADIUS, SynchroBody
+from missionctl.robots.sim.body import BUMPER_TRAVEL, BUMPERS, SynchroBody
 from missionctl.robots.sim.grid import SegmentGrid, grid_for, nearest
 from missionctl.robots.sim.noise import Normals
 from missionctl.robots.sim.odometry import Odometry, OdometryModel
