@@ -30,8 +30,8 @@ MAP_UNITS = tuple(u for u, (dim, _) in UNITS.items() if dim == "length")
 DOOR_TOLERANCE = 0.05
 #: wall thickness when a wall does not give one (m)
 DEFAULT_THICKNESS = 0.15
-#: segments per quarter circle of a circular obstacle
-CIRCLE_QUAD_SEGS = 4
+#: the most a circular obstacle's polygon may stand off the true circle (m)
+CIRCLE_TOLERANCE = 0.02
 
 _TOP_KEYS = ("name", "units", "walls", "obstacles", "rooms", "places")
 _WALL_KEYS = ("points", "thickness")
@@ -356,7 +356,7 @@ class _Reader:
                     continue
                 radius = self.length(fields["radius"][1], f"the radius of {what}")
                 if centre is not None and radius is not None:
-                    yield Point(centre).buffer(radius, quad_segs=CIRCLE_QUAD_SEGS), item.span
+                    yield _circle(centre[0], centre[1], radius), item.span
             else:
                 self.error(f"{what} must have exactly one of 'polygon' or 'circle'", item.span)
 
@@ -428,6 +428,17 @@ def _thicken(points: list[tuple[float, float]], thickness: float) -> Polygon:
     if len(points) > 3 and points[0] == points[-1]:
         return LinearRing(points).buffer(thickness / 2, cap_style="flat", join_style="mitre")
     return LineString(points).buffer(thickness / 2, cap_style="flat", join_style="mitre")
+
+
+def _circle(x: float, y: float, radius: float) -> Polygon:
+    """A regular polygon around the circle (so it covers it), its corners at most CIRCLE_TOLERANCE outside.
+
+    Few corners matter: each one adds regions to the planner's decomposition.
+    """
+    sides = max(8, math.ceil(math.pi / math.acos(radius / (radius + CIRCLE_TOLERANCE))))
+    r = radius / math.cos(math.pi / sides)
+    return Polygon([(x + r * math.cos(2 * math.pi * k / sides), y + r * math.sin(2 * math.pi * k / sides))
+                    for k in range(sides)])
 
 
 def _reason_location(reason: str, reader: _Reader) -> str:

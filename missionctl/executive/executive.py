@@ -9,6 +9,7 @@ The executive never prints and never knows which robot it is driving.
 
 from __future__ import annotations
 
+import functools
 import math
 import random
 from dataclasses import dataclass
@@ -62,7 +63,8 @@ class Context:
         self.t = 0.0
         self.clock = 0.0
         self.x = self.y = self.theta = 0.0
-        self.obstacles: list[Obstacle] = []
+        self._obstacles: list[Obstacle] | None = []
+        self._radius, self._bearings = 0.0, ()
         self.percepts: Percepts | None = None
         self.time_in_state = 0.0
         self.waypoint: Point = (0.0, 0.0)
@@ -127,13 +129,27 @@ class Context:
             self.pending.setdefault((e.kind, e.name), []).append(e)
         if p.sound_source is not None and p.sound_level > 0:
             self.sound_source = p.sound_source
-        obstacles = []
-        for r, b in zip(p.sonar, bearings):
-            if r < SONAR_MAX:
-                a = self.theta + b
-                c, s = math.cos(a), math.sin(a)
-                obstacles.append(Obstacle((radius + r) * c, (radius + r) * s, r))
-        self.obstacles = obstacles
+        self._radius, self._bearings = radius, bearings
+        self._obstacles = None
+
+    @property
+    def obstacles(self) -> list[Obstacle]:
+        """The sonar echoes as obstacle points, worked out only when a schema asks (once a tick)."""
+        if self._obstacles is None:
+            p, radius = self.percepts, self._radius
+            c0, s0 = math.cos(self.theta), math.sin(self.theta)
+            out = []
+            for r, (cb, sb) in zip(p.sonar, _unit_vectors(self._bearings)):
+                if r < SONAR_MAX:
+                    d = radius + r
+                    out.append(Obstacle(d * (c0 * cb - s0 * sb), d * (s0 * cb + c0 * sb), r))
+            self._obstacles = out
+        return self._obstacles
+
+
+@functools.cache
+def _unit_vectors(bearings: tuple[float, ...]) -> tuple[tuple[float, float], ...]:
+    return tuple((math.cos(b), math.sin(b)) for b in bearings)
 
 
 @dataclass
@@ -272,12 +288,12 @@ class Executive:
             if C.time_in_state + 1e-9 >= self._every_due[i]:
                 self._every_due[i] += period
                 actions()
-        for r, cond, actions in self._reactions:
-            if self._edges.rose(r, bool(cond(C, M, p))):
+        for i, (r, cond, actions) in enumerate(self._reactions):
+            if self._edges.rose(i, bool(cond(C, M, p))):
                 self.stream.emit(p.t, "reaction", label=r.label, state=run.state.name)
                 actions()
-        for r, cond, actions in run.reactions:
-            if self._edges.rose((run.state.name, r), bool(cond(C, M, p))):
+        for i, (r, cond, actions) in enumerate(run.reactions):
+            if self._edges.rose((run.state.name, i), bool(cond(C, M, p))):
                 self.stream.emit(p.t, "reaction", label=r.label, state=run.state.name)
                 actions()
         if self._localizing:

@@ -9,8 +9,7 @@ every tick, and a 2-vector is cheaper in Python than in numpy.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Protocol, Sequence
+from typing import NamedTuple, Protocol, Sequence
 
 Vector = tuple[float, float]
 
@@ -18,8 +17,7 @@ Vector = tuple[float, float]
 AVOID_INSIDE_GAIN = 1000.0
 
 
-@dataclass(frozen=True)
-class Obstacle:
+class Obstacle(NamedTuple):
     """A sensed obstacle point: offset from the robot's centre (world axes) and its gap from the robot's skin."""
 
     dx: float
@@ -51,14 +49,14 @@ def avoid_static_obstacles(s: Situation, sphere: float, safety_margin: float) ->
     """
     vx = vy = 0.0
     reach = safety_margin + sphere
-    for o in s.obstacles:
-        if o.gap >= reach:
+    for dx, dy, gap in s.obstacles:
+        if gap >= reach:
             continue
-        mag = AVOID_INSIDE_GAIN if o.gap < safety_margin else (sphere - (o.gap - safety_margin)) / sphere
-        n = math.hypot(o.dx, o.dy)
+        mag = AVOID_INSIDE_GAIN if gap < safety_margin else (sphere - (gap - safety_margin)) / sphere
+        n = math.hypot(dx, dy)
         if n > 1e-9:
-            vx -= mag * o.dx / n
-            vy -= mag * o.dy / n
+            vx -= mag * dx / n
+            vy -= mag * dy / n
     return vx, vy
 
 
