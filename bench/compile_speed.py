@@ -51,6 +51,38 @@ def generated_mission(lines: int) -> str:
     return "\n".join(out) + "\n"
 
 
+def typical_mission(lines: int) -> str:
+    """A mission of about ``lines`` lines written the way the shipped ones are.
+
+    The fax mission's mix, repeated with renamed states: comments and blank
+    lines, states with enter actions and timed blocks, transitions, a reaction
+    per block. ``generated_mission`` is the dense variant (every line code).
+    """
+    out = ['// A long patrol, generated: the fax mission\'s density, repeated.', 'import "standard.cdl";', "",
+           "motivation curiosity = 0.5;", "motivation boredom = 0.2 range 0 .. 2;",
+           "process Drift every 10 s { curiosity += 0.045; boredom -= 0.01; }", "",
+           "mission Big {", "    start state Idle: Stop();", "    Idle -> S0 when request(patrol);", ""]
+    i = 0
+    while len(out) < lines - 2:
+        nxt = f"S{i + 1}"
+        out += [f"    // Leg {i}: out to the far office and back, asking for company on the way.",
+                f"    state S{i}: GoTo(({i % 40} m, {i % 12} m)) {{",
+                f'        on enter {{ say "Heading out on leg {i}."; }}',
+                f"        every {5 + i % 7} s {{ boredom += 0.01; }}",
+                "    }",
+                f"    state W{i}: Stop() {{",
+                f'        on enter {{ say "Waiting on leg {i}."; }}',
+                f"        on person_near(2 m) {{ say \"Hello there.\"; curiosity -= 0.01; }}",
+                "    }",
+                f"    S{i} -> W{i} when AtGoal(({i % 40} m, {i % 12} m));",
+                f"    W{i} -> {nxt} when time_in_state > 10 s or boredom > 1.5 {{ boredom = 0; }}",
+                f"    S{i}, W{i} -> Idle when button(stop_patrol);",
+                ""]
+        i += 1
+    out += [f"    state S{i}: Stop();", "}"]
+    return "\n".join(out) + "\n"
+
+
 def main() -> None:
     compile_file(FAX)  # warm: the grammar is analysed once per process
     fax = median_ms(lambda: compile_file(FAX), 50)
@@ -60,17 +92,18 @@ def main() -> None:
           f"baseline parse+imports only: {fax_parse:.2f} ms")
 
     with tempfile.TemporaryDirectory() as tmp:
-        big = Path(tmp) / "big.cdl"
-        text = generated_mission(5000)
-        big.write_text(text, encoding="utf-8")
-        count = text.count("\n")
-        fsa = compile_file(big)
-        big_ms = median_ms(lambda: compile_file(big), 5)
-        big_cpu = median_ms(lambda: compile_file(big), 5, time.process_time)
-        big_parse = median_ms(lambda: load_program(big), 5)
-        print(f"{count}-line mission ({len(fsa.states)} states, {len(fsa.transitions)} transitions): "
-              f"{big_ms:.0f} ms median of 5 (target < 1000 ms), {big_cpu:.0f} ms CPU; "
-              f"baseline parse+imports only: {big_parse:.0f} ms")
+        for label, make in (("typical", typical_mission), ("dense", generated_mission)):
+            big = Path(tmp) / f"{label}.cdl"
+            text = make(5000)
+            big.write_text(text, encoding="utf-8")
+            count = text.count("\n")
+            fsa = compile_file(big)
+            big_ms = median_ms(lambda: compile_file(big), 5)
+            big_cpu = median_ms(lambda: compile_file(big), 5, time.process_time)
+            big_parse = median_ms(lambda: load_program(big), 5)
+            print(f"{count}-line {label} mission ({len(text) // 1024} KB, {len(fsa.states)} states, "
+                  f"{len(fsa.transitions)} transitions): {big_ms:.0f} ms median of 5 (target < 1000 ms), "
+                  f"{big_cpu:.0f} ms CPU; baseline parse+imports only: {big_parse:.0f} ms")
 
     exe = Path(sys.executable).with_name("missionctl")
     cmd = [str(exe), "--help"] if exe.exists() else [sys.executable, "-m", "missionctl.cli", "--help"]

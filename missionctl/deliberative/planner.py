@@ -109,16 +109,16 @@ class Planner:
                 self._xy += points
                 self._entered.append(region)
         # The edges out of each state, made when A* first expands it and kept for later queries.
-        self._next: list[list[tuple[int, float]] | None] = [None] * len(self._xy)
+        self._next: list[list[tuple[int, float, float, float]] | None] = [None] * len(self._xy)
 
-    def _edges(self, s: int) -> list[tuple[int, float]]:
-        """The edges out of state ``s``: to every crossing point of the other portals of its region."""
+    def _edges(self, s: int) -> list[tuple[int, float, float, float]]:
+        """The edges out of state ``s`` (target, length, target's x, y): to the other portals of its region."""
         d = self.decomposition
         c = self._crossing[s]
         r = self._entered[c]
         x, y = self._xy[s]
         xy = self._xy
-        edges = [(t, math.hypot(xy[t][0] - x, xy[t][1] - y))
+        edges = [(t, math.hypot(xy[t][0] - x, xy[t][1] - y), xy[t][0], xy[t][1])
                  for q in d.region_portals[r] if q != c // 2
                  for t in self._states[2 * q + (0 if d.portals[q][0] == r else 1)]]
         self._next[s] = edges
@@ -204,37 +204,37 @@ class Planner:
         d = self.decomposition
         xy, entered, nxt, crossing = self._xy, self._entered, self._next, self._crossing
         gx, gy = goal
-        hypot = math.hypot
-        best: dict[int, float] = {}
-        parent: dict[int, int] = {}
+        hypot, push, pop = math.hypot, heapq.heappush, heapq.heappop
+        inf = math.inf
+        best = [inf] * len(xy)
+        parent = [-2] * len(xy)  # -2: not expanded yet; -1: reached straight from the start
         heap: list[tuple[float, float, int, int]] = []
         for q in d.region_portals[s_region]:
             for s in self._states[2 * q + (0 if d.portals[q][0] == s_region else 1)]:
                 x, y = xy[s]
                 g = hypot(x - start[0], y - start[1])
                 best[s] = g
-                heapq.heappush(heap, (g + hypot(x - gx, y - gy), g, s, -1))
+                push(heap, (g + hypot(x - gx, y - gy), g, s, -1))
         while heap:
-            _, g, s, came = heapq.heappop(heap)
+            _, g, s, came = pop(heap)
             if s == _GOAL:
                 chain = []
                 while came != -1:
                     chain.append(crossing[came])
                     came = parent[came]
                 return chain[::-1]
-            if s in parent or g > best[s]:
+            if parent[s] != -2 or g > best[s]:
                 continue
             parent[s] = came
-            x, y = xy[s]
             if entered[crossing[s]] == g_region:
+                x, y = xy[s]
                 h = hypot(x - gx, y - gy)
-                heapq.heappush(heap, (g + h, g + h, _GOAL, s))
-            for t, w in nxt[s] or self._edges(s):
+                push(heap, (g + h, g + h, _GOAL, s))
+            for t, w, tx, ty in nxt[s] or self._edges(s):
                 gt = g + w
-                if gt < best.get(t, math.inf):
+                if gt < best[t]:
                     best[t] = gt
-                    tx, ty = xy[t]
-                    heapq.heappush(heap, (gt + hypot(tx - gx, ty - gy), gt, t, s))
+                    push(heap, (gt + hypot(tx - gx, ty - gy), gt, t, s))
         raise AssertionError("regions of one component are connected")  # the component check comes first
 
 

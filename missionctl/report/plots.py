@@ -93,7 +93,7 @@ def plot_motivations(rec: Recorder, mission: F.FSA, path: Path | str, title: str
     ax.set_xlabel("mission time (s)")
     ax.set_ylabel("activation")
     ax.set_title(title or f"{mission.name}: motivational variables over time")
-    ax.legend(loc="upper left", ncol=len(names), fontsize=8, framealpha=0.9)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=len(names), fontsize=8, frameon=False)
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
@@ -106,8 +106,9 @@ def _state_bands(ax: Any, rec: Recorder) -> None:
     for (t0, state), (t1, _) in zip(spans, spans[1:]):
         color = cmap.setdefault(state, palette[len(cmap) % len(palette)])
         ax.axvspan(t0, t1, ymin=0, ymax=1, color=color, lw=0, zorder=0)
-        if t1 - t0 > 0.035 * max(rec.end, 1):
-            ax.text((t0 + t1) / 2, 1.07, state, ha="center", va="center", fontsize=7, rotation=0, clip_on=True)
+        if t1 - t0 > 0.03 * max(rec.end, 1):
+            ax.text((t0 + t1) / 2, 1.07, state, ha="center", va="center", fontsize=7, rotation=0, clip_on=True,
+                    bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.7, "pad": 1})
 
 
 def plot_trajectory(rec: Recorder, floor_map: Any, path: Path | str, title: str = "") -> None:

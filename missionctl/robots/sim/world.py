@@ -49,6 +49,15 @@ LOCALIZATION_DELAY = 5.0
 LOCALIZATION_SIGMA = 0.05  # m, each axis
 LOCALIZATION_HEADING_SIGMA = math.radians(1.0)
 LOCALIZATION_MODES = ("none", "operator", "map")
+#: ``localization: map``: the filter takes a firing once the belief moved this far (m) or turned this much
+MAP_UPDATE_MOVE = 0.25
+MAP_UPDATE_TURN = math.radians(5.0)
+#: ``recover localize`` with the map: the belief is doubted this much and the robot scans this long (s)
+MAP_DOUBT_SIGMA = 0.5
+MAP_DOUBT_HEADING_SIGMA = math.radians(10.0)
+MAP_LOCALIZE_TIME = 2.0
+#: the filter's estimate replaces the belief only when its particles agree within this (m, rms)
+MAP_ADOPT_SPREAD = 0.3
 
 
 @dataclass(frozen=True)
@@ -100,6 +109,13 @@ class World:
         self.localization = localization
         self.localization_delay = localization_delay
         self._localize_due: float | None = None
+        self._map = None
+        if localization == "map":  # its own stream (the 6th child), so the other five draw as before
+            from missionctl.robots.localization import MapLocalizer, field_for
+
+            self._map = MapLocalizer(field_for(floor_map), start, seed=np.random.SeedSequence(seed).spawn(6)[5],
+                                     radius=self.body.radius)
+            self._map_ref = start
         self._hearing = Normals(hearing_rng, block=256)
         self._operator = Normals(operator_rng, block=64)
         self._noise = noise
@@ -213,12 +229,17 @@ class World:
                 self._answer(w)
         if t >= self._next_fire:
             self.ring.fire(x, y, th, self._people_circles())
+            if self._map is not None:
+                self._map_track()
             if self._sonar_period == 0.0:
                 self._next_fire = t
             while self._next_fire <= t and self._sonar_period > 0.0:
                 self._next_fire = round(self._next_fire + self._sonar_period, 9)
         if self._localize_due is not None and t >= self._localize_due:
-            self._operator_localizes()
+            if self._map is not None:
+                self._localize_due = None
+            else:
+                self._operator_localizes()
 
     def hear(self, text: str) -> None:
         """The robot speaks: people within earshot (and in the same room) who answer to it will respond."""
@@ -245,9 +266,12 @@ class World:
         return out
 
     def localize(self) -> None:
-        """Ask the operator where the robot is (``localization: operator``); other modes do nothing yet."""
+        """Ask the operator where the robot is (``operator``), or doubt the belief and scan (``map``)."""
         if self.localization == "operator" and self._localize_due is None:
             self._localize_due = self.t + self.localization_delay
+        elif self._map is not None and self._localize_due is None:
+            self._map.relocalize(self.odometry.pose, MAP_DOUBT_SIGMA, MAP_DOUBT_HEADING_SIGMA)
+            self._localize_due = self.t + MAP_LOCALIZE_TIME
 
     # -- inside -----------------------------------------------------------------------------------
 
@@ -290,6 +314,21 @@ class World:
         if self._within_earshot(w, x, y):
             w.answered = True
             self._pressed.append(OperatorEvent("button", w.spec.answer or "", due))
+
+    def _map_track(self) -> None:
+        """``localization: map``: give the filter this firing if the robot moved, and adopt its estimate if sure."""
+        from missionctl.robots.localization import odometry_delta
+        from missionctl.robots.sim.sonar import BEARINGS
+
+        assert self._map is not None
+        delta = odometry_delta(self._map_ref, self.odometry.pose)
+        if math.hypot(delta[0], delta[1]) < MAP_UPDATE_MOVE and abs(delta[2]) < MAP_UPDATE_TURN \
+                and self._localize_due is None:
+            return
+        estimate = self._map.update(delta, self.ring.ranges, BEARINGS)
+        if self._map.spread < MAP_ADOPT_SPREAD:
+            self.odometry.reset(estimate)
+        self._map_ref = self.odometry.pose
 
     def _operator_localizes(self) -> None:
         x, y, th = self.body.pose
