@@ -7,7 +7,6 @@ and exit 1, never a Python exception.
 
 from __future__ import annotations
 
-import re
 import tempfile
 from pathlib import Path
 
@@ -17,9 +16,8 @@ from hypothesis import strategies as st
 
 from missionctl.cli import main
 from missionctl.resources import data_dir
+from mutation import mutate, tokens
 
-_TOKEN = re.compile(r'"(?:\\.|[^"\\\n])*"|/\*.*?\*/|//[^\n]*|\d+(?:\.\d+)?(?:[eE][-+]?\d+)?(?:[ \t]*(?:m/s|[a-z]+))?'
-                    r"|[A-Za-z_]\w*|->|\+=|-=|<=|>=|==|!=|\.\.|\S", re.S)
 SOURCES = [(data_dir("missions") / "fax_delivery.cdl").read_text(encoding="utf-8"),
            (data_dir("behaviors") / "standard.cdl").read_text(encoding="utf-8") + """
 motivation curiosity = 0.5 range 0 .. 1;
@@ -34,24 +32,13 @@ mission Tour {
     exception Lost when no_progress() during B -> replan;
 }
 """]
-TOKENS = [[m.group(0) for m in _TOKEN.finditer(text)] for text in SOURCES]
+TOKENS = [tokens(text) for text in SOURCES]
 WORK = Path(tempfile.mkdtemp(prefix="missionctl-mutants-"))
 
 
 @st.composite
 def mutants(draw: st.DrawFn) -> str:
-    tokens = list(TOKENS[draw(st.integers(0, len(TOKENS) - 1))])
-    for _ in range(draw(st.integers(1, 3))):
-        i = draw(st.integers(0, len(tokens) - 1))
-        kind = draw(st.sampled_from(["delete", "duplicate", "swap"]))
-        if kind == "delete":
-            del tokens[i]
-        elif kind == "duplicate":
-            tokens.insert(i, tokens[i])
-        else:
-            j = draw(st.integers(0, len(tokens) - 1))
-            tokens[i], tokens[j] = tokens[j], tokens[i]
-    return "\n".join(tokens)
+    return "\n".join(mutate(draw, TOKENS[draw(st.integers(0, len(TOKENS) - 1))], 3))
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -71,6 +58,6 @@ def test_a_mutated_mission_is_checked_without_a_traceback(text: str) -> None:
 def test_the_unmutated_sources_are_fine() -> None:
     for text in SOURCES:
         path = WORK / "original.cdl"
-        path.write_text("\n".join(_TOKEN.findall(text)), encoding="utf-8")
+        path.write_text("\n".join(tokens(text)), encoding="utf-8")
         result = CliRunner().invoke(main, ["check", str(path)])
         assert result.exit_code == 0, result.output

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
 from hypothesis import given, settings
@@ -13,6 +12,7 @@ from missionctl.language import ast
 from missionctl.language.parser import KEYWORDS, parse
 from missionctl.language.printer import format_action, format_expr, format_module
 from missionctl.units import UNITS
+from mutation import mutate, tokens
 
 REPO = Path(__file__).parent.parent
 SHIPPED = sorted([*REPO.glob("missions/*.cdl"), *REPO.glob("behaviors/*.cdl")])
@@ -137,26 +137,11 @@ def test_printer_reads_like_the_spec() -> None:
     assert format_action(ast.Say(ast.String('say "hi"'))) == 'say "say \\"hi\\"";'
 
 
-_TOKEN = re.compile(r'"(?:\\.|[^"\\\n])*"|//[^\n]*|/\*.*?\*/|[A-Za-z_]\w*|\d+(?:\.\d+)?|->|[+\-<>=!]=|\.\.|\S',
-                    re.S)
-
-
 @st.composite
 def mutated(draw: st.DrawFn) -> str:
     """A shipped or spec-like file with tokens deleted, duplicated or swapped."""
     path = draw(st.sampled_from(SHIPPED))
-    tokens = _TOKEN.findall(path.read_text(encoding="utf-8"))
-    for _ in range(draw(st.integers(1, 4))):
-        i = draw(st.integers(0, len(tokens) - 1))
-        kind = draw(st.sampled_from(["delete", "duplicate", "swap"]))
-        if kind == "delete":
-            del tokens[i]
-        elif kind == "duplicate":
-            tokens.insert(i, tokens[i])
-        else:
-            j = draw(st.integers(0, len(tokens) - 1))
-            tokens[i], tokens[j] = tokens[j], tokens[i]
-    return " ".join(tokens)
+    return " ".join(mutate(draw, tokens(path.read_text(encoding="utf-8")), 4))
 
 
 @settings(max_examples=200, deadline=None)
