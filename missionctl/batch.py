@@ -16,8 +16,11 @@ from typing import Any, Callable, Iterable
 
 #: outcomes that count as the mission succeeding (the paper counts returning home after giving up)
 SUCCESS = ("delivered", "returned_home")
-#: a run that timed out this far from where it believed it was was lost to dead reckoning
-LOST_POSE_ERROR = 1.0
+#: a run that timed out this far (m) from where it believed it was was lost to dead reckoning: more than the
+#: clearance of the office's 0.9 m doors for the robot's 0.46 m (0.22 m a side), so it aimed at a door jamb
+LOST_POSE_ERROR = 0.25
+#: a run that "returned home" this far (m) from where it believed it was stopped somewhere else
+ARRIVED_ELSEWHERE = 1.0
 
 
 def run_seed(base: int, i: int) -> int:
@@ -41,9 +44,21 @@ def run_one(scenario: str, seed: int, overrides: str = "") -> dict[str, Any]:
     return {"seed": seed, "outcome": s["outcome"], "sim_time": s["sim_time"], "pose_error": s["pose_error"]}
 
 
+def succeeded(row: dict[str, Any]) -> bool:
+    """Whether a run is one of the paper's successes: a delivery (the requester took the fax), or home for real."""
+    if row["outcome"] == "returned_home":
+        return (row["pose_error"] or 0.0) <= ARRIVED_ELSEWHERE
+    return row["outcome"] in SUCCESS
+
+
 def failure_cause(row: dict[str, Any]) -> str:
-    """Why a failed run failed, in the paper's terms where possible."""
-    if row["outcome"] == "timeout" and (row["pose_error"] or 0.0) > LOST_POSE_ERROR:
+    """Why a failed run failed, in the paper's terms where possible.
+
+    Dead reckoning shows two ways: stuck at a door it cannot find (a timeout with the belief off by more than a
+    door's clearance), or "home" somewhere else.
+    """
+    error = row["pose_error"] or 0.0
+    if (row["outcome"] == "timeout" and error > LOST_POSE_ERROR) or row["outcome"] == "returned_home":
         return "dead reckoning"
     return row["outcome"]
 
@@ -73,7 +88,7 @@ class Table:
 
     @property
     def successes(self) -> int:
-        return sum(r["outcome"] in SUCCESS for r in self.rows)
+        return sum(succeeded(r) for r in self.rows)
 
     @property
     def success_rate(self) -> float:
@@ -81,7 +96,7 @@ class Table:
 
     @property
     def failures(self) -> dict[str, int]:
-        return dict(sorted(Counter(failure_cause(r) for r in self.rows if r["outcome"] not in SUCCESS).items()))
+        return dict(sorted(Counter(failure_cause(r) for r in self.rows if not succeeded(r)).items()))
 
     def json(self) -> dict[str, Any]:
         lo, hi = wilson(self.successes, len(self.rows))
@@ -97,8 +112,8 @@ def run_batch(scenario: str, runs: int, seed: int = 0, *, workers: int | None = 
 
     prepare(scenario, overrides=overrides)  # bad input fails here, once, with a clear message
     seeds = [run_seed(seed, i) for i in range(runs)]
-    rows = list(_execute(scenario, seeds, workers, dask, overrides, progress))
-    rows.sort(key=lambda r: seeds.index(r["seed"]))
+    order = {s: i for i, s in enumerate(seeds)}
+    rows = sorted(_execute(scenario, seeds, workers, dask, overrides, progress), key=lambda r: order[r["seed"]])
     return Table(scenario, seed, tuple(rows))
 
 
@@ -132,6 +147,8 @@ def _execute(scenario: str, seeds: list[int], workers: int | None, dask: str | N
 
 @dataclass(frozen=True)
 class Comparison:
+    """Two batches, and whether their success rates differ by more than chance."""
+
     a: Table
     b: Table
 

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+from collections import Counter
 from contextlib import contextmanager
 from typing import Any, Callable, Iterator
 
-from missionctl.batch import SUCCESS, Comparison, Table, wilson
+from missionctl.batch import SUCCESS, Comparison, Table, succeeded, wilson
 
 
 @contextmanager
@@ -24,7 +25,7 @@ def progress_bar(total: int, label: str, enabled: bool = True) -> Iterator[Calla
 
 
 def batch_table(t: Table) -> None:
-    """The paper's kind of table: outcomes with counts, success rate and interval, failures by cause."""
+    """The paper's kind of table: successes by outcome, failures by cause, the success rate and its interval."""
     from rich.console import Console
     from rich.table import Table as RichTable
 
@@ -34,14 +35,16 @@ def batch_table(t: Table) -> None:
     table.add_column("outcome")
     table.add_column("runs", justify="right")
     table.add_column("share", justify="right")
-    for outcome, count in t.outcomes.items():
-        mark = " (success)" if outcome in SUCCESS else ""
-        table.add_row(outcome + mark, str(count), f"{count / n:.0%}")
+    won = Counter(r["outcome"] for r in t.rows if succeeded(r))
+    for outcome in SUCCESS:
+        table.add_row(f"success: {outcome}", str(won.get(outcome, 0)), f"{won.get(outcome, 0) / n:.0%}")
+    for cause, count in t.failures.items():
+        table.add_row(f"failure: {cause}", str(count), f"{count / n:.0%}")
+    table.add_row("total", str(n), "100%", style="bold")
     console.print(table)
     lo, hi = wilson(t.successes, n)
     console.print(f"success rate {t.successes}/{n} = {t.success_rate:.0%}  (95 % Wilson interval {lo:.0%} .. {hi:.0%})")
-    if t.failures:
-        console.print("failures by cause: " + ", ".join(f"{c} {k}" for c, k in t.failures.items()))
+    console.print("outcomes: " + ", ".join(f"{o} {k}" for o, k in t.outcomes.items()))
 
 
 def comparison_table(c: Comparison, labels: list[str]) -> None:

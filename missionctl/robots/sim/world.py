@@ -52,9 +52,10 @@ LOCALIZATION_MODES = ("none", "operator", "map")
 #: ``localization: map``: the filter takes a firing once the belief moved this far (m) or turned this much
 MAP_UPDATE_MOVE = 0.25
 MAP_UPDATE_TURN = math.radians(5.0)
-#: ``recover localize`` with the map: the belief is doubted this much and the robot scans this long (s)
+#: ``recover localize`` with the map: the believed position is doubted this much (m) and the robot scans this
+#: long (s). Not the heading: standing still, a 25 deg sonar cone cannot tell it to better than its width (the
+#: cone's nearest point stays in the cone); the filter recovers it from the track once the robot moves.
 MAP_DOUBT_SIGMA = 0.5
-MAP_DOUBT_HEADING_SIGMA = math.radians(10.0)
 MAP_LOCALIZE_TIME = 2.0
 #: the filter's estimate replaces the belief only when its particles agree within this (m, rms)
 MAP_ADOPT_SPREAD = 0.3
@@ -270,7 +271,8 @@ class World:
         if self.localization == "operator" and self._localize_due is None:
             self._localize_due = self.t + self.localization_delay
         elif self._map is not None and self._localize_due is None:
-            self._map.relocalize(self.odometry.pose, MAP_DOUBT_SIGMA, MAP_DOUBT_HEADING_SIGMA)
+            self._map.relocalize(self.odometry.pose, MAP_DOUBT_SIGMA, 0.0)
+            self._map_ref = self.odometry.pose
             self._localize_due = self.t + MAP_LOCALIZE_TIME
 
     # -- inside -----------------------------------------------------------------------------------

@@ -1,0 +1,40 @@
+"""`missionctl sim`: the summary, the log, the plots, and bad input."""
+
+from __future__ import annotations
+
+import json
+
+from click.testing import CliRunner
+
+from missionctl.cli import main
+
+
+def test_sim_json_summary_has_the_documented_fields_and_the_files_are_written(tmp_path):
+    log, plot, path = tmp_path / "run.jsonl", tmp_path / "fig7.png", tmp_path / "fig3.png"
+    result = CliRunner().invoke(main, ["sim", "--scenario", "helpers", "--json", "--log", str(log),
+                                       "--plot", str(plot), "--trajectory", str(path)])
+    assert result.exit_code == 0, result.output
+    summary = json.loads(result.stdout)
+    assert set(summary) >= {"scenario", "seed", "outcome", "sim_time", "ticks", "transitions", "exceptions",
+                            "said", "motivations_final", "pose_error"}
+    assert summary["scenario"] == "helpers" and summary["outcome"] == "delivered"
+    assert set(summary["transitions"][0]) == {"t", "from", "to", "cause"}
+    assert set(summary["motivations_final"]) == {"curiosity", "frustration", "homesickness", "anger"}
+    lines = [json.loads(x) for x in log.read_text().splitlines()]
+    samples = [x for x in lines if x["type"] == "sample"]
+    assert len(samples) >= summary["sim_time"]  # at least once a simulated second
+    assert lines[-1]["type"] == "end" and lines[-1]["outcome"] == "delivered"
+    for png in (plot, path):
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 20_000
+
+
+def test_a_seed_on_the_command_line_overrides_the_scenarios():
+    a = json.loads(CliRunner().invoke(main, ["sim", "--scenario", "helpers", "--json", "--seed", "5"]).stdout)
+    b = json.loads(CliRunner().invoke(main, ["sim", "--scenario", "helpers", "--json", "--seed", "5"]).stdout)
+    assert a["seed"] == 5 and a == b
+
+
+def test_an_unknown_scenario_is_a_clear_error_with_a_suggestion():
+    result = CliRunner().invoke(main, ["sim", "--scenario", "no_helper"])
+    assert result.exit_code == 1
+    assert "no_helpers" in result.output and "Traceback" not in result.output
