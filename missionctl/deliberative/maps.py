@@ -234,11 +234,12 @@ class _Reader:
             return None
         return float(v.data)
 
-    def length(self, v: _Value, what: str, positive: bool = True) -> float | None:
+    def length(self, v: _Value, what: str) -> float | None:
+        """A positive length, in metres."""
         n = self.number(v, what)
         if n is None:
             return None
-        if positive and n <= 0:
+        if n <= 0:
             self.error(f"{what} must be positive, got {v.data}", v.span)
             return None
         return n * self.scale

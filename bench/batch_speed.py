@@ -1,0 +1,44 @@
+"""Trials per minute: 100 runs of ``fax_trials`` on 2 worker processes, against the same 100 runs on 1.
+
+Wall time from the call to the table, so it includes starting the workers
+(spawned: each imports missionctl and prepares the scenario once) and
+collecting the rows. Baseline, measured in the same run: the same seeds run
+in this process, one after the other. Target: 100 runs in under 60 s on 2
+workers. Also prints the CPU a run costs, to tell a slow machine from a slow
+batch. ``python bench/batch_speed.py [RUNS]``.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+from missionctl.batch import Table, run_batch
+
+SCENARIO = "fax_trials"
+SEED = 2004
+
+
+def timed(runs: int, workers: int) -> tuple[Table, float, float]:
+    """The table, its wall time (s), and the CPU time (s) of this process."""
+    wall, cpu = time.perf_counter(), time.process_time()
+    table = run_batch(SCENARIO, runs, SEED, workers=workers)
+    return table, time.perf_counter() - wall, time.process_time() - cpu
+
+
+def main() -> None:
+    runs = int(sys.argv[1]) if len(sys.argv) > 1 else 100
+    two, wall2, _ = timed(runs, 2)
+    one, wall1, cpu1 = timed(runs, 1)
+    assert one.rows == two.rows, "1 and 2 workers disagree"
+    sim = sum(r["sim_time"] for r in one.rows)
+    print(f"{SCENARIO}: {runs} runs, seed {SEED}: {one.outcomes}")
+    print(f"2 workers: {wall2:6.1f} s wall, {60 * runs / wall2:6.1f} runs/min   (target: {runs} runs < 60 s: "
+          f"{'met' if wall2 < 60 else 'MISSED'})")
+    print(f"1 worker : {wall1:6.1f} s wall, {60 * runs / wall1:6.1f} runs/min   (baseline, same seeds)")
+    print(f"speed-up : {wall1 / wall2:.2f}x on 2 workers")
+    print(f"per run  : {cpu1 / runs:.2f} s CPU for {sim / runs:.0f} s simulated ({sim / cpu1:.0f}x real time)")
+
+
+if __name__ == "__main__":
+    main()
