@@ -194,3 +194,18 @@ def test_the_same_scenario_and_seed_give_the_same_log_byte_for_byte(tmp_path):
     assert {"sample", "transition", "say", "outcome", "plan"} <= {x["type"] for x in lines}
     sample = next(x for x in lines if x["type"] == "sample")
     assert set(sample) >= {"t", "type", "state", "pose", "belief", "motivations"}
+
+
+def test_a_circadian_rhythm_follows_the_scenarios_time_of_day(tmp_path):
+    import math
+
+    summary, events = run(tmp_path, """
+        motivation sleepiness = 0;
+        process Sleepiness every 1 min { sleepiness = 0.5 - 0.5 * cos(2 * pi * clock / 24 h); }
+        mission Day { start state Idle: Stop(); Idle -> Idle when false; }
+    """, duration=130)
+    samples = {round(e.t): e.data["motivations"]["sleepiness"] for e in of(events, "sample")}
+    for t in (60, 120):
+        clock = 9 * 3600 + t  # the scenario starts at 09:00
+        assert samples[t] == pytest.approx(0.5 - 0.5 * math.cos(2 * math.pi * clock / 86400), abs=1e-4)
+    assert samples[59] == 0.0  # nothing before the first period

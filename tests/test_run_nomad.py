@@ -108,3 +108,32 @@ def test_sigterm_and_ctrl_c_stop_the_robot(tmp_path, sig):
     commands = [line for line in trace.splitlines() if "command" in line]
     assert commands, trace[-2000:]
     assert " st" in commands[-1] or commands[-1].rstrip().endswith("st"), commands[-3:]
+
+
+GO_EAST = """
+import "standard.cdl";
+mission GoEast {
+    start state Go: GoTo(east);
+    terminal state There: Stop() { on enter { outcome arrived; } }
+    Go -> There when AtGoal(east);
+}
+"""
+
+
+def test_dropped_and_corrupted_frames_are_logged_as_faults_and_the_mission_goes_on(tmp_path):
+    sim, port = nomad_sim("--empty", "--speed", "5", "--drop", "0.05", "--corrupt", "0.05", "--seed", "3")
+    (tmp_path / "go.cdl").write_text(GO_EAST)
+    log = tmp_path / "run.jsonl"
+    try:
+        run = subprocess.run(
+            [*MISSIONCTL, "run", "--robot", "nomad", "--port", port, "--map", str(DATA / "two_rooms.yaml"),
+             "--speed", "5", "--log", str(log), str(tmp_path / "go.cdl")],
+            stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=120, cwd=ROOT)
+    finally:
+        stop(sim)
+    assert run.returncode == 0, run.stderr[-2000:]
+    lines = [json.loads(x) for x in log.read_text().splitlines()]
+    faults = [x for x in lines if x["type"] == "fault"]
+    assert faults, "injected faults must show in the log"
+    assert {f["kind"] for f in faults} & {"timeout", "checksum", "framing", "stray", "late"}
+    assert [x["name"] for x in lines if x["type"] == "outcome"] == ["arrived"]
