@@ -18,7 +18,7 @@ from typing import Any, Callable, Iterable
 SUCCESS = ("delivered", "returned_home")
 #: a run that timed out this far (m) from where it believed it was was lost to dead reckoning: more than the
 #: clearance of the office's 0.9 m doors for the robot's 0.46 m (0.22 m a side), so it aimed at a door jamb
-LOST_POSE_ERROR = 0.25
+LOST_POSE_ERROR = 0.2
 #: a run that "returned home" this far (m) from where it believed it was stopped outside the 3.5 x 4 m charging
 #: room (in 200 fax_trials runs such errors fall in two clusters: up to 1.34 m, and from 2.28 m)
 ARRIVED_ELSEWHERE = 1.5

@@ -71,7 +71,8 @@ def test_two_worker_processes_give_the_same_table_as_one(in_process):
 def test_a_dask_cluster_gives_the_same_table_as_local_runs(in_process):
     from distributed import LocalCluster
 
-    with LocalCluster(n_workers=1, processes=False, host="127.0.0.1", dashboard_address=None) as cluster:
+    with LocalCluster(n_workers=1, processes=False, protocol="tcp://", host="127.0.0.1",
+                      dashboard_address=None) as cluster:
         on_dask = run_batch("fax_trials", RUNS, 2004, dask=cluster.scheduler_address, overrides=SHORT)
     assert on_dask.rows == in_process.rows
 

@@ -14,7 +14,7 @@ from missionctl.robots.sim.odometry import OdometryModel
 from missionctl.robots.sim.world import World
 
 #: a fax_trials run that times out stuck at a door, lost to dead reckoning, without map localization
-LOST_SEED = 0  # set below
+LOST_SEED = 1919737433
 
 
 @pytest.fixture(scope="module")
