@@ -58,7 +58,7 @@ class Scenario:
     people: tuple[Person, ...]
     sounds: tuple[Sound, ...]
     events: tuple[ScheduledEvent, ...]
-    localization: str  # none | operator | map (map: not yet, behaves as none)
+    localization: str  # none | operator | map (the sonar particle filter: robots/localization.py)
     raw: dict
     localization_delay: float = LOCALIZATION_DELAY
     sonar_period: float = SONAR_PERIOD

@@ -128,7 +128,7 @@ def test_operator_localization_corrects_the_belief_after_the_delay(room):
 
 
 def test_without_a_localizer_localize_does_nothing(room):
-    world = World(room, (1.0, 2.0, 0.0), localization="map")
+    world = World(room, (1.0, 2.0, 0.0), localization="none")
     world.localize()
     assert not world.localizing
 
