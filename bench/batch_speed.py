@@ -4,14 +4,18 @@ Wall time from the call to the table, so it includes starting the workers
 (spawned: each imports missionctl and prepares the scenario once) and
 collecting the rows. Baseline, measured in the same run: the same seeds run
 in this process, one after the other. Target: 100 runs in under 60 s on 2
-workers. Also prints the CPU a run costs, to tell a slow machine from a slow
-batch. ``python bench/batch_speed.py [RUNS]``.
+workers. Also prints the CPU a run costs, and what two processes of plain
+Python loops gain over one on this machine now (on shared or virtual cores
+far less than 2x): the ceiling the speed-up is to be read against.
+``python bench/batch_speed.py [RUNS]``.
 """
 
 from __future__ import annotations
 
+import multiprocessing
 import sys
 import time
+from concurrent.futures import ProcessPoolExecutor
 
 from missionctl.batch import Table, run_batch
 
@@ -26,6 +30,27 @@ def timed(runs: int, workers: int) -> tuple[Table, float, float]:
     return table, time.perf_counter() - wall, time.process_time() - cpu
 
 
+def spin(n: int) -> int:
+    """Plain interpreter work, no numpy: what two cores give two processes."""
+    x = 0
+    for i in range(n):
+        x += i
+    return x
+
+
+def parallel_ceiling(n: int = 10_000_000) -> float:
+    """Throughput of 2 processes over 1 on the same loops, each in its own spawned worker."""
+    with ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn")) as pool:
+        list(pool.map(spin, [n // 5, n // 5]))  # both workers started before timing
+        start = time.perf_counter()
+        pool.submit(spin, n).result()
+        one = time.perf_counter() - start
+        start = time.perf_counter()
+        list(pool.map(spin, [n, n]))
+        two = time.perf_counter() - start
+    return 2 * one / two
+
+
 def main() -> None:
     runs = int(sys.argv[1]) if len(sys.argv) > 1 else 100
     two, wall2, _ = timed(runs, 2)
@@ -36,7 +61,8 @@ def main() -> None:
     print(f"2 workers: {wall2:6.1f} s wall, {60 * runs / wall2:6.1f} runs/min   (target: {runs} runs < 60 s: "
           f"{'met' if wall2 < 60 else 'MISSED'})")
     print(f"1 worker : {wall1:6.1f} s wall, {60 * runs / wall1:6.1f} runs/min   (baseline, same seeds)")
-    print(f"speed-up : {wall1 / wall2:.2f}x on 2 workers")
+    print(f"speed-up : {wall1 / wall2:.2f}x on 2 workers   (this machine's ceiling now: {parallel_ceiling():.2f}x "
+          "for two plain loops)")
     print(f"per run  : {cpu1 / runs:.2f} s CPU for {sim / runs:.0f} s simulated ({sim / cpu1:.0f}x real time)")
 
 

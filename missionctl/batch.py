@@ -111,7 +111,8 @@ def run_batch(scenario: str, runs: int, seed: int = 0, *, workers: int | None = 
     """``runs`` seeded runs of ``scenario``: in process, on local processes, or on a Dask cluster."""
     from missionctl.executive.runner import prepare
 
-    prepare(scenario, overrides=overrides)  # bad input fails here, once, with a clear message
+    # bad input fails here, once, with a clear message; in-process runs (1 worker, Dask threads) reuse it
+    _PREPARED[(scenario, overrides)] = prepare(scenario, overrides=overrides)
     seeds = [run_seed(seed, i) for i in range(runs)]
     order = {s: i for i, s in enumerate(seeds)}
     rows = sorted(_execute(scenario, seeds, workers, dask, overrides, progress), key=lambda r: order[r["seed"]])

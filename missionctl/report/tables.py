@@ -57,9 +57,11 @@ def comparison_table(c: Comparison, labels: list[str]) -> None:
     table.add_column("")
     for label in labels:
         table.add_column(label, justify="right")
-    outcomes = sorted(set(c.a.outcomes) | set(c.b.outcomes))
-    for o in outcomes:
-        table.add_row(o, str(c.a.outcomes.get(o, 0)), str(c.b.outcomes.get(o, 0)))
+    won = [Counter(r["outcome"] for r in t.rows if succeeded(r)) for t in (c.a, c.b)]
+    for outcome in SUCCESS:
+        table.add_row(f"success: {outcome}", *(str(w.get(outcome, 0)) for w in won))
+    for cause in sorted(set(c.a.failures) | set(c.b.failures)):
+        table.add_row(f"failure: {cause}", str(c.a.failures.get(cause, 0)), str(c.b.failures.get(cause, 0)))
     for name, side in (("success rate", lambda t: f"{t.success_rate:.0%}"),
                        ("95 % interval", lambda t: "{:.0%} .. {:.0%}".format(*wilson(t.successes, len(t.rows))))):
         table.add_row(name, side(c.a), side(c.b))

@@ -166,7 +166,7 @@ class MapLocalizer:
         return math.sqrt(float(w @ ((self._p[:, 0] - x) ** 2 + (self._p[:, 1] - y) ** 2)))
 
     def relocalize(self, belief: Pose, sigma_xy: float, sigma_theta: float) -> None:
-        """Forget the track and scatter the particles around ``belief``: the belief is doubted (``recover localize``)."""
+        """Forget the track and scatter the particles around a doubted ``belief`` (``recover localize``)."""
         self._scatter(belief, sigma_xy, sigma_theta)
 
     def update(self, delta: Pose, ranges: Sequence[float] | np.ndarray, bearings: Sequence[float] | np.ndarray) -> Pose:

@@ -23,13 +23,14 @@ from typing import TYPE_CHECKING, Sequence
 import numpy as np
 
 from missionctl.robots.base import OperatorEvent
+from missionctl.robots.localization import MapLocalizer, field_for, odometry_delta
 from missionctl.robots.sim import sounds as sound_law
 from missionctl.robots.sim.body import BUMPER_TRAVEL, BUMPERS, SynchroBody
 from missionctl.robots.sim.grid import SegmentGrid, grid_for, nearest
 from missionctl.robots.sim.noise import Normals
 from missionctl.robots.sim.odometry import Odometry, OdometryModel
 from missionctl.robots.sim.people import Person, Walker
-from missionctl.robots.sim.sonar import SonarRing
+from missionctl.robots.sim.sonar import BEARINGS, SonarRing
 from missionctl.robots.sim.sounds import Sound
 
 if TYPE_CHECKING:
@@ -110,10 +111,8 @@ class World:
         self.localization = localization
         self.localization_delay = localization_delay
         self._localize_due: float | None = None
-        self._map = None
+        self._map: MapLocalizer | None = None
         if localization == "map":  # its own stream (the 6th child), so the other five draw as before
-            from missionctl.robots.localization import MapLocalizer, field_for
-
             self._map = MapLocalizer(field_for(floor_map), start, seed=np.random.SeedSequence(seed).spawn(6)[5],
                                      radius=self.body.radius)
             self._map_ref = start
@@ -319,9 +318,6 @@ class World:
 
     def _map_track(self) -> None:
         """``localization: map``: give the filter this firing if the robot moved, and adopt its estimate if sure."""
-        from missionctl.robots.localization import odometry_delta
-        from missionctl.robots.sim.sonar import BEARINGS
-
         assert self._map is not None
         delta = odometry_delta(self._map_ref, self.odometry.pose)
         if math.hypot(delta[0], delta[1]) < MAP_UPDATE_MOVE and abs(delta[2]) < MAP_UPDATE_TURN \
