@@ -5,9 +5,9 @@ sense + move, the motivational processes and reactions, the FSA's exceptions
 and transitions, the motor schemas of the current assemblage. The real-time
 factor is simulated seconds per wall-clock second (the scenario ticks at 10 Hz).
 
-Baseline, measured in the same run: the world alone stepping the same number of
-ticks along the same trajectory (sense + move, no executive), so the figure
-shows what the executive costs on top of the simulator. Target: >= 10,000
+Baseline, measured in the same run: the world alone replaying the mission's
+own drive commands (sense + move along the same trajectory, no executive), so
+the figure shows what the executive costs on top of the simulator. Target: >= 10,000
 ticks/s (1,000x real time at 10 Hz) on one core. MissionLab's simulator ran
 about 10x real time.
 """
@@ -35,17 +35,27 @@ def mission_rate(prepared) -> tuple[float, float, int]:
     return summary["ticks"] / cpu, summary["sim_time"] / cpu, summary["ticks"]
 
 
-def world_rate(prepared, ticks: int) -> float:
-    """Sense + drive + advance of the scenario's world, the same number of ticks, no executive."""
+def world_rate(prepared) -> float:
+    """Sense + drive + advance of the scenario's world replaying the mission's own drive commands."""
+    from missionctl.executive.events import EventStream
+    from missionctl.executive.executive import Executive
+    from missionctl.executive.runner import places_of
+
+    robot = build_robot(prepared.scenario, floor_map=prepared.floor_map)
+    commands: list[tuple[float, float]] = []
+    drive = robot.drive
+    robot.drive = lambda vx, vy: (commands.append((vx, vy)), drive(vx, vy))  # record what the mission asked
+    Executive(prepared.mission, robot, EventStream(), planner=prepared.planner,
+              places=places_of(prepared.floor_map), seed=prepared.scenario.seed).run(prepared.scenario.duration)
     best = 0.0
     for _ in range(REPEATS):
         robot = build_robot(prepared.scenario, floor_map=prepared.floor_map)
         start = time.process_time()
-        for _ in range(ticks):
+        for vx, vy in commands:
             robot.sense()
-            robot.drive(0.3, 0.0)
+            robot.drive(vx, vy)
             robot.advance()
-        best = max(best, ticks / (time.process_time() - start))
+        best = max(best, len(commands) / (time.process_time() - start))
     return best
 
 
@@ -53,7 +63,7 @@ def main() -> None:
     prepared = prepare("no_helpers")
     simulate(prepared)  # warm caches (planner decomposition, sonar grid)
     rate, factor, ticks = mission_rate(prepared)
-    base = world_rate(prepared, ticks)
+    base = world_rate(prepared)
     print(f"no_helpers: {ticks} ticks, {rate:,.0f} ticks/s, {factor:,.0f}x real time (target >= 10,000 ticks/s)")
     print(f"baseline, world alone (sense + move, no executive): {base:,.0f} ticks/s;"
           f" the executive costs {1e6 / rate - 1e6 / base:.1f} us a tick")
