@@ -72,7 +72,7 @@ def typical_mission(lines: int) -> str:
                 "    }",
                 f"    state W{i}: Stop() {{",
                 f'        on enter {{ say "Waiting on leg {i}."; }}',
-                f"        on person_near(2 m) {{ say \"Hello there.\"; curiosity -= 0.01; }}",
+                '        on person_near(2 m) { say "Hello there."; curiosity -= 0.01; }',
                 "    }",
                 f"    S{i} -> W{i} when AtGoal(({i % 40} m, {i % 12} m));",
                 f"    W{i} -> {nxt} when time_in_state > 10 s or boredom > 1.5 {{ boredom = 0; }}",

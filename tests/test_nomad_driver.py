@@ -17,7 +17,7 @@ from typing import Iterator
 import pytest
 
 from missionctl.diagnostics import BadInput, RobotFailure
-from missionctl.robots.nomad.driver import NomadConfig, connect, sonar_points
+from missionctl.robots.nomad.driver import NomadConfig, connect
 from missionctl.robots.nomad.operator import ScriptedEvents, TerminalInput, parse_command
 from missionctl.robots.nomad.server import GREETING as server_greeting
 from missionctl.robots.nomad.server import (FaultPlan, KinematicBody, NomadServer, PtyChannel, listen,
@@ -145,7 +145,7 @@ def test_bumper_contact_stops_the_robot_within_one_cycle() -> None:
                 robot.advance()
             assert bumped
             assert min(p.sonar) == pytest.approx(0.0, abs=0.03)
-            assert sonar_points(p.pose, p.sonar)[0] == pytest.approx((0.8, 0.0), abs=0.03)
+            assert p.pose[0] + 0.23 + p.sonar[0] == pytest.approx(0.8, abs=0.03)  # the front echo is the wall
         i = sim.events.index(("contact", ""))
         after = [d for k, d in sim.events[i:] if k == "command"]
         assert after[0] == "st", "the reply that showed the contact was followed by st at once"

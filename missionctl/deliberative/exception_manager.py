@@ -1,7 +1,7 @@
 """The exception manager: the deliberative subsystem's answer to a failing plan.
 
 When the process monitor or a motivated trigger raises a mission exception,
-the executive hands it here. The manager records it and returns the repair
+the executive hands it here, and the manager returns the repair
 (the paper's section 3.2): switch to another state planned afresh from the
 current believed pose (e.g. wait in the corridor outside the fax room),
 localize and then restart the interrupted plan from the corrected pose, or
@@ -39,12 +39,10 @@ class ExceptionManager:
 
     def __init__(self, planner: Any | None = None) -> None:
         self.planner = planner
-        self.record: list[tuple[float, str, str]] = []  # (t, exception, state)
         self._free: Any = None
 
-    def repair(self, t: float, rule: ExceptionRule, state: str) -> Repair:
-        """Record the exception and choose its repair."""
-        self.record.append((t, rule.name, state))
+    def repair(self, rule: ExceptionRule) -> Repair:
+        """The repair an exception's strategy asks for (the executive records it on the event stream)."""
         if rule.strategy == "localize":
             return Repair(localize=True, replan=True)
         if rule.strategy == "replan":

@@ -7,7 +7,7 @@ The executive never prints; the JSONL log, the live view, the plots and the
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Callable, Protocol
+from typing import Any, Protocol
 
 
 @dataclass(frozen=True)
@@ -33,14 +33,7 @@ class EventStream:
     def __init__(self, listeners: list[Listener] | None = None) -> None:
         self._listeners: list[Listener] = list(listeners or [])
 
-    def subscribe(self, listener: Listener) -> None:
-        self._listeners.append(listener)
-
     def emit(self, t: float, type: str, **data: Any) -> None:
         event = Event(t, type, data)
         for listener in self._listeners:
             listener(event)
-
-    @property
-    def listeners(self) -> list[Callable[[Event], None]]:
-        return list(self._listeners)

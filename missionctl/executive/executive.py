@@ -313,7 +313,7 @@ class Executive:
                 continue
             if not cond(C, M, p):
                 continue
-            repair = self.deliberative.repair(p.t, rule, name)
+            repair = self.deliberative.repair(rule)
             self.stream.emit(p.t, "exception", name=rule.name, state=name, target=repair.target)
             for kind, sym in rule.consumes:
                 C.consume(kind, sym)

@@ -9,6 +9,7 @@ every tick, and a 2-vector is cheaper in Python than in numpy.
 from __future__ import annotations
 
 import math
+import random
 from typing import NamedTuple, Protocol, Sequence
 
 Vector = tuple[float, float]
@@ -63,7 +64,7 @@ def avoid_static_obstacles(s: Situation, sphere: float, safety_margin: float) ->
 class Noise:
     """A random unit direction, held for ``persistence`` ticks, so the robot wanders out of local minima."""
 
-    def __init__(self, rng: "random.Random") -> None:  # noqa: F821 (typing only)
+    def __init__(self, rng: random.Random) -> None:
         self._rng = rng
         self._held = (0.0, 0.0)
         self._left = 0

@@ -21,10 +21,10 @@ import threading
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass, replace
-from typing import Iterator, Sequence
+from typing import Iterator
 
 from missionctl.diagnostics import RobotFailure
-from missionctl.robots.base import Percepts, Point, Pose, Robot
+from missionctl.robots.base import Percepts, Pose, Robot
 from missionctl.robots.nomad.codec import (IR_NO_RETURN, SONAR_NO_ECHO, STATE_REPLY_OPS, FaultHandler, Frame, Op,
                                            State, StateMask, decode_state)
 from missionctl.robots.nomad.link import NdirectLink
@@ -246,14 +246,6 @@ def connect(port: str, baud: int, start_pose: Pose, *, bumper_msb_first: bool = 
         robot.close()
         raise
     return robot
-
-
-def sonar_points(pose: Pose, ranges: Sequence[float], radius: float = NomadRobot.radius,
-                 bearings: Sequence[float] = SONAR_BEARINGS) -> list[Point]:
-    """Obstacle points in the map frame: each echo lies its range beyond the sonar ring."""
-    x, y, th = pose
-    return [(x + (radius + r) * math.cos(th + b), y + (radius + r) * math.sin(th + b))
-            for r, b in zip(ranges, bearings) if math.isfinite(r)]
 
 
 @contextmanager
