@@ -68,15 +68,27 @@ def _patrol(tmp_path: Path, port: str, *extra: str) -> subprocess.Popen:
         stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
 
 
-def test_a_robot_that_dies_mid_run_stops_the_mission_with_exit_3_and_the_log_intact(tmp_path):
+def test_a_robot_that_dies_mid_run_stops_the_mission_with_exit_3_within_3_s_and_the_log_intact(tmp_path):
+    import threading
+
     sim, port = nomad_sim("--empty", "--die-after", "2")
+    died: list[float] = []
+
+    def watch() -> None:  # when the software robot hangs up, by the wall clock
+        for line in sim.stderr:
+            if "disconnecting" in line:
+                died.append(time.monotonic())
+
+    threading.Thread(target=watch, daemon=True).start()
     try:
         run = _patrol(tmp_path, port)
         run.wait(timeout=20)
+        ended = time.monotonic()
     finally:
         stop(sim)
     err = run.stderr.read()
     assert run.returncode == 3, err
+    assert died and ended - died[0] < 3.0
     assert "robot failure" in err
     lines = [json.loads(x) for x in (tmp_path / "run.jsonl").read_text().splitlines()]
     assert lines and lines[0]["type"] == "start"
