@@ -186,3 +186,19 @@ def test_broken_corpus_syntax_and_import_errors(path: Path, monkeypatch: pytest.
 
 def test_the_language_half_of_the_corpus_is_a_dozen_kinds() -> None:
     assert len(LANGUAGE_CORPUS) >= 12
+
+
+def test_syntax_errors_of_several_statements_are_all_reported_once_each() -> None:
+    text = ("motivation x = 0.5\n"            # 1: missing ';'
+            "motivation y = 0.2;\n"
+            "mission M {\n"
+            "    start state A: Stop()\n"     # 4: missing ';'
+            "    state B: Stop();\n"
+            "    A -> B when t > 1 s\n"       # 6: missing ';'
+            "    B -> A when true;\n"
+            "}\n")
+    with pytest.raises(BadInput) as e:
+        parse(text, "three.cdl")
+    spans = [(d.span.line, d.span.col) for d in e.value.diagnostics]
+    assert spans == [(2, 1), (5, 5), (7, 5)]  # each where the parser saw the mistake, no cascades
+    assert all(d.message.startswith("expected ';'") for d in e.value.diagnostics)

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from missionctl.diagnostics import BadInput
 from missionctl.language import ast
-from missionctl.language.parser import KEYWORDS, parse
+from missionctl.language.parser import KEYWORDS, MAX_SYNTAX_ERRORS, parse
 from missionctl.language.printer import format_action, format_expr, format_module
 from missionctl.units import UNITS
 from mutation import mutate, tokens
@@ -146,13 +146,16 @@ def mutated(draw: st.DrawFn) -> str:
 
 @settings(max_examples=200, deadline=None)
 @given(mutated())
-def test_mutated_sources_give_an_ast_or_a_located_error(text: str) -> None:
+def test_mutated_sources_give_an_ast_or_located_errors(text: str) -> None:
     try:
         module = parse(text, "mutant.cdl")
     except BadInput as e:
-        (d,) = e.diagnostics
-        assert d.span is not None and d.span.path == "mutant.cdl"
-        assert 1 <= d.span.line <= text.count("\n") + 1
-        assert "Traceback" not in d.render({"mutant.cdl": text})
+        assert 1 <= len(e.diagnostics) <= MAX_SYNTAX_ERRORS
+        lines = [d.span.line for d in e.diagnostics]
+        assert lines == sorted(lines)  # in the order of the file, each a separate mistake
+        for d in e.diagnostics:
+            assert d.span is not None and d.span.path == "mutant.cdl"
+            assert 1 <= d.span.line <= text.count("\n") + 1
+            assert "Traceback" not in d.render({"mutant.cdl": text})
         return
     assert parse(format_module(module)) == module

@@ -40,14 +40,50 @@ _ESCAPE = re.compile(r"\\(.)")
 _current = threading.local()  # the path being parsed, for the spans the embedded Transformer builds
 
 
+#: syntax errors reported for one file at the most (after that the rest is noise)
+MAX_SYNTAX_ERRORS = 10
+
+
 def parse(text: str, path: str = "<string>") -> ast.Module:
-    """Parse one mission file; raises BadInput with its first syntax error."""
+    """Parse one mission file; raises BadInput with its syntax errors.
+
+    After an unexpected token the parser drops it and goes on (Lark's LALR
+    ``on_error``), so one run reports the mistakes of several statements. A
+    further error is reported only once the parser has passed a ``;`` or ``}``
+    since the last one: the tokens dropped while it finds its feet again are one
+    mistake, not many.
+    """
     _current.path = path
+    found: list[Diagnostic] = []
+    last = [-1]  # where the last error was, as an offset
+
+    def fresh(at: int) -> bool:
+        return last[0] < 0 or any(c in text[last[0]:at] for c in ";}")
+
+    def recover(e: UnexpectedInput) -> bool:
+        if not isinstance(e, UnexpectedToken) or e.token.type == "$END" or len(found) >= MAX_SYNTAX_ERRORS:
+            return False
+        at = e.token.start_pos or 0
+        if fresh(at):
+            found.append(_syntax_diagnostic(e, text, path))
+        last[0] = at + 1
+        return True
+
     try:
-        items = _parser().parse(text)
+        items = _parser().parse(text, on_error=recover)
     except UnexpectedInput as e:
-        raise BadInput(_syntax_diagnostic(e, text, path)) from None
+        at = len(text) if isinstance(e, UnexpectedToken) and e.token.type == "$END" else _error_offset(e, text)
+        if not found or (fresh(at) and len(found) < MAX_SYNTAX_ERRORS):
+            found.append(_syntax_diagnostic(e, text, path))
+    if found:
+        raise BadInput(found)
     return ast.Module(path, items)
+
+
+def _error_offset(e: UnexpectedInput, text: str) -> int:
+    if isinstance(e, UnexpectedToken):
+        return e.token.start_pos or 0
+    return getattr(e, "pos_in_stream", len(text)) or 0
 
 
 @cache
@@ -435,7 +471,8 @@ def _token_diagnostic(e: UnexpectedToken, text: str, path: str) -> Diagnostic:
         hint = "states, transitions and exceptions go inside 'mission NAME { ... }'"
     elif tok.value in ("import", "motivation", "process", "trigger", "assemblage", "mission") and "STATE" in accepts:
         hint = f"'{tok.value}' declarations go outside the mission"
-    if tok.type == "NAME" and previous is not None and previous.type == "NUMBER" and "NAME" not in accepts:
+    if (tok.type == "NAME" and previous is not None and previous.type == "NUMBER" and "NAME" not in accepts
+            and previous.end_line == tok.line):  # a unit follows its number on the same line
         near_unit = did_you_mean(tok.value, UNITS)
         near_keyword = did_you_mean(tok.value, _keywords_in(accepts))
         if near_unit or (len(tok.value) <= 3 and not near_keyword):
