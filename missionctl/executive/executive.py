@@ -178,6 +178,8 @@ class _StateRun:
 
 @dataclass(frozen=True)
 class RunResult:
+    """How a run ended (the ``end`` event says the same to the listeners)."""
+
     outcome: str
     sim_time: float
     ticks: int
