@@ -66,9 +66,16 @@ _lib_option = click.option(
     "--lib", "libs", multiple=True, type=click.Path(file_okay=False, path_type=Path),
     help="Extra folder to search for imports (after the importing file's folder).",
 )
+def _shipped_map(ctx: click.Context, param: click.Parameter, value: Path | None) -> Path | None:
+    """``--map office`` is the shipped ``maps/office.yaml``; a path is a path."""
+    from missionctl.resources import map_path
+
+    return None if value is None else map_path(value)
+
+
 _map_option = click.option(
-    "--map", "map_path", type=click.Path(dir_okay=False, path_type=Path),
-    help="Floor plan (YAML): checks place names and expands planned legs.",
+    "--map", "map_path", type=click.Path(dir_okay=False, path_type=Path), callback=_shipped_map,
+    help="Floor plan (YAML file, or a shipped map's name): checks place names and expands planned legs.",
 )
 
 
@@ -118,7 +125,8 @@ def check_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...]) -> N
 
 
 @main.command("plan")
-@click.option("--map", "map_path", required=True, type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--map", "map_path", required=True, type=click.Path(dir_okay=False, path_type=Path),
+              callback=_shipped_map, help="Floor plan: a YAML file, or a shipped map's name (office).")
 @click.option("--from", "start", required=True, help="A place of the map or x,y in metres.")
 @click.option("--to", "goal", required=True, help="A place of the map or x,y in metres.")
 @click.option("--json", "as_json", is_flag=True, help="Print the plan as JSON.")
@@ -216,7 +224,8 @@ def sim_cmd(scenario: str, seed: int | None, log_path: Path | None, plot: Path |
 @click.option("--robot", type=click.Choice(["nomad"]), required=True)
 @click.option("--port", required=True, help="pyserial URL: /dev/ttyUSB0, socket://host:65001, loop://")
 @click.option("--baud", type=int, default=38400, show_default=True)
-@click.option("--map", "map_path", required=True, type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--map", "map_path", required=True, type=click.Path(dir_okay=False, path_type=Path),
+              callback=_shipped_map, help="Floor plan: a YAML file, or a shipped map's name (office).")
 @click.option("--start", default="home", show_default=True, help="PLACE or x,y,heading_deg")
 @click.argument("mission", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--log", "log_path", type=click.Path(dir_okay=False, path_type=Path))

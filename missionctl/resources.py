@@ -29,6 +29,14 @@ def scenario_path(name_or_path: str) -> Path:
     return data_dir("missions") / "scenarios" / f"{name_or_path}.yaml"
 
 
+def map_path(name_or_path: str | Path) -> Path:
+    """A map given by path, or by the name of a shipped one (``office``)."""
+    p = Path(name_or_path)
+    if p.suffix in (".yaml", ".yml") or p.exists() or not (data_dir("maps") / f"{p}.yaml").exists():
+        return p
+    return data_dir("maps") / f"{p}.yaml"
+
+
 def scenario_names() -> list[str]:
     """The names of the shipped scenarios, for "did you mean"."""
     return sorted(p.stem for p in (data_dir("missions") / "scenarios").glob("*.yaml"))

@@ -122,7 +122,11 @@ def load_map(path: str | Path) -> FloorMap:
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as e:
-        raise BadInput.at(f"cannot read map file {path}: {getattr(e, 'strerror', None) or e}") from None
+        from missionctl.resources import data_dir
+
+        shipped = sorted(p.stem for p in data_dir("maps").glob("*.yaml"))
+        raise BadInput.at(f"cannot read map file {path}: {getattr(e, 'strerror', None) or e}",
+                          hint=did_you_mean(path.stem, shipped) or f"shipped maps: {', '.join(shipped)}") from None
     try:
         node = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.YAMLError as e:
