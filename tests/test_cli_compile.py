@@ -106,15 +106,18 @@ def test_map_checks_place_names_with_did_you_mean(tmp_path: Path, office: str) -
     assert f"{path}:5:29: error: unknown room 'fax_rooom'" in out
 
 
-def test_map_shows_the_legs_of_planned_states_from_home(office: str) -> None:
+def test_map_shows_the_legs_of_planned_states_from_where_the_robot_comes_from(office: str) -> None:
     code, out = run("compile", FAX, "--map", office, "--format", "json")
     assert code == 0
     states = {s["name"]: s for s in json.loads(out)["states"]}
     legs = states["GoToFaxRoom"]["legs"]
-    assert legs[0] == [2.0, 6.0] and legs[-1] == [31.0, 10.0] and len(legs) > 2
+    assert legs[0] == [2.0, 6.0] and legs[-1] == [31.0, 10.0] and len(legs) > 2  # from home, the start
+    corridor = states["GoToCorridor"]["legs"]
+    assert corridor[0] == legs[-1]  # entered from AskForHelp, which the robot reached at the fax room
+    assert states["GiveUp"]["legs"][0] == corridor[-1]  # ... and from the corridor it gives up
     assert "legs" not in states["DeliverFax"]  # the requester is known only at run time
     code, out = run("compile", FAX, "--map", office)
-    assert code == 0 and "legs from home" in out
+    assert code == 0 and "legs: (2.00, 6.00) -> " in out
 
 
 def test_help_does_not_import_the_heavy_modules() -> None:

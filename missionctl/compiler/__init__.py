@@ -51,42 +51,92 @@ def compile_program(program: Any, floor_map: Any = None) -> FSA:
 
 
 def planned_legs(fsa: FSA, floor_map: Any, start: str = "home") -> dict[str, list[tuple[float, float]]]:
-    """Waypoints of each planned state whose goal is static, planned from the map place ``start``.
+    """Waypoints of each planned state whose goal is static, as the robot would get them on entry.
 
-    At compile time the robot's pose is unknown, so every plan starts at ``home``
-    (the default start of ``run`` and of scenarios).
+    At compile time the robot's pose is unknown, so each plan starts where the
+    FSA says the robot comes from: the static goal of the nearest planned state
+    that leads into it (through states that do not move it), else the map place
+    ``start`` (``home``, the default start of ``run`` and of scenarios). A state
+    the robot reaches only from goals known at run time (the requester) gets none.
     """
-    from missionctl.compiler.analysis import const_value
     from missionctl.deliberative.planner import planner_for
-    from missionctl.language import ast
 
     if start not in floor_map.places:
         return {}
     planner = planner_for(floor_map)
-    origin = (floor_map.places[start].x, floor_map.places[start].y)
-    legs: dict[str, list[tuple[float, float]]] = {}
+    home = (floor_map.places[start].x, floor_map.places[start].y)
+    goals: dict[str, tuple[float, float]] = {}
     problems: list[Diagnostic] = []
     for state in fsa.states:
-        goal = state.behavior.planned_goal
         try:
-            xy: Any = None
-            if isinstance(goal, ast.Name) and goal.id in floor_map.places:
-                xy = (floor_map.places[goal.id].x, floor_map.places[goal.id].y)
-            elif isinstance(goal, ast.Call) and goal.func in ("door", "outside") and isinstance(goal.args[0], ast.Name):
-                room = goal.args[0].id
-                xy = planner.door(room) if goal.func == "door" else planner.outside(room, const_value(goal.args[1]))
-            elif isinstance(goal, ast.PointLit):
-                x, y = const_value(goal.x), const_value(goal.y)
-                xy = (x, y) if x is not None and y is not None else None
-            if xy is not None:
-                legs[state.name] = [tuple(w) for w in planner.plan(origin, tuple(xy)).waypoints]
+            xy = _static_goal(state.behavior.planned_goal, floor_map, planner)
         except BadInput as e:
-            problems += [Diagnostic(f"cannot plan state '{state.name}' from '{start}' on map "
-                                    f"'{floor_map.name}': {d.message}", state.span, hint=d.hint)
-                         for d in e.diagnostics]
+            problems += [Diagnostic(f"cannot plan state '{state.name}' on map '{floor_map.name}': {d.message}",
+                                    state.span, hint=d.hint) for d in e.diagnostics]
+            continue
+        if xy is not None:
+            goals[state.name] = xy
+    legs: dict[str, list[tuple[float, float]]] = {}
+    for name, goal in goals.items():
+        before = _coming_from(fsa, name, goals)
+        if before == "":
+            continue  # the robot comes from a goal known only at run time: no legs to show
+        origin, where = (goals[before], f"the goal of state '{before}'") if before else (home, f"'{start}'")
+        try:
+            legs[name] = [tuple(w) for w in planner.plan(origin, goal).waypoints]
+        except BadInput as e:
+            problems += [Diagnostic(f"cannot plan state '{name}' from {where} on map '{floor_map.name}': "
+                                    f"{d.message}", fsa.state(name).span, hint=d.hint) for d in e.diagnostics]
     if problems:
         raise BadInput(problems)
     return legs
+
+
+def _static_goal(goal: Any, floor_map: Any, planner: Any) -> tuple[float, float] | None:
+    """Where a planned goal is, if the map alone says so (a place, a door, a constant point)."""
+    from missionctl.compiler.analysis import const_value
+    from missionctl.language import ast
+
+    if isinstance(goal, ast.Name) and goal.id in floor_map.places:
+        return (floor_map.places[goal.id].x, floor_map.places[goal.id].y)
+    if isinstance(goal, ast.Call) and goal.func in ("door", "outside") and isinstance(goal.args[0], ast.Name):
+        room = goal.args[0].id
+        return tuple(planner.door(room) if goal.func == "door" else planner.outside(room, const_value(goal.args[1])))
+    if isinstance(goal, ast.PointLit):
+        x, y = const_value(goal.x), const_value(goal.y)
+        return (x, y) if x is not None and y is not None else None
+    return None
+
+
+def _coming_from(fsa: FSA, state: str, goals: dict[str, tuple[float, float]]) -> str | None:
+    """The nearest planned state with a static goal leading into ``state``, breadth first in file order.
+
+    None when no planned state leads in (the robot is still at the start), "" when
+    only planned states with goals known at run time do.
+
+    Transitions and exceptions that switch state both lead in. States without a
+    plan (waiting, asking) are passed through; a planned state whose goal is only
+    known at run time ends that branch of the search.
+    """
+    everywhere = tuple(s.name for s in fsa.states if not s.terminal)
+    edges = [(t.source, t.target) for t in fsa.transitions]
+    edges += [(source, x.target) for x in fsa.exceptions if x.strategy == "state" for source in x.during or everywhere]
+    seen, frontier, unknown = {state}, [state], False
+    while frontier:
+        following = []
+        for s in frontier:
+            for source, target in edges:
+                if target != s or source in seen:
+                    continue
+                seen.add(source)
+                if source in goals:
+                    return source
+                if fsa.state(source).behavior.planned_goal is None:
+                    following.append(source)
+                else:
+                    unknown = True
+        frontier = following
+    return "" if unknown else None
 
 
 def _single(module: Any, text: str) -> Any:

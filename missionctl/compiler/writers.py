@@ -213,7 +213,7 @@ def _behavior_text(b: Behavior, legs: Legs | None, state: str) -> str:
     if b.planned_goal is not None:
         lines.append(f"  planned goal: {format_expr(b.planned_goal)}")
     if legs and state in legs:
-        lines.append("  legs from home: " + " -> ".join(f"({x:.2f}, {y:.2f})" for x, y in legs[state]))
+        lines.append("  legs: " + " -> ".join(f"({x:.2f}, {y:.2f})" for x, y in legs[state]))
     return "\n".join(lines)
 
 
