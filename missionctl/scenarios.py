@@ -298,8 +298,7 @@ class _Reader:
             sv = f["start"][1]
             if isinstance(sv.data, str):
                 if sv.data in self.map.places:
-                    p = self.map.places[sv.data]
-                    start = (p.x, p.y, p.heading or 0.0)
+                    start = self.map.places[sv.data].pose
                 else:
                     self.error(f"robot start: '{sv.data}' is not a place of map '{self.map.name}'", sv.span,
                                did_you_mean(sv.data, self.map.places))
@@ -309,8 +308,7 @@ class _Reader:
                     start = (nums[0], nums[1], math.radians(nums[2]) if len(nums) == 3 else 0.0)
             span = sv.span
         elif "home" in self.map.places:
-            p = self.map.places["home"]
-            start = (p.x, p.y, p.heading or 0.0)
+            start = self.map.places["home"].pose
             span = v.span if v is not None else None
         else:
             self.error("the scenario has no robot start and the map has no place 'home'", v.span if v else None)

@@ -48,6 +48,11 @@ class Place:
     y: float
     heading: float | None = None
 
+    @property
+    def pose(self) -> tuple[float, float, float]:
+        """Where a robot started here stands: facing the place's heading, else along x."""
+        return (self.x, self.y, self.heading or 0.0)
+
 
 @dataclass(frozen=True)
 class Room:

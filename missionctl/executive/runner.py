@@ -94,8 +94,7 @@ def start_pose(floor_map: Any, text: str) -> tuple[float, float, float]:
     from missionctl.diagnostics import BadInput, did_you_mean
 
     if text in floor_map.places:
-        p = floor_map.places[text]
-        return (p.x, p.y, p.heading or 0.0)
+        return floor_map.places[text].pose
     parts = text.split(",")
     try:
         x, y, *rest = (float(v) for v in parts)
