@@ -10,6 +10,7 @@ together.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -483,3 +484,21 @@ def _clock_text(value: Any) -> str:
     if isinstance(value, int) and not isinstance(value, bool):
         return f"{value // 60}:{value % 60:02d}"
     return str(value)
+
+
+def override(scenario: Scenario, overrides: str) -> Scenario:
+    """A variant of a scenario: ``"localization=map,duration=600"`` changes its top-level settings."""
+    changes: dict[str, Any] = {}
+    fields = {f.name: f for f in dataclasses.fields(scenario)}
+    for item in filter(None, (x.strip() for x in overrides.split(","))):
+        key, _, value = item.partition("=")
+        if key not in fields or key in ("raw", "path", "name") or not value:
+            raise BadInput.at(f"cannot override '{item}': expected KEY=VALUE with KEY one of "
+                              f"{', '.join(k for k in fields if k not in ('raw', 'path', 'name'))}",
+                              hint=did_you_mean(key, fields))
+        current = getattr(scenario, key)
+        try:
+            changes[key] = type(current)(value) if isinstance(current, (int, float, str)) else value
+        except ValueError:
+            raise BadInput.at(f"cannot override '{item}': expected a {type(current).__name__}") from None
+    return dataclasses.replace(scenario, **changes) if changes else scenario

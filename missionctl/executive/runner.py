@@ -34,33 +34,12 @@ def prepare(scenario_name: str, libs: Iterable[Path] = (), overrides: str = "") 
     from missionctl.compiler import compile_file
     from missionctl.deliberative.maps import load_map
     from missionctl.deliberative.planner import planner_for
-    from missionctl.scenarios import load_scenario
+    from missionctl.scenarios import load_scenario, override
 
-    scenario = _override(load_scenario(scenario_name), overrides)
+    scenario = override(load_scenario(scenario_name), overrides)
     floor_map = load_map(scenario.map_path)
     mission = compile_file(scenario.mission_path, libs=tuple(libs), floor_map=floor_map)
     return Prepared(scenario, floor_map, mission, planner_for(floor_map))
-
-
-def _override(scenario: Any, overrides: str) -> Any:
-    import dataclasses
-
-    from missionctl.diagnostics import BadInput, did_you_mean
-
-    changes: dict[str, Any] = {}
-    fields = {f.name: f for f in dataclasses.fields(scenario)}
-    for item in filter(None, (x.strip() for x in overrides.split(","))):
-        key, _, value = item.partition("=")
-        if key not in fields or key in ("raw", "path", "name") or not value:
-            raise BadInput.at(f"cannot override '{item}': expected KEY=VALUE with KEY one of "
-                              f"{', '.join(k for k in fields if k not in ('raw', 'path', 'name'))}",
-                              hint=did_you_mean(key, fields))
-        current = getattr(scenario, key)
-        try:
-            changes[key] = type(current)(value) if isinstance(current, (int, float, str)) else value
-        except ValueError:
-            raise BadInput.at(f"cannot override '{item}': expected a {type(current).__name__}") from None
-    return dataclasses.replace(scenario, **changes) if changes else scenario
 
 
 def places_of(floor_map: Any) -> dict[str, tuple[float, float]]:
