@@ -55,8 +55,9 @@ def test_fax_mission_has_the_papers_motivations_and_processes(fax) -> None:
 def test_fax_mission_thresholds_and_strategies(fax) -> None:
     frustrated = next(x for x in fax.exceptions if x.name == "Frustrated")
     assert format_expr(frustrated.condition) == "frustration > 0.75"
-    assert frustrated.strategy == "state" and fax.state(frustrated.target).behavior.planned_goal is not None
-    lost = next(x for x in fax.exceptions if x.strategy == "localize")
+    (corridor,) = frustrated.strategies
+    assert corridor.kind == "state" and fax.state(corridor.target).behavior.planned_goal is not None
+    lost = next(x for x in fax.exceptions if x.strategies[0].kind == "localize")
     assert format_expr(lost.condition) == "no_progress(30 s, 0.2 m)"
     give_up = next(t for t in fax.transitions if format_expr(t.condition) == "homesickness > 0.76")
     assert give_up.source == "WaitInCorridor"
@@ -153,7 +154,7 @@ def test_every_example_of_the_language_spec_compiles() -> None:
     noise = f.state("AttendSound").behavior.schemas[0]
     assert format_expr(noise.weight) == "0.1 + 0.5 * curiosity"
     stuck = next(x for x in f.exceptions if x.name == "Stuck")
-    assert stuck.during == () and stuck.strategy == "localize"
+    assert stuck.during == () and [x.kind for x in stuck.strategies] == ["localize"]
 
 
 def test_the_behavior_library_compiles_for_a_mission_that_uses_all_of_it() -> None:

@@ -16,12 +16,12 @@ DATA = Path(__file__).parent / "data" / "exec"
 
 
 def run(tmp_path: Path, mission: str, *, duration: float = 60, people: str = "", localization: str = "operator",
-        events: str = "  - {at: 2 s, request: go, from: east}", seed: int = 7):
-    """Run ``mission`` (CDL text) in the two-room test world; return (summary, events)."""
+        events: str = "  - {at: 2 s, request: go, from: east}", seed: int = 7, world: str = "two_rooms.yaml"):
+    """Run ``mission`` (CDL text) in a test world (two rooms by default); return (summary, events)."""
     (tmp_path / "m.cdl").write_text(textwrap.dedent(mission))
     (tmp_path / "s.yaml").write_text(textwrap.dedent(f"""\
         name: exec_test
-        map: {DATA / 'two_rooms.yaml'}
+        map: {DATA / world}
         mission: m.cdl
         seed: {seed}
         tick: 0.1 s
@@ -163,6 +163,76 @@ def test_replan_plans_the_current_goal_again_from_where_the_robot_is(tmp_path):
     plans = of(events, "plan")
     assert len(plans) >= 2 and plans[1].t == pytest.approx(stuck[0]["t"])
     assert plans[1].data["start"] != plans[0].data["start"]
+
+
+CHAIN = """
+    mission Chain {
+        start state Go: Stop();
+        state Rest: Stop();
+        state Walk: Stop();
+        Go -> Go when false;
+        exception Late when WHEN -> STRATEGIES;
+    }
+"""
+
+
+def test_an_exception_fires_on_the_rising_edge_of_its_condition(tmp_path):
+    summary, _ = run(tmp_path, CHAIN.replace("WHEN", "t > 3 s").replace("STRATEGIES", "Rest, Walk"), duration=10)
+    assert [(x["t"], x["target"]) for x in summary["exceptions"]] == [(pytest.approx(3.1), "Rest")]
+
+
+def test_successive_firings_in_one_stay_apply_the_chain_in_order(tmp_path):
+    when = "t > 3 s and t < 4 s or t > 6 s and t < 7 s or t > 8 s"
+    summary, events = run(tmp_path, CHAIN.replace("WHEN", when).replace("STRATEGIES", "Rest, Walk"), duration=10)
+    assert [x["target"] for x in summary["exceptions"]] == ["Rest", "Walk"]  # in Walk, Walk does not fire
+    assert [e.data["step"] for e in of(events, "exception")] == [1, 2]
+
+
+def test_a_replan_with_no_plan_to_repair_applies_the_next_strategy_at_once(tmp_path):
+    summary, events = run(tmp_path, CHAIN.replace("WHEN", "t > 3 s").replace("STRATEGIES", "replan, Rest"),
+                          duration=10)
+    (x,) = of(events, "exception")
+    assert (x.data["target"], x.data["step"]) == ("Rest", 2)
+    assert "this state follows no plan" in x.data["failed"][0]
+
+
+def test_a_person_in_one_of_two_doors_is_gone_round_by_the_other(tmp_path):
+    summary, events = run(tmp_path, """
+        import "standard.cdl";
+        mission Cross {
+            start state Go: GoTo(east);
+            terminal state There: Stop() { on enter { outcome arrived; } }
+            Go -> There when AtGoal(east);
+            exception Blocked when no_progress(10 s) -> replan;
+        }
+    """, people="  - {name: blocker, at: north_door}", world="two_doors.yaml", duration=120)
+    assert summary["outcome"] == "arrived"
+    first, *_ = of(events, "exception")
+    (door,) = first.data["blocked"]
+    assert door["at"][0] == pytest.approx(6, abs=0.6) and door["at"][1] > 3  # the north door's mouth
+    detour = of(events, "plan")[1].data["waypoints"]
+    assert any(y < 2 for _, y in detour), "the new plan goes by the south door"
+
+
+def test_in_the_only_door_the_chain_ends_in_its_last_strategy(tmp_path):
+    summary, events = run(tmp_path, BLOCKED.replace("STRATEGY", "replan, GiveUp").replace(
+        "terminal state There", "terminal state GiveUp: Stop() { on enter { outcome gave_up; } }\n"
+        "        terminal state There"), people=BLOCKER, duration=120)
+    assert summary["outcome"] == "gave_up"
+    (x,) = of(events, "exception")
+    assert x.data["target"] == "GiveUp" and x.data["step"] == 2
+    assert "avoids the blocked passage" in x.data["failed"][0]
+
+
+def test_a_lasting_contact_is_one_contact_event(tmp_path):
+    summary, events = run(tmp_path, """
+        mission Ram {
+            start state Go: Push();
+            Go -> Go when false;
+        }
+        assemblage Push { MoveToGoal((20, 1.5)); }
+    """, duration=30)
+    assert len(of(events, "contact")) == 1
 
 
 def test_reactions_fire_once_per_rising_edge_and_state_blocks_every_period(tmp_path):

@@ -52,8 +52,17 @@ def test_spec_mission_example_parses_into_states_transitions_and_exceptions() ->
                                                    ast.Assign("frustration", "+=", ast.Number(0.2))))
     assert mission.transitions[1].target == "previous"
     frustrated, stuck = mission.exceptions
-    assert (frustrated.during, frustrated.strategy, frustrated.target) == (("AskForHelp",), "state", "WaitInCorridor")
-    assert (stuck.strategy, stuck.target) == ("localize", None)
+    assert (frustrated.during, frustrated.strategies) == (("AskForHelp",), (ast.Strategy("state", "WaitInCorridor"),))
+    assert stuck.strategies == (ast.Strategy("localize"),)
+
+
+def test_an_exception_takes_a_chain_of_strategies_in_order() -> None:
+    (mission,) = parse("""mission M { start state A;
+        exception Stuck when no_progress(30 s) during A -> recover localize, replan, GiveUp; }""").items
+    (stuck,) = mission.exceptions
+    assert stuck.strategies == (ast.Strategy("localize"), ast.Strategy("replan"), ast.Strategy("state", "GiveUp"))
+    assert [str(x) for x in stuck.strategies] == ["recover localize", "replan", "GiveUp"]
+    assert stuck.span_of("strategies", 2).col == stuck.span_of("strategies", 1).col + len("replan, ")
 
 
 def test_top_level_declarations_of_the_spec() -> None:

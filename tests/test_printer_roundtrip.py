@@ -85,11 +85,14 @@ def transitions(draw: st.DrawFn) -> ast.Transition:
                           has_body=bool(body) or draw(st.booleans()))
 
 
+strategies = st.one_of(st.builds(ast.Strategy, st.just("state"), names),
+                       st.sampled_from([ast.Strategy("localize"), ast.Strategy("replan")]))
+
+
 @st.composite
 def exceptions(draw: st.DrawFn) -> ast.ExceptionDecl:
-    strategy = draw(st.sampled_from(["state", "localize", "replan"]))
-    return ast.ExceptionDecl(draw(names), draw(exprs), draw(st.one_of(st.just(()), name_lists)), strategy,
-                             draw(names) if strategy == "state" else None)
+    chain = tuple(draw(st.lists(strategies, min_size=1, max_size=3)))
+    return ast.ExceptionDecl(draw(names), draw(exprs), draw(st.one_of(st.just(()), name_lists)), chain)
 
 
 missions = st.builds(ast.MissionDecl, names, st.lists(

@@ -36,9 +36,9 @@ def hand_built() -> FSA:
                      Transition("Go", "Done", loud, (ast.Outcome("arrived"),), "sound_level > 3"),
                      Transition("Go", "previous", ast.Bool(True), (), "true")),
         exceptions=(ExceptionRule("Lost", ast.Call("no_progress", (ast.Number(30, "s"), ast.Number(0.2, "m"))),
-                                  ("Go",), "localize", None),
-                    ExceptionRule("Angry", ast.Binary(">=", ast.Name("anger"), ast.Number(0.75)), (), "state",
-                                  "Done")),
+                                  ("Go",), (ast.Strategy("localize"), ast.Strategy("replan"))),
+                    ExceptionRule("Angry", ast.Binary(">=", ast.Name("anger"), ast.Number(0.75)), (),
+                                  (ast.Strategy("state", "Done"),))),
         outcomes=("arrived",))
 
 
@@ -55,7 +55,9 @@ def test_json_is_missionctl_fsa_1() -> None:
     assert {k: doc["transitions"][0][k] for k in ("from", "to", "when")} == {
         "from": "Idle", "to": "Go", "when": "button(go)"}
     assert doc["transitions"][0]["consumes"] == [["button", "go"]]
-    assert doc["exceptions"][0]["strategy"] == "localize" and doc["exceptions"][1]["target"] == "Done"
+    assert doc["exceptions"][0]["strategies"] == [{"kind": "localize", "target": None},
+                                                  {"kind": "replan", "target": None}]
+    assert doc["exceptions"][1]["strategies"] == [{"kind": "state", "target": "Done"}]
 
 
 def test_json_carries_planned_legs_when_given() -> None:
@@ -71,7 +73,8 @@ def test_dot_draws_states_transitions_and_exceptions() -> None:
     assert '"Done" [label="Done\\nStop()", peripheries=2];' in dot
     assert '"Idle" -> "Go" [label="button(go)"];' in dot
     assert '"Go" -> __previous' in dot
-    assert '"Go" -> "Go" [label="Lost: no_progress(30 s, 0.2 m) / recover localize", style=dashed' in dot
+    assert '"Go" -> "Go" [label="Lost (1): no_progress(30 s, 0.2 m) / recover localize", style=dashed' in dot
+    assert '"Go" -> "Go" [label="Lost (2): no_progress(30 s, 0.2 m) / replan", style=dashed' in dot
     assert dot.count('-> "Done" [label="Angry: anger >= 0.75"') == 2  # from each non-terminal state
 
 

@@ -41,13 +41,24 @@ def compile_source(text: str, path: str = "<string>", libs: Sequence[str | Path]
 
 def compile_program(program: Any, floor_map: Any = None) -> FSA:
     """Analyse and lower a loaded program (``language.imports.Program``)."""
+    import dataclasses
+
     from missionctl.compiler.analysis import analyse
+    from missionctl.compiler.lints import lint
     from missionctl.compiler.lower import lower
 
     analysis = analyse(program, floor_map)
     if analysis.errors:
         raise BadInput(analysis.errors)
-    return lower(analysis)
+    fsa = lower(analysis)
+    found = [dataclasses.replace(d, source_line=_line(program.sources, d)) for d in lint(fsa)]
+    return dataclasses.replace(fsa, warnings=(*fsa.warnings, *found)) if found else fsa
+
+
+def _line(sources: dict[str, str], d: Diagnostic) -> str | None:
+    text = sources.get(d.span.path) if d.span else None
+    lines = text.splitlines() if text else []
+    return lines[d.span.line - 1] if d.span and 0 < d.span.line <= len(lines) else None
 
 
 def planned_legs(fsa: FSA, floor_map: Any, start: str = "home") -> dict[str, list[tuple[float, float]]]:
@@ -118,9 +129,9 @@ def _coming_from(fsa: FSA, state: str, goals: dict[str, tuple[float, float]]) ->
     plan (waiting, asking) are passed through; a planned state whose goal is only
     known at run time ends that branch of the search.
     """
-    everywhere = tuple(s.name for s in fsa.states if not s.terminal)
     edges = [(t.source, t.target) for t in fsa.transitions]
-    edges += [(source, x.target) for x in fsa.exceptions if x.strategy == "state" for source in x.during or everywhere]
+    edges += [(source, s.target) for x in fsa.exceptions for s in x.strategies if s.kind == "state"
+              for source in fsa.guarded(x)]
     seen, frontier, unknown = {state}, [state], False
     while frontier:
         following = []

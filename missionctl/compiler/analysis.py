@@ -21,6 +21,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any, Iterator
 
 from missionctl.compiler import types as ty
+from missionctl.compiler.fsa import guarded
 from missionctl.compiler.builtins import BUILTINS, ROOM, SAME, SCHEMAS, SYMBOL, TRIG, Builtin
 from missionctl.compiler.types import BOOL, DURATION, NUMBER, POINT, STRING, UNKNOWN, LENGTH, Type
 from missionctl.diagnostics import Diagnostic, Span, did_you_mean
@@ -510,7 +511,8 @@ class _Checker:
             self.error(f"unknown target state '{t.target}'", t.span_of("target"),
                        did_you_mean(t.target, [*self.a.states, "previous"]))
         if t.target == "previous" and t.sources != ("any",) and self.a.mission is not None:
-            entered = {o.target for o in self.a.mission.transitions} | {x.target for x in self.a.mission.exceptions}
+            entered = {o.target for o in self.a.mission.transitions} | {
+                st.target for x in self.a.mission.exceptions for st in x.strategies}
             for src in t.sources:
                 s = self.a.states.get(src)
                 if s is not None and s.start and src not in entered:
@@ -522,16 +524,19 @@ class _Checker:
     def exception(self, x: ast.ExceptionDecl) -> None:
         self.condition(x.condition, None, f"exception {x.name}")
         self.state_list(x.during, x, "during")
-        if x.strategy == "state":
-            if x.target == "previous":
+        for i, st in enumerate(x.strategies):
+            if st.kind != "state":
+                continue
+            if st.target == "previous":
                 self.error("an exception cannot go to `previous`: name a state, `recover localize` or `replan`",
-                           x.span_of("target"))
-            elif x.target not in self.a.states:
-                self.error(f"unknown target state '{x.target}'", x.span_of("target"),
-                           did_you_mean(x.target or "", self.a.states))
-        elif x.strategy not in ("localize", "replan"):
-            self.error(f"unknown recovery '{x.strategy}': the strategies are a state, `recover localize` and "
-                       f"`replan`", x.span_of("target"))
+                           x.span_of("strategies", i))
+            elif st.target not in self.a.states:
+                self.error(f"unknown target state '{st.target}'", x.span_of("strategies", i),
+                           did_you_mean(st.target or "", self.a.states))
+            elif i < len(x.strategies) - 1 and st.target not in guarded(x.during, self.a.states.values()):
+                self.warn(f"never applied: after exception '{x.name}' sends the robot to '{st.target}', which it "
+                          "does not guard, the stay is over and the chain starts again",
+                          x.span_of("strategies", i + 1), "put the state last in the chain")
 
     def graph_warnings(self, m: ast.MissionDecl, start: ast.StateDecl) -> None:
         import networkx as nx
@@ -542,11 +547,11 @@ class _Checker:
         for src, t in edges:
             if t.target != "previous":
                 g.add_edge(src, t.target)
-        non_terminal = [s for s in self.a.states if not self.a.states[s].terminal]
         for x in m.exceptions:
-            if x.strategy == "state" and x.target in self.a.states:
-                for src in x.during or non_terminal:
-                    g.add_edge(src, x.target)
+            for st in x.strategies:
+                if st.kind == "state" and st.target in self.a.states:
+                    for src in guarded(x.during, self.a.states.values()):
+                        g.add_edge(src, st.target)
         for src, t in edges:  # `previous` leads back to whatever entered the source
             if t.target == "previous":
                 for pred in list(g.predecessors(src)):

@@ -15,9 +15,10 @@ argument filled in, positionally.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Iterable, Protocol
 
 from missionctl.diagnostics import Diagnostic, Span
-from missionctl.language.ast import Action, Expr
+from missionctl.language.ast import Action, Expr, Strategy
 
 
 @dataclass(frozen=True)
@@ -100,15 +101,27 @@ class Transition:
     span: Span | None = field(default=None, compare=False)
 
 
+class _Named(Protocol):
+    name: str
+    terminal: bool
+
+
+def guarded(during: tuple[str, ...], states: Iterable[_Named]) -> tuple[str, ...]:
+    """The states an exception guards: its ``during`` states, or every non-terminal state."""
+    return during or tuple(s.name for s in states if not s.terminal)
+
+
 @dataclass(frozen=True)
 class ExceptionRule:
-    """Handled by the exception manager: a state, ``localize`` or ``replan`` strategy."""
+    """Handled by the exception manager: a chain of strategies (a state, ``localize``, ``replan``).
+
+    Successive firings during one stay in the guarded states apply them in order; the last repeats.
+    """
 
     name: str
     condition: Expr
     during: tuple[str, ...]  # empty: every non-terminal state
-    strategy: str  # "state" | "localize" | "replan"
-    target: str | None
+    strategies: tuple[Strategy, ...]
     actions: tuple[Action, ...] = ()  # its triggers' effects
     consumes: tuple[tuple[str, str], ...] = ()
     span: Span | None = field(default=None, compare=False)
@@ -139,3 +152,7 @@ class FSA:
 
     def transitions_from(self, name: str) -> tuple[Transition, ...]:
         return tuple(t for t in self.transitions if t.source == name)
+
+    def guarded(self, rule: ExceptionRule) -> tuple[str, ...]:
+        """The states ``rule`` guards."""
+        return guarded(rule.during, self.states)

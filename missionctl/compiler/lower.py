@@ -83,7 +83,7 @@ class _Lowering:
     def exception(self, x: ast.ExceptionDecl) -> fsa.ExceptionRule:
         effects: list[ast.Action] = []
         condition = self.inline(x.condition, {}, effects)
-        return fsa.ExceptionRule(x.name, condition, x.during, x.strategy, x.target, tuple(effects),
+        return fsa.ExceptionRule(x.name, condition, x.during, x.strategies, tuple(effects),
                                  _consumes(condition), span=x.span)
 
     def reaction(self, r: ast.Reaction, prefix: str) -> fsa.Reaction:

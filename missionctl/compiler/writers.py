@@ -12,7 +12,8 @@ import io
 import json
 from typing import Any
 
-from missionctl.compiler.fsa import FSA, Behavior, State
+from missionctl.compiler.fsa import FSA, Behavior, ExceptionRule, State
+from missionctl.language.ast import Strategy
 from missionctl.language.printer import format_action, format_expr
 
 FORMAT = "missionctl-fsa/1"
@@ -42,7 +43,8 @@ def to_dict(fsa: FSA, legs: Legs | None = None) -> dict[str, Any]:
                          "actions": _acts(t.actions), "consumes": [list(c) for c in t.consumes],
                          "line": t.span.line if t.span else None} for t in fsa.transitions],
         "exceptions": [{"name": x.name, "when": format_expr(x.condition), "during": list(x.during),
-                        "strategy": x.strategy, "target": x.target, "actions": _acts(x.actions),
+                        "strategies": [{"kind": st.kind, "target": st.target} for st in x.strategies],
+                        "actions": _acts(x.actions),
                         "consumes": [list(c) for c in x.consumes], "line": x.span.line if x.span else None}
                        for x in fsa.exceptions],
         "places": list(fsa.places),
@@ -98,18 +100,22 @@ def to_dot(fsa: FSA, legs: Legs | None = None) -> str:
     for t in fsa.transitions:
         target = "__previous" if t.target == "previous" else _q(t.target)
         out.append(f"    {_q(t.source)} -> {target} [label={_q(t.cause)}];")
-    non_terminal = [s.name for s in fsa.states if not s.terminal]
-    for x in fsa.exceptions:
-        label = f"{x.name}: {format_expr(x.condition)}"
-        for src in x.during or non_terminal:
-            if x.strategy == "state":
-                out.append(f"    {_q(src)} -> {_q(x.target or '')} [label={_q(label)}, style=dashed, color=red];")
+    for x, step, st in _strategy_steps(fsa):
+        label = f"{x.name}{step}: {format_expr(x.condition)}"
+        for src in fsa.guarded(x):
+            if st.kind == "state":
+                out.append(f"    {_q(src)} -> {_q(st.target or '')} [label={_q(label)}, style=dashed, color=red];")
             else:
-                what = "recover localize" if x.strategy == "localize" else "replan"
-                out.append(f"    {_q(src)} -> {_q(src)} [label={_q(f'{label} / {what}')}, style=dashed, "
+                out.append(f"    {_q(src)} -> {_q(src)} [label={_q(f'{label} / {st}')}, style=dashed, "
                            f"color=red];")
     out.append("}")
     return "\n".join(out) + "\n"
+
+
+def _strategy_steps(fsa: FSA) -> list[tuple[ExceptionRule, str, Strategy]]:
+    """Each strategy of each exception, with its place in the chain (" (2)") when there are several."""
+    return [(x, f" ({i + 1})" if len(x.strategies) > 1 else "", st)
+            for x in fsa.exceptions for i, st in enumerate(x.strategies)]
 
 
 def _q(text: str) -> str:
@@ -129,12 +135,11 @@ def to_mermaid(fsa: FSA, legs: Legs | None = None) -> str:
     for t in fsa.transitions:
         target = "previous_state" if t.target == "previous" else t.target
         out.append(f"    {t.source} --> {target} : {_m(t.cause)}")
-    non_terminal = [s.name for s in fsa.states if not s.terminal]
-    for x in fsa.exceptions:
-        for src in x.during or non_terminal:
-            target = x.target if x.strategy == "state" else src
-            what = "" if x.strategy == "state" else (" / recover localize" if x.strategy == "localize" else " / replan")
-            out.append(f"    {src} --> {target} : {_m(f'exception {x.name}: {format_expr(x.condition)}{what}')}")
+    for x, step, st in _strategy_steps(fsa):
+        for src in fsa.guarded(x):
+            target = st.target if st.kind == "state" else src
+            what = "" if st.kind == "state" else f" / {st}"
+            out.append(f"    {src} --> {target} : {_m(f'exception {x.name}{step}: {format_expr(x.condition)}{what}')}")
     for s in fsa.states:
         if s.terminal:
             out.append(f"    {s.name} --> [*]")
@@ -191,9 +196,8 @@ def to_text(fsa: FSA, legs: Legs | None = None) -> str:
         for col in ("name", "when", "during", "strategy"):
             t.add_column(col)
         for x in fsa.exceptions:
-            strategy = x.target if x.strategy == "state" else ("recover localize" if x.strategy == "localize"
-                                                               else "replan")
-            t.add_row(x.name, format_expr(x.condition), ", ".join(x.during) or "any", f"-> {strategy}")
+            t.add_row(x.name, format_expr(x.condition), ", ".join(x.during) or "any",
+                      "-> " + ", ".join(str(st) for st in x.strategies))
         console.print(t)
     if fsa.reactions:
         t = Table(title="reactions (on each rising edge, in every state)", title_justify="left")

@@ -1,54 +1,189 @@
 """The exception manager: the deliberative subsystem's answer to a failing plan.
 
 When the process monitor or a motivated trigger raises a mission exception,
-the executive hands it here, and the manager returns the repair
-(the paper's section 3.2): switch to another state planned afresh from the
-current believed pose (e.g. wait in the corridor outside the fax room),
-localize and then restart the interrupted plan from the corrected pose, or
-simply plan the current goal again. It also owns the planner, so GoTo states
-get their waypoints from the same place.
+the executive hands it here, and the manager returns the repair (the paper's
+section 3.2): switch to another state planned afresh from the current believed
+pose (e.g. wait in the corridor outside the fax room), localize and then
+restart the interrupted plan from the corrected pose, or replan: mark the
+passage where progress stopped as blocked and plan around it.
+
+It keeps, for each exception, the robot's *stay* in the states it guards: an
+exception fires on the rising edge of its condition (a lasting ``bumped`` is
+one exception), successive firings during one stay apply its chain of
+strategies in order (the last repeats), and the passages it blocked stay
+blocked until the stay ends. It also owns the planner, so GoTo states get
+their waypoints from the same place.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any
+import math
+from dataclasses import dataclass, field
+from typing import Any, Sequence
 
 from missionctl.compiler.fsa import ExceptionRule
 from missionctl.diagnostics import BadInput
+from missionctl.language.ast import Strategy
 
 Point = tuple[float, float]
+
+#: how far ahead of the robot (m, along the plan) an obstructed passage is looked for: MissionLab's default
+#: avoidance reach (sphere 1.5 m + safety margin 0.5 m), the farthest an obstacle can hold a robot back
+PASSAGE_LOOKAHEAD = 2.0
+#: a passage the robot is partway through still counts (m behind its progress along the plan)
+PASSAGE_BEHIND = 0.5
+
+
+@dataclass(frozen=True)
+class Passage:
+    """A portal of the planner's region graph: a chord of free space, e.g. a door's mouth."""
+
+    portal: int
+    a: Point
+    b: Point
+
+    @property
+    def middle(self) -> Point:
+        return ((self.a[0] + self.b[0]) / 2, (self.a[1] + self.b[1]) / 2)
+
+    @property
+    def width(self) -> float:
+        """Free width for the robot's centre (the opening less the planner's margin on each side)."""
+        return math.dist(self.a, self.b)
+
+
+@dataclass(frozen=True)
+class Route:
+    """A plan as the executive drives it: waypoints (start excluded) and the passages along it.
+
+    ``crossings`` pairs each passage with the path length from the start at which
+    it is crossed; ``failure`` says why no plan was made (the robot then goes
+    straight for the goal, as a purely reactive robot would).
+    """
+
+    waypoints: list[Point]
+    length: float = 0.0
+    crossings: tuple[tuple[Passage, float], ...] = ()
+    failure: str | None = None
 
 
 @dataclass(frozen=True)
 class Repair:
-    """What to do about an exception: go to ``state``, and/or ``localize`` and ``replan``."""
+    """What the manager decided for one firing of an exception."""
 
-    state: str | None = None
-    localize: bool = False
-    replan: bool = False
+    rule: ExceptionRule
+    step: int  # 1-based place in the chain of the strategy applied
+    strategy: Strategy | None  # None: nothing to do (the last strategy is a replan and the state has no plan)
+    route: Route | None = None  # a replan's new route
+    blocked: tuple[Passage, ...] = ()  # the passages blocked during this stay
+    failed: tuple[str, ...] = ()  # why earlier steps of this firing could not be applied
 
     @property
     def target(self) -> str:
         """How the repair reads in the event stream."""
-        return self.state or ("recover localize" if self.localize else "replan")
+        return str(self.strategy) if self.strategy is not None else "nothing"
+
+
+@dataclass
+class _Stay:
+    """One exception's memory while the robot stays in the states it guards."""
+
+    armed: bool = True
+    step: int = 0
+    blocked: list[Passage] = field(default_factory=list)
 
 
 class ExceptionManager:
     """Plans legs for planned states, and repairs plans when exceptions arise."""
 
-    def __init__(self, planner: Any | None = None) -> None:
+    def __init__(self, planner: Any | None = None, guarded: dict[str, Sequence[str]] | None = None) -> None:
         self.planner = planner
+        self._guarded = {name: frozenset(states) for name, states in (guarded or {}).items()}
+        self._stays: dict[str, _Stay] = {}
         self._free: Any = None
 
-    def repair(self, rule: ExceptionRule) -> Repair:
-        """The repair an exception's strategy asks for (the executive records it on the event stream)."""
-        if rule.strategy == "localize":
-            return Repair(localize=True, replan=True)
-        if rule.strategy == "replan":
-            return Repair(replan=True)
-        return Repair(state=rule.target)
+    # -------------------------------------------------------------- stays
+    def enter(self, state: str) -> None:
+        """The robot entered ``state``: stays begin for the exceptions that guard it and end for the others."""
+        for name, states in self._guarded.items():
+            if state not in states:
+                self._stays.pop(name, None)
+            elif name not in self._stays:
+                self._stays[name] = _Stay()
 
+    def due(self, rule: ExceptionRule, holds: bool) -> bool:
+        """Whether ``rule`` fires now: its condition holds and it is armed (re-armed whenever it is false)."""
+        stay = self._stays.setdefault(rule.name, _Stay())
+        if not holds:
+            stay.armed = True
+            return False
+        return stay.armed
+
+    def blocked(self) -> list[Passage]:
+        """The passages blocked by the stays under way."""
+        return [p for stay in self._stays.values() for p in stay.blocked]
+
+    def upcoming(self, rule: ExceptionRule) -> Strategy:
+        """The strategy the next firing of ``rule`` starts with."""
+        stay = self._stays.get(rule.name) or _Stay()
+        return rule.strategies[min(stay.step, len(rule.strategies) - 1)]
+
+    def fire(self, rule: ExceptionRule, pose: Point, legs: Any | None, goal: Point | None) -> Repair:
+        """Fire ``rule``: disarm it and choose the repair, trying the chain's next steps while replans find no way.
+
+        ``legs`` (executive.legs.Legs) is the plan being followed and ``goal`` its goal, both None
+        in a state without a plan, where a replan has nothing to repair. When the chain's last
+        strategy is a replan that finds no way around, the stay forgets what it blocked and the
+        known way is planned again (the obstruction may have gone).
+        """
+        stay = self._stays.setdefault(rule.name, _Stay())
+        stay.armed = False
+        failed: list[str] = []
+        while True:
+            last = stay.step >= len(rule.strategies) - 1
+            index = min(stay.step, len(rule.strategies) - 1)
+            strategy = rule.strategies[index]
+            stay.step += 1
+            if strategy.kind != "replan":
+                return Repair(rule, index + 1, strategy, blocked=tuple(stay.blocked), failed=tuple(failed))
+            route, why = self._replan(stay, pose, legs, goal)
+            if route is not None:
+                return Repair(rule, index + 1, strategy, route, tuple(stay.blocked), tuple(failed))
+            failed.append(f"#{index + 1} replan: {why}")
+            if last and goal is not None:
+                # Nothing left to try: forget what this stay blocked and try the known way again.
+                stay.blocked.clear()
+                route = self.plan(pose, goal)
+                return Repair(rule, index + 1, strategy, route, (), tuple(failed))
+            if last:
+                return Repair(rule, index + 1, None, blocked=tuple(stay.blocked), failed=tuple(failed))
+
+    def _replan(self, stay: _Stay, pose: Point, legs: Any | None, goal: Point | None) -> tuple[Route | None, str]:
+        """The deliberative repair: block the passage where progress stopped, and plan around it."""
+        if goal is None or legs is None:
+            return None, "this state follows no plan"
+        passage = self.obstructed(legs, pose)
+        if passage is not None and all(p.portal != passage.portal for p in stay.blocked):
+            stay.blocked.append(passage)
+        route = self.plan(pose, goal, frozenset(p.portal for p in stay.blocked))
+        if route.failure is not None:
+            return None, route.failure
+        return route, ""
+
+    @staticmethod
+    def obstructed(legs: Any, pose: Point) -> Passage | None:
+        """The passage where progress stopped: the narrowest crossing of the plan just ahead of the robot.
+
+        Ahead means from ``PASSAGE_BEHIND`` behind the robot's progress along the plan to
+        ``PASSAGE_LOOKAHEAD`` beyond it; with none there, the next crossing of the plan.
+        """
+        done = legs.travelled(*pose)
+        near = [p for p, at in legs.crossings if done - PASSAGE_BEHIND <= at <= done + PASSAGE_LOOKAHEAD]
+        if near:
+            return min(near, key=lambda p: p.width)
+        return next((p for p, at in legs.crossings if at > done), None)
+
+    # ----------------------------------------------------------- planning
     def sees(self, a: Point, b: Point) -> bool:
         """Whether the straight line from ``a`` to ``b`` stays in free configuration space."""
         if self.planner is None:
@@ -62,16 +197,31 @@ class ExceptionManager:
 
         return bool(self._free.covers(LineString([a, b])))
 
-    def plan(self, start: Point, goal: Point) -> tuple[list[Point], str | None]:
-        """Waypoints from ``start`` to ``goal`` (start excluded), and why planning failed if it did.
+    def plan(self, start: Point, goal: Point, blocked: frozenset[int] = frozenset()) -> Route:
+        """The route from ``start`` to ``goal`` around the ``blocked`` portals.
 
-        Without a planner, or when the goal cannot be planned to, the reactive
-        layer is left to go straight for the goal, as a purely reactive robot would.
+        Without a planner, or when the goal cannot be planned to, the route is the
+        goal alone, and ``failure`` says why.
         """
         if self.planner is None:
-            return [goal], None
+            return Route([goal], math.dist(start, goal))
         try:
-            plan = self.planner.plan(start, goal)
+            plan = self.planner.plan(start, goal, blocked)
         except BadInput as e:
-            return [goal], "; ".join(d.message for d in e.diagnostics)
-        return [tuple(p) for p in plan.waypoints[1:]] or [goal], None
+            return Route([goal], math.dist(start, goal), failure="; ".join(d.message for d in e.diagnostics))
+        crossings = tuple((Passage(q, *self.planner.passage(q)), at) for q, at in plan.crossings)
+        return Route([tuple(p) for p in plan.waypoints[1:]] or [goal], plan.length, crossings)
+
+    def door_of(self, passage: Passage) -> str | None:
+        """The room whose door ``passage`` lies in, if any (for the log)."""
+        if self.planner is None:
+            return None
+        fm, (mx, my) = self.planner.floor_map, passage.middle
+        reach = self.planner.margin + 0.3  # the mouth of a door's passage is the margin (and a wall) away
+        for name, room in fm.rooms.items():
+            (x0, y0), (x1, y1) = room.door
+            dx, dy = x1 - x0, y1 - y0
+            t = max(0.0, min(1.0, ((mx - x0) * dx + (my - y0) * dy) / (dx * dx + dy * dy or 1.0)))
+            if math.hypot(x0 + t * dx - mx, y0 + t * dy - my) <= reach:
+                return name
+        return None

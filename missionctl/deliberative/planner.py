@@ -55,11 +55,17 @@ class PlanningError(BadInput):
 
 @dataclass(frozen=True)
 class Plan:
-    """Waypoints from the start (first) to the goal (last), their length (m) and regions traversed."""
+    """Waypoints from the start (first) to the goal (last), their length (m) and regions traversed.
+
+    ``crossings`` are the portals the path crosses, in order, each with the
+    length along the path at which it is crossed: the passages the exception
+    manager can block when progress stops in front of one.
+    """
 
     waypoints: list[XY]
     length: float
     regions: int
+    crossings: tuple[tuple[int, float], ...] = ()
 
     def to_json(self) -> dict[str, Any]:
         return {"waypoints": [[round(x, 4), round(y, 4)] for x, y in self.waypoints],
@@ -139,8 +145,17 @@ class Planner:
         point = places.outside(self.floor_map, room, offset)
         return self._settle(point, f"the point outside the door of room '{room}'")[1]
 
-    def plan(self, start: XY, goal: XY) -> Plan:
-        """The shortest path within the best chain of regions; PlanningError saying which end fails."""
+    def passage(self, portal: int) -> tuple[XY, XY]:
+        """The two ends of a portal: a chord of free space between regions (a door's mouth, a corridor's width)."""
+        _, _, u, v = self.decomposition.portals[portal]
+        return self.decomposition.vertices[u], self.decomposition.vertices[v]
+
+    def plan(self, start: XY, goal: XY, blocked: frozenset[int] = frozenset()) -> Plan:
+        """The shortest path within the best chain of regions; PlanningError saying which end fails.
+
+        ``blocked`` portals are closed, as if walled off: the exception manager's
+        repair of a plan whose passage is obstructed.
+        """
         start, goal = (float(start[0]), float(start[1])), (float(goal[0]), float(goal[1]))
         s_region, s_free = self._settle(start, "start")
         g_region, g_free = self._settle(goal, "goal")
@@ -151,7 +166,11 @@ class Planner:
                 f"no free way for a robot of radius {self.robot_radius:g} m with {self.clearance:g} m clearance",
                 end="goal", point=goal, hint="is a door narrower than "
                 f"{2 * self.margin:.2f} m, or a room closed off?")
-        chain = [] if s_region == g_region else self._search(s_free, s_region, g_free, g_region)
+        chain = [] if s_region == g_region else self._search(s_free, s_region, g_free, g_region, blocked)
+        if chain is None:
+            raise PlanningError(
+                f"no route from ({start[0]:.2f}, {start[1]:.2f}) to ({goal[0]:.2f}, {goal[1]:.2f}) avoids the "
+                f"blocked passage{'s' if len(blocked) > 1 else ''}", end="goal", point=goal)
         portals = [(s_free, s_free)]
         for s in chain:
             _, _, u, v = d.portals[s // 2]
@@ -161,7 +180,7 @@ class Planner:
         path = _funnel(portals)
         waypoints = ([start] if start != s_free else []) + path + ([goal] if goal != g_free else [])
         length = sum(math.dist(a, b) for a, b in zip(waypoints, waypoints[1:]))
-        return Plan(waypoints, length, len(chain) + 1)
+        return Plan(waypoints, length, len(chain) + 1, _crossings(waypoints, [c // 2 for c in chain], portals[1:-1]))
 
     # -- the parts of a query ----------------------------------------------------------------------
 
@@ -199,8 +218,12 @@ class Planner:
                                 end=end, point=point)
         return region, (snapped.x, snapped.y)
 
-    def _search(self, start: XY, s_region: int, goal: XY, g_region: int) -> list[int]:
-        """A* over the region graph with the Euclidean heuristic; the crossings of the best chain, in order."""
+    def _search(self, start: XY, s_region: int, goal: XY, g_region: int,
+                blocked: frozenset[int] = frozenset()) -> list[int] | None:
+        """A* over the region graph with the Euclidean heuristic; the crossings of the best chain, in order.
+
+        None when the blocked portals leave no way (without them the component check says there is one).
+        """
         d = self.decomposition
         xy, entered, nxt, crossing = self._xy, self._entered, self._next, self._crossing
         gx, gy = goal
@@ -210,6 +233,8 @@ class Planner:
         parent = [-2] * len(xy)  # -2: not expanded yet; -1: reached straight from the start
         heap: list[tuple[float, float, int, int]] = []
         for q in d.region_portals[s_region]:
+            if q in blocked:
+                continue
             for s in self._states[2 * q + (0 if d.portals[q][0] == s_region else 1)]:
                 x, y = xy[s]
                 g = hypot(x - start[0], y - start[1])
@@ -232,9 +257,11 @@ class Planner:
                 push(heap, (g + h, g + h, _GOAL, s))
             for t, w, tx, ty in nxt[s] or self._edges(s):
                 gt = g + w
-                if gt < best[t]:
+                if gt < best[t] and not (blocked and crossing[t] // 2 in blocked):
                     best[t] = gt
                     push(heap, (gt + hypot(tx - gx, ty - gy), gt, t, s))
+        if blocked:
+            return None
         raise AssertionError("regions of one component are connected")  # the component check comes first
 
 
@@ -245,6 +272,34 @@ def _polygons(d: Decomposition) -> np.ndarray:
     order = np.concatenate([np.asarray(r) for r in d.regions])
     ring = np.repeat(np.arange(len(d.regions)), [len(r) for r in d.regions])
     return shapely.polygons(shapely.linearrings(np.asarray(d.vertices)[order], indices=ring))
+
+
+def _crossings(path: list[XY], portals: list[int], ends: list[tuple[XY, XY]]) -> tuple[tuple[int, float], ...]:
+    """Where along ``path`` (its length from the start) each portal of the chain is crossed, in chain order."""
+    out, k, done = [], 0, 0.0  # k: the path segment being walked, done: the length before it
+    for portal, (a, b) in zip(portals, ends):
+        while k < len(path) - 1:
+            p, q = path[k], path[k + 1]
+            at = _segment_meet(p, q, a, b)
+            if at is not None:
+                out.append((portal, done + at * math.dist(p, q)))
+                break
+            done += math.dist(p, q)
+            k += 1
+        else:  # rounding left it just off the path's last point: it is crossed at the end
+            out.append((portal, done))
+    return tuple(out)
+
+
+def _segment_meet(p: XY, q: XY, a: XY, b: XY, eps: float = 1e-7) -> float | None:
+    """The parameter along p -> q where it meets segment a-b (touching counts), or None."""
+    d1, d2 = _cross(a, b, p), _cross(a, b, q)
+    if (d1 > eps and d2 > eps) or (d1 < -eps and d2 < -eps):
+        return None
+    e1, e2 = _cross(p, q, a), _cross(p, q, b)
+    if (e1 > eps and e2 > eps) or (e1 < -eps and e2 < -eps):
+        return None
+    return min(1.0, max(0.0, d1 / (d1 - d2))) if abs(d1 - d2) > 1e-15 else 0.0
 
 
 def _cross(o: XY, a: XY, b: XY) -> float:

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from typing import Any, Callable
 
 from missionctl.compiler import fsa as F
-from missionctl.deliberative.exception_manager import ExceptionManager, Repair
+from missionctl.deliberative.exception_manager import ExceptionManager, Passage, Repair, Route
 from missionctl.diagnostics import BadInput, Diagnostic
 from missionctl.executive.events import EventStream
 from missionctl.executive.expressions import Evaluator, compile_expr
@@ -198,7 +198,7 @@ class Executive:
         self.M = MotivationalVector(mission.motivations)
         self.monitor = ProcessMonitor()
         self.C = Context(dict(places or {}), planner, self.monitor)
-        self.deliberative = ExceptionManager(planner)
+        self.deliberative = ExceptionManager(planner, {x.name: mission.guarded(x) for x in mission.exceptions})
         self._names = frozenset(self.M)
         self._edges = EdgeDetector()
         self._rng = random.Random(seed)
@@ -215,6 +215,7 @@ class Executive:
         self._every_due: list[float] = []
         self._localizing = False
         self._next_sample = 0.0
+        self._touching = False
 
     # ------------------------------------------------------------ compilation
     def _expr(self, e: ast.Expr) -> Evaluator:
@@ -239,7 +240,7 @@ class Executive:
         return run
 
     def _compile_state(self, s: F.State) -> _StateRun:
-        applies = [e for e in self.fsa.exceptions if (s.name in e.during) or (not e.during and not s.terminal)]
+        applies = [e for e in self.fsa.exceptions if s.name in self.fsa.guarded(e)]
         return _StateRun(
             state=s,
             assemblage=Assemblage(s.behavior, self._expr, self._rng),
@@ -308,31 +309,48 @@ class Executive:
 
     # --------------------------------------------------------- the FSA
     def _handle_exception(self, p: Percepts) -> bool:
+        """Test the current state's exceptions; fire the first that rose (the others stay armed)."""
         C, M = self.C, self.M
         name = self.current.state.name
+        fired = None
         for rule, cond, effects in self.current.exceptions:
-            if rule.strategy == "state" and rule.target == name:
+            if not self.deliberative.due(rule, bool(cond(C, M, p))) or fired is not None:
                 continue
-            if not cond(C, M, p):
-                continue
-            repair = self.deliberative.repair(rule)
-            self.stream.emit(p.t, "exception", name=rule.name, state=name, target=repair.target)
-            for kind, sym in rule.consumes:
-                C.consume(kind, sym)
-            effects()
-            self._apply(repair, p, cause=rule.name)
-            return True
-        return False
+            upcoming = self.deliberative.upcoming(rule)
+            if upcoming.kind == "state" and upcoming.target == name:
+                continue  # an exception does not send the robot to the state it is in
+            fired = rule, effects
+        if fired is None:
+            return False
+        rule, effects = fired
+        run = self.current
+        goal = tuple(run.goal(C, M, p)) if run.goal is not None else None
+        repair = self.deliberative.fire(rule, (C.x, C.y), self.legs, goal)
+        self.stream.emit(p.t, "exception", name=rule.name, state=name, target=repair.target, step=repair.step,
+                         blocked=[self._passage(b) for b in repair.blocked], failed=list(repair.failed))
+        for kind, sym in rule.consumes:
+            C.consume(kind, sym)
+        effects()
+        self._apply(repair, p, cause=rule.name)
+        return True
+
+    def _passage(self, b: Passage) -> dict[str, Any]:
+        return {"at": [round(b.middle[0], 3), round(b.middle[1], 3)], "width": round(b.width, 3),
+                "door": self.deliberative.door_of(b)}
 
     def _apply(self, repair: Repair, p: Percepts, cause: str) -> None:
-        if repair.state is not None:
-            self._switch(self._runs[repair.state], p, cause)
-        elif repair.localize:
+        strategy = repair.strategy
+        if strategy is None:
+            return
+        if strategy.kind == "state":
+            assert strategy.target is not None
+            self._switch(self._runs[strategy.target], p, cause)
+        elif strategy.kind == "localize":
             self._localizing = True
             self.robot.stop()
             self.robot.localize()
-        elif repair.replan and self.current.goal is not None:
-            self._plan(p)
+        elif repair.route is not None:
+            self._follow(repair.route, p, goal=repair.route.waypoints[-1])
 
     def _localize_step(self, p: Percepts) -> None:
         """Hold still while the robot localizes; then restart the plan from the corrected pose."""
@@ -380,6 +398,7 @@ class Executive:
 
     def _enter(self, run: _StateRun, p: Percepts, resume: Legs | None = None) -> None:
         self.current = run
+        self.deliberative.enter(run.state.name)
         self._entered_at = p.t
         self.C.time_in_state = 0.0
         self._every_due = [period for period, _ in run.every]
@@ -402,21 +421,31 @@ class Executive:
 
     def _plan(self, p: Percepts) -> None:
         """Ask the deliberative subsystem for this state's waypoints from the believed pose."""
+        goal = tuple(self.current.goal(self.C, self.M, p))
+        self._follow(self.deliberative.plan((self.C.x, self.C.y), goal, self._blocked()), p, goal)
+
+    def _blocked(self) -> frozenset[int]:
+        """Portals the current stays' replans closed: a fresh plan in the same stay keeps out of them too."""
+        return frozenset(b.portal for b in self.deliberative.blocked())
+
+    def _follow(self, route: Route, p: Percepts, goal: tuple[float, float]) -> None:
         run = self.current
-        goal = tuple(run.goal(self.C, self.M, p))
-        waypoints, failure = self.deliberative.plan((self.C.x, self.C.y), goal)
-        self.legs = Legs(waypoints, run.state.behavior.leg_tolerance)
+        self.legs = Legs(route.waypoints, run.state.behavior.leg_tolerance, route.length, route.crossings)
         self.C.waypoint = self.legs.waypoint
         self.monitor.reset(p.t)
-        if failure:
-            self.stream.emit(p.t, "fault", kind="plan", detail=failure, state=run.state.name)
+        if route.failure:
+            self.stream.emit(p.t, "fault", kind="plan", detail=route.failure, state=run.state.name)
         self.stream.emit(p.t, "plan", state=run.state.name, goal=[round(goal[0], 3), round(goal[1], 3)],
-                         waypoints=[[round(x, 3), round(y, 3)] for x, y in waypoints],
+                         waypoints=[[round(x, 3), round(y, 3)] for x, y in route.waypoints],
                          start=[round(self.C.x, 3), round(self.C.y, 3)])
 
     # ------------------------------------------------------------ acting
     def _drive(self, p: Percepts) -> None:
         C = self.C
+        if p.bumped != self._touching:
+            self._touching = p.bumped
+            if p.bumped:  # a contact is one event, however long it lasts
+                self.stream.emit(p.t, "contact", state=self.current.state.name, pose=_pose(p.true_pose or p.pose))
         if self.legs is not None:
             if self.legs.follow(C.x, C.y, self.deliberative.sees):
                 C.waypoint = self.legs.waypoint

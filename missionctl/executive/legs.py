@@ -9,17 +9,25 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Any, Callable
 
 Point = tuple[float, float]
 
 
 @dataclass
 class Legs:
-    """Waypoints (start excluded) and the leg being driven."""
+    """Waypoints (start excluded) and the leg being driven.
+
+    ``length`` is the whole plan's length from where it was made, and
+    ``crossings`` the passages it crosses with the length at which each is
+    crossed (exception_manager.Route), so the exception manager can tell which
+    passage lies just ahead of the robot.
+    """
 
     waypoints: list[Point]
     tolerance: float = 0.5
+    length: float = 0.0
+    crossings: tuple[tuple[Any, float], ...] = ()
     leg: int = 0
     _suffix: list[float] = field(default_factory=list, repr=False)
 
@@ -61,3 +69,7 @@ class Legs:
         """Distance still to go along the plan."""
         wx, wy = self.waypoint
         return math.hypot(wx - x, wy - y) + self._suffix[self.leg]
+
+    def travelled(self, x: float, y: float) -> float:
+        """How far along the plan the robot at (x, y) has come."""
+        return self.length - self.remaining(x, y)

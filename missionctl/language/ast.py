@@ -234,18 +234,29 @@ class Transition(Node):
 
 
 @dataclass(frozen=True)
-class ExceptionDecl(Node):
-    """``exception NAME when CONDITION [during STATES] -> TARGET;``.
+class Strategy(Node):
+    """One repair of an exception's chain: ``kind`` is ``state`` (``target`` names it),
+    ``localize`` (``recover localize``) or ``replan``."""
 
-    ``strategy`` is ``state`` (target names it), ``localize`` (``recover localize``)
-    or ``replan``.
+    kind: str = "state"
+    target: str | None = None
+
+    def __str__(self) -> str:
+        return {"localize": "recover localize", "replan": "replan"}.get(self.kind) or str(self.target)
+
+
+@dataclass(frozen=True)
+class ExceptionDecl(Node):
+    """``exception NAME when CONDITION [during STATES] -> STRATEGY [, STRATEGY]...;``.
+
+    Successive firings during one stay in the guarded states apply the
+    strategies in order; the last repeats.
     """
 
     name: str
     condition: Expr
     during: tuple[str, ...] = ()
-    strategy: str = "state"
-    target: str | None = None
+    strategies: tuple[Strategy, ...] = (Strategy("replan"),)
 
 
 MissionItem = StateDecl | Transition | ExceptionDecl | Reaction

@@ -297,22 +297,25 @@ class _AstBuilder(Transformer[Token, tuple[ast.Item, ...]]):
         name = _token(c, "NAME")
         (condition,) = _exprs(c)
         during = _pick(c, "during")
-        strategy, target_name, target_span = _pick(c, "target").items
-        parts: dict[str, Any] = {"name": _tok_span(name), "during": during.spans, "target": target_span}
-        return ast.ExceptionDecl(str(name), condition, during.items, strategy, target_name,
-                                 span=_span(c), parts=parts)
+        strategies = _pick(c, "strategies")
+        parts: dict[str, Any] = {"name": _tok_span(name), "during": during.spans, "strategies": strategies.spans}
+        return ast.ExceptionDecl(str(name), condition, during.items, strategies.items, span=_span(c), parts=parts)
 
-    def exception_target(self, c: list[Any]) -> _Seq:
-        """(strategy, target state, span) of an exception."""
+    def strategies(self, c: list[Any]) -> _Seq:
+        chain = [x for x in c if isinstance(x, ast.Strategy)]
+        return _seq("strategies", chain, [x.span for x in chain], c)
+
+    def strategy(self, c: list[Any]) -> ast.Strategy:
+        """A state, ``recover localize`` or ``replan``."""
         if c[0].type == "REPLAN":
-            return _seq("target", ["replan", None, _span(c)], [], c)
+            return ast.Strategy("replan", span=_span(c))
         if c[0].type == "RECOVER":
             if c[1] != "localize":
                 hint = did_you_mean(str(c[1]), ["localize"])
                 raise BadInput.at(f"expected 'localize' after 'recover', found '{c[1]}'", _tok_span(c[1]),
                                   hint=hint)
-            return _seq("target", ["localize", None, _span(c)], [], c)
-        return _seq("target", ["state", str(c[0]), _span(c)], [], c)
+            return ast.Strategy("localize", span=_span(c))
+        return ast.Strategy("state", str(c[0]), span=_span(c))
 
     def block(self, c: list[Any]) -> _Seq:
         actions = _exprs(c)

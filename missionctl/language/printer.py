@@ -163,8 +163,8 @@ def _mission_item(item: ast.MissionItem) -> list[str]:
         return _block(head, item.actions) if item.has_body else [head + ";"]
     if isinstance(item, ast.ExceptionDecl):
         during = f" during {', '.join(item.during)}" if item.during else ""
-        target = {"state": item.target, "localize": "recover localize", "replan": "replan"}[item.strategy]
-        return [f"exception {item.name} when {_expr(item.condition, 0)}{during} -> {target};"]
+        chain = ", ".join(str(x) for x in item.strategies)
+        return [f"exception {item.name} when {_expr(item.condition, 0)}{during} -> {chain};"]
     if isinstance(item, ast.Reaction):
         return _block(f"on {_expr(item.condition, 0)}", item.actions)
     raise TypeError(f"not a mission item: {item!r}")

@@ -1,0 +1,60 @@
+"""Lints of the compiled FSA: mistakes that only show once triggers are inlined and defaults filled in.
+
+The analysis (analysis.py) checks what the text says; these check what the
+FSA will do, so they read the lowered conditions, where ``no_progress()`` has
+its window and distance and a trigger is its condition.
+"""
+
+from __future__ import annotations
+
+from missionctl.compiler.fsa import FSA, ExceptionRule
+from missionctl.diagnostics import Diagnostic
+from missionctl.language import ast
+
+
+def lint(fsa: FSA) -> list[Diagnostic]:
+    """Every FSA-level warning."""
+    return shadowed_exceptions(fsa)
+
+
+def shadowed_exceptions(fsa: FSA) -> list[Diagnostic]:
+    """Exceptions that can never fire because an earlier one on the same states always fires first.
+
+    Exceptions are tested in file order and the first that fires repairs the
+    plan, which restarts the process monitor. So a later exception is shadowed
+    when an earlier one guards every state it guards and its condition holds
+    whenever the later one's does: the same condition, or a ``no_progress``
+    with a window no longer and a distance no smaller (it is true first, and
+    the repair restarts both windows).
+    """
+    out = []
+    for j, later in enumerate(fsa.exceptions):
+        states = set(fsa.guarded(later))
+        for earlier in fsa.exceptions[:j]:
+            if states and states <= set(fsa.guarded(earlier)) and _fires_first(earlier, later):
+                line = earlier.span.line if earlier.span else "?"
+                out.append(Diagnostic(
+                    f"never fires: exception '{earlier.name}' (line {line}) guards the same states and fires "
+                    f"first whenever '{later.name}' would", later.span,
+                    hint="give it a condition the earlier one does not cover, or put it first", severity="warning"))
+                break
+    return out
+
+
+def _fires_first(earlier: ExceptionRule, later: ExceptionRule) -> bool:
+    if earlier.condition == later.condition:
+        return True
+    a, b = _no_progress(earlier.condition), _no_progress(later.condition)
+    return a is not None and b is not None and a[0] <= b[0] and a[1] >= b[1]
+
+
+def _no_progress(e: ast.Expr) -> tuple[float, float] | None:
+    """(window, distance) of a bare ``no_progress(...)`` with constant arguments."""
+    from missionctl.compiler.analysis import const_value
+
+    if not (isinstance(e, ast.Call) and e.func == "no_progress" and len(e.args) == 2):
+        return None
+    window, distance = (const_value(x) for x in e.args)
+    if isinstance(window, bool) or isinstance(distance, bool) or window is None or distance is None:
+        return None
+    return float(window), float(distance)
