@@ -114,10 +114,13 @@ def compile_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...], fm
 @_reports_errors
 def check_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...]) -> None:
     """Report the errors and warnings of MISSION, nothing else."""
-    from missionctl.compiler import compile_file
+    from missionctl.compiler import compile_file, planned_legs
     from missionctl.deliberative.maps import load_map
 
-    fsa = compile_file(mission, libs, load_map(map_path) if map_path is not None else None)
+    floor_map = load_map(map_path) if map_path is not None else None
+    fsa = compile_file(mission, libs, floor_map)
+    if floor_map is not None:
+        planned_legs(fsa, floor_map)  # the same planning as `compile --map`: a goal it cannot plan is an error
     for w in fsa.warnings:
         click.echo(w.render(), err=True)
     n = len(fsa.warnings)
@@ -218,6 +221,8 @@ def sim_cmd(scenario: str, seed: int | None, log_path: Path | None, plot: Path |
                    f"({summary['ticks']} ticks), pose error {summary['pose_error']} m")
         for tr in summary["transitions"]:
             click.echo(f"  {tr['t']:7.1f} s  {tr['from']} -> {tr['to']}  ({tr['cause']})")
+        for f in summary["faults"]:
+            click.echo(f"  {f['t']:7.1f} s  fault ({f['kind']}): {f['detail']}")
 
 
 @main.command("run")

@@ -60,7 +60,7 @@ def test_unreachable_goal_exits_1_saying_which(tmp_path: Path) -> None:
     r = run("--map", str(m), "--from", "desk", "--to", "vault")
     assert r.exit_code == 1
     assert "error: goal 'vault' (5.00, 2.00) is unreachable from start (1.00, 2.00)" in r.output
-    assert "door narrower than 0.66 m" in r.output
+    assert "the way narrows to 0.60 m near (2.69, 1.80)" in r.output and "needs 0.66 m" in r.output
 
 
 def test_unknown_place_and_bad_map_exit_1(tmp_path: Path) -> None:

@@ -61,21 +61,26 @@ def _line(sources: dict[str, str], d: Diagnostic) -> str | None:
     return lines[d.span.line - 1] if d.span and 0 < d.span.line <= len(lines) else None
 
 
-def planned_legs(fsa: FSA, floor_map: Any, start: str = "home") -> dict[str, list[tuple[float, float]]]:
+def planned_legs(fsa: FSA, floor_map: Any, start: str | tuple[float, ...] = "home") -> dict[str, list[tuple[float, float]]]:
     """Waypoints of each planned state whose goal is static, as the robot would get them on entry.
 
-    At compile time the robot's pose is unknown, so each plan starts where the
-    FSA says the robot comes from: the static goal of the nearest planned state
-    that leads into it (through states that do not move it), else the map place
-    ``start`` (``home``, the default start of ``run`` and of scenarios). A state
-    the robot reaches only from goals known at run time (the requester) gets none.
+    Each plan starts where the FSA says the robot comes from: the static goal of
+    the nearest planned state that leads into it (through states that do not
+    move it), else ``start``: a place of the map (``home``, the default start of
+    ``run`` and of scenarios) or a point. A state the robot reaches only from
+    goals known at run time (the requester) gets none. ``check``, ``compile``,
+    ``sim`` and ``run`` all call this with ``--map``, so they agree on what can
+    be planned: a goal that cannot be is a BadInput naming the state.
     """
     from missionctl.deliberative.planner import planner_for
 
-    if start not in floor_map.places:
-        return {}
+    if isinstance(start, str):
+        if start not in floor_map.places:
+            return {}
+        home, start = (floor_map.places[start].x, floor_map.places[start].y), f"'{start}'"
+    else:
+        home, start = (float(start[0]), float(start[1])), f"the start ({start[0]:.2f}, {start[1]:.2f})"
     planner = planner_for(floor_map)
-    home = (floor_map.places[start].x, floor_map.places[start].y)
     goals: dict[str, tuple[float, float]] = {}
     problems: list[Diagnostic] = []
     for state in fsa.states:
@@ -92,7 +97,7 @@ def planned_legs(fsa: FSA, floor_map: Any, start: str = "home") -> dict[str, lis
         before = _coming_from(fsa, name, goals)
         if before == "":
             continue  # the robot comes from a goal known only at run time: no legs to show
-        origin, where = (goals[before], f"the goal of state '{before}'") if before else (home, f"'{start}'")
+        origin, where = (goals[before], f"the goal of state '{before}'") if before else (home, start)
         try:
             legs[name] = [tuple(w) for w in planner.plan(origin, goal).waypoints]
         except BadInput as e:

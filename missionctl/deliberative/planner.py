@@ -161,11 +161,10 @@ class Planner:
         g_region, g_free = self._settle(goal, "goal")
         d = self.decomposition
         if d.component[s_region] != d.component[g_region]:
+            reason, hint = what_closes(self.floor_map, s_free, g_free, self.robot_radius, self.clearance)
             raise PlanningError(
                 f"goal ({goal[0]:.2f}, {goal[1]:.2f}) is unreachable from start ({start[0]:.2f}, {start[1]:.2f}): "
-                f"no free way for a robot of radius {self.robot_radius:g} m with {self.clearance:g} m clearance",
-                end="goal", point=goal, hint="is a door narrower than "
-                f"{2 * self.margin:.2f} m, or a room closed off?")
+                f"{reason}", end="goal", point=goal, hint=hint)
         chain = [] if s_region == g_region else self._search(s_free, s_region, g_free, g_region, blocked)
         if chain is None:
             raise PlanningError(
@@ -263,6 +262,70 @@ class Planner:
         if blocked:
             return None
         raise AssertionError("regions of one component are connected")  # the component check comes first
+
+
+def what_closes(floor_map: FloorMap, start: XY, goal: XY, radius: float, clearance: float) -> tuple[str, str | None]:
+    """Why no free way joins ``start`` and ``goal``: an obstacle, a door too narrow, or walls (message, hint).
+
+    Asked only when a plan fails, so it may build planners of its own: one
+    without the obstacles (do they close the way?), and one with the robot's
+    bare radius (which narrow passage does the way go through?).
+    """
+    from shapely import LineString
+
+    need = 2 * (radius + clearance)
+    robot = f"a robot of radius {radius:g} m with {clearance:g} m clearance needs {need:.2f} m"
+    walls_only = FloorMap(floor_map.name, floor_map.path, floor_map.walls, [], floor_map.rooms, floor_map.places)
+    way = _try_plan(walls_only, start, goal, radius, clearance)
+    if way is not None:
+        line = LineString(way.waypoints)
+        culprits = [o for o in floor_map.obstacles if o.buffer(radius + clearance, join_style="mitre").intersects(line)]
+        if culprits:
+            names = [f"the obstacle at ({o.centroid.x:.2f}, {o.centroid.y:.2f}){_in_front(floor_map, o)}"
+                     for o in culprits[:3]]
+            return (f"{' and '.join(names)} close{'s' if len(culprits) == 1 else ''} the way "
+                    f"({robot} to pass)", "move the obstacle, or plan to another place")
+    tight = _try_plan(floor_map, start, goal, radius, 0.0, keep=True)
+    if tight is None:
+        return (f"walls close the way: no opening a robot of radius {radius:g} m fits through joins them",
+                "is a room without a door, or a door not in its wall?")
+    plan, planner = tight
+    if not plan.crossings:
+        return f"the way is too narrow: {robot}", None
+    # the narrowest chord of free space the bare robot crosses is the pinch (a door's mouth, mostly)
+    q = min((q for q, _ in plan.crossings), key=lambda q: math.dist(*planner.passage(q)))
+    a, b = planner.passage(q)
+    width, (mx, my) = math.dist(a, b) + 2 * radius, ((a[0] + b[0]) / 2, (a[1] + b[1]) / 2)
+    for name, room in floor_map.rooms.items():
+        if LineString(room.door).distance(shapely.Point(mx, my)) < radius + 0.3:
+            return (f"the door of room '{name}' is {math.dist(*room.door):.2f} m wide"
+                    + (f" and leaves {width:.2f} m" if width < math.dist(*room.door) - 0.01 else "")
+                    + f": {robot}", "widen the door, or plan around the room")
+    return (f"the way narrows to {width:.2f} m near ({mx:.2f}, {my:.2f}): {robot}",
+            "widen the opening, or move what stands in it")
+
+
+def _try_plan(floor_map: FloorMap, start: XY, goal: XY, radius: float, clearance: float,
+              keep: bool = False) -> Any:
+    """A plan on a variant of the map (with its planner if ``keep``), or None; never asks ``what_closes``."""
+    planner = Planner(floor_map, radius, clearance)
+    try:
+        (a, _), (b, _) = planner._settle(start, "start"), planner._settle(goal, "goal")
+    except PlanningError:
+        return None
+    if planner.decomposition.component[a] != planner.decomposition.component[b]:
+        return None
+    plan = planner.plan(start, goal)
+    return (plan, planner) if keep else plan
+
+
+def _in_front(floor_map: FloorMap, obstacle: Any) -> str:
+    """`` in front of the door of room 'X'`` when the obstacle stands within a metre of a door."""
+    from shapely import LineString
+
+    near = [(obstacle.distance(LineString(r.door)), name) for name, r in floor_map.rooms.items()]
+    near = [x for x in near if x[0] < 1.0]
+    return f" in front of the door of room '{min(near)[1]}'" if near else ""
 
 
 def _polygons(d: Decomposition) -> np.ndarray:

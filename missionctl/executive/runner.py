@@ -31,7 +31,7 @@ def prepare(scenario_name: str, libs: Iterable[Path] = (), overrides: str = "") 
     ``overrides`` (``"localization=map,duration=600"``) changes top-level settings
     of the scenario, so variants can be compared without copying files.
     """
-    from missionctl.compiler import compile_file
+    from missionctl.compiler import compile_file, planned_legs
     from missionctl.deliberative.maps import load_map
     from missionctl.deliberative.planner import planner_for
     from missionctl.scenarios import load_scenario, override
@@ -39,6 +39,7 @@ def prepare(scenario_name: str, libs: Iterable[Path] = (), overrides: str = "") 
     scenario = override(load_scenario(scenario_name), overrides)
     floor_map = load_map(scenario.map_path)
     mission = compile_file(scenario.mission_path, libs=tuple(libs), floor_map=floor_map)
+    planned_legs(mission, floor_map, scenario.start)  # refuse static goals that cannot be planned
     return Prepared(scenario, floor_map, mission, planner_for(floor_map))
 
 
@@ -96,7 +97,7 @@ def run_on_robot(mission_path: Path, map_path: Path, port: str, baud: int, start
     """
     import dataclasses
 
-    from missionctl.compiler import compile_file
+    from missionctl.compiler import compile_file, planned_legs
     from missionctl.deliberative.maps import load_map
     from missionctl.deliberative.planner import planner_for
     from missionctl.diagnostics import RobotFailure
@@ -107,6 +108,7 @@ def run_on_robot(mission_path: Path, map_path: Path, port: str, baud: int, start
     floor_map = load_map(map_path)
     mission = compile_file(mission_path, libs=tuple(libs), floor_map=floor_map)
     pose = start_pose(floor_map, start)
+    planned_legs(mission, floor_map, pose)  # refuse static goals that cannot be planned, before moving
     planner = planner_for(floor_map)
     if events_path is not None:
         operator = ScriptedEvents.from_file(events_path, resolve=floor_map.point)

@@ -14,6 +14,7 @@ class Summary:
         self.data: dict[str, Any] = {
             "scenario": scenario, "seed": seed, "outcome": None, "sim_time": 0.0, "ticks": 0,
             "transitions": [], "exceptions": [], "said": [], "motivations_final": {}, "pose_error": None,
+            "faults": [], "contacts": 0,
         }
 
     def __call__(self, e: Event) -> None:
@@ -24,6 +25,10 @@ class Summary:
             self.data["exceptions"].append({"t": t, "name": d["name"], "state": d["state"], "target": d["target"]})
         elif e.type == "say":
             self.data["said"].append({"t": t, "text": d["text"]})
+        elif e.type == "fault":
+            self.data["faults"].append({"t": t, "kind": d["kind"], "detail": d["detail"]})
+        elif e.type == "contact":
+            self.data["contacts"] += 1
         elif e.type == "end":
             self.data.update(outcome=d["outcome"], sim_time=d["sim_time"], ticks=d["ticks"],
                              motivations_final=d["motivations"], pose_error=d["pose_error"])
