@@ -9,6 +9,11 @@ along the south side west to east, then back along the north side, wing by
 wing, as a person walking the corridor would. Doors are 0.9 to 1.0 m wide.
 With ``pillars`` the corridors are 3 m wide with free-standing columns along
 their middle, and each office gains a round pillar (holes in free space).
+For benchmarks that nobody tuned against: ``doors`` sets the range door
+widths are drawn from, ``corridor`` the corridor width, and ``clutter`` adds
+that many boxes (bins, chairs) to each office and to each corridor stretch
+between two doors, clear of the doors (from a stream of its own, so the
+other draws, and so the shipped office, do not change).
 """
 
 from __future__ import annotations
@@ -29,20 +34,22 @@ OUTER_WALL = 0.25
 ROOMS_PER_SIDE = 20  # per wing: a 70 m corridor at most
 
 
-def office(rooms: int, pillars: bool = False, seed: int = 0) -> FloorMap:
+def office(rooms: int, pillars: bool = False, seed: int = 0, **kw: Any) -> FloorMap:
     """A validated office floor with ``rooms`` offices plus the fax room and the charging room."""
-    return map_from_dict(office_data(rooms, pillars, seed), name=f"office{rooms}")
+    return map_from_dict(office_data(rooms, pillars, seed, **kw), name=f"office{rooms}")
 
 
-def office_data(rooms: int, pillars: bool = False, seed: int = 0) -> dict[str, Any]:
+def office_data(rooms: int, pillars: bool = False, seed: int = 0, *, doors: tuple[float, float] = (0.9, 1.0),
+                corridor: float | None = None, clutter: int = 0) -> dict[str, Any]:
     """The same floor as a dict shaped like a map file (to write it out as YAML)."""
     if rooms < 1:
         raise ValueError("an office needs at least one room")
     rng = np.random.default_rng(seed)
+    mess = np.random.default_rng([seed, 1])
     slots = rooms + 2  # the charging room and the fax room take a slot each
     wings = max(1, math.ceil(slots / (2 * ROOMS_PER_SIDE)))
     cols = max(2, math.ceil(slots / (2 * wings)))
-    corridor = CORRIDOR_WITH_PILLARS if pillars else CORRIDOR
+    corridor = corridor or (CORRIDOR_WITH_PILLARS if pillars else CORRIDOR)
     wing_h = 2 * ROOM_DEPTH + corridor
     cross_at = cols // 2  # the cross corridor runs west of this column
     left = [c * ROOM_WIDTH + (CORRIDOR if c >= cross_at else 0.0) for c in range(cols)]
@@ -74,7 +81,7 @@ def office_data(rooms: int, pillars: bool = False, seed: int = 0) -> dict[str, A
                 name, kind = f"office_{number}", "office"
             else:
                 continue
-            width = round(float(rng.uniform(0.9, 1.0)), 2)
+            width = round(float(rng.uniform(*doors)), 2)
             hinge_west = bool(rng.integers(2))
             dx0 = x0 + 0.4 if hinge_west else x0 + ROOM_WIDTH - 0.4 - width
             door_x = (round(dx0, 3), round(dx0 + width, 3))
@@ -87,6 +94,8 @@ def office_data(rooms: int, pillars: bool = False, seed: int = 0) -> dict[str, A
                 "door": [[door_x[0], wall_y], [door_x[1], wall_y]],
             }
             obstacles += _furniture(kind, x0, back_y, inward, rng, pillars)
+            if kind == "office":
+                obstacles += _room_clutter(mess, clutter, x0, wall_y, inward, door_x)
             inside = round(wall_y + inward * (1.6 if kind == "office" else 2.2), 3)
             px = round(x0 + ROOM_WIDTH / 2, 3)
             if kind == "charging":
@@ -105,6 +114,7 @@ def office_data(rooms: int, pillars: bool = False, seed: int = 0) -> dict[str, A
         if w > 0:  # the wall between this wing's south rooms and the last wing's north rooms
             for a, b in _solid_runs(0.0, length, [(cx0, cx1)]):
                 walls.append({"points": [[a, y0], [b, y0]], "thickness": WALL})
+        obstacles += _corridor_clutter(mess, clutter, length, ys, yn, gaps)
         if pillars:
             for x in np.arange(3.0, length - 1.0, 7.0):
                 if not cx0 - 0.5 < x < cx1 + 0.5:
@@ -139,8 +149,38 @@ def _furniture(kind: str, x0: float, back_y: float, inward: float, rng: np.rando
     return out
 
 
+def _room_clutter(rng: np.random.Generator, n: int, x0: float, wall_y: float, inward: float,
+                  door_x: tuple[float, float]) -> list[dict[str, Any]]:
+    """``n`` boxes in the office's half away from its door, clear of the place in its middle."""
+    out = []
+    east = (door_x[0] + door_x[1]) / 2 < x0 + ROOM_WIDTH / 2  # the door is in the west half
+    for _ in range(n):
+        size = float(rng.uniform(0.3, 0.5))
+        lo, hi = (x0 + ROOM_WIDTH / 2 + 0.7, x0 + ROOM_WIDTH - 0.25 - size) if east else (
+            x0 + 0.25, x0 + ROOM_WIDTH / 2 - 0.7 - size)
+        cx = float(rng.uniform(lo, max(lo, hi)))
+        cy = wall_y + inward * float(rng.uniform(1.0, 1.8))
+        out.append({"polygon": _rect(cx, cy, cx + size, cy + inward * size)})
+    return out
+
+
+def _corridor_clutter(rng: np.random.Generator, n: int, length: float, ys: float, yn: float,
+                      gaps: dict[str, list[tuple[float, float]]]) -> list[dict[str, Any]]:
+    """``n`` bins against the corridor walls between each two doors, never in front of one."""
+    out = []
+    for side, wall_y, inward in (("S", ys, 1.0), ("N", yn, -1.0)):
+        edges = [0.0, *sorted(x for gap in gaps[side] for x in gap), length]
+        for a, b in zip(edges[::2], edges[1::2]):  # the solid stretches between openings
+            for _ in range(n if b - a > 2.0 else 0):
+                size = float(rng.uniform(0.3, 0.45))
+                cx = float(rng.uniform(a + 0.5, b - 0.5 - size))
+                cy = wall_y + inward * (WALL / 2 + 0.05)
+                out.append({"polygon": _rect(cx, cy, cx + size, cy + inward * size)})
+    return out
+
+
 def _rect(x0: float, y0: float, x1: float, y1: float) -> list[list[float]]:
-    xa, xb, ya, yb = sorted((x0, x1)) + sorted((y0, y1))
+    xa, xb, ya, yb = (float(v) for v in sorted((x0, x1)) + sorted((y0, y1)))
     return [[round(xa, 3), round(ya, 3)], [round(xb, 3), round(ya, 3)], [round(xb, 3), round(yb, 3)],
             [round(xa, 3), round(yb, 3)]]
 

@@ -1,0 +1,172 @@
+"""Navigation on maps nobody tuned for: GoTo between random places of generated offices.
+
+Maps: generated offices (missionctl.deliberative.generate) with doors drawn
+from 0.8 to 1.2 m, with and without pillars (2.2 m and 3 m corridors with
+columns), with and without clutter (bins along the corridors, boxes in the
+offices). Pairs: random (start place, goal place) of each map, seeded. For
+each pair and each parameter set, one run of
+
+    mission P2P { start state Go: GoTo(GOAL, ...); terminal state There; Go -> There when AtGoal(GOAL); }
+
+in the simulator (default odometry noise, the pair's seed), until it arrives
+or 3 x its optimal time + 60 s pass. Figures per set:
+
+- arrivals: the share of pairs where the robot reached the goal; "passable"
+  pairs are those the planner can route with the set's own centre-measured
+  safety margin (MissionLab's 0.5 m needs doors over 1.0 m);
+- contacts per 100 m travelled (a bumper closing, however long);
+- time ratio: time taken / (optimal path length / base speed 0.45 m/s),
+  median over arrivals (1.0 is impossible: the robot accelerates and turns);
+- heading change per metre: total |turn| of the true heading / distance, deg/m,
+  median over arrivals (a taut path's own corners give ~ 10-30 deg/m here).
+
+Baseline in the same run: the planner's path followed with no reactive layer
+(MoveToGoal alone, no avoidance, no noise): what the body and the plan alone
+cost, so the time ratio above it is what reacting costs.
+
+    python bench/navigation.py [--pairs 13] [--rooms 20]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from missionctl.compiler import compile_source
+from missionctl.deliberative.generate import office
+from missionctl.deliberative.planner import Planner, PlanningError, planner_for
+from missionctl.executive.events import EventStream
+from missionctl.executive.executive import BASE_SPEED, Executive
+from missionctl.report.summary import Summary
+from missionctl.robots.sim.robot import SimRobot
+from missionctl.robots.sim.world import World
+
+ROBOT_RADIUS = 0.23
+
+#: (label, GoTo keyword arguments, centre-measured safety margin)
+SETS = [
+    ("plan follower (baseline)", "avoid_gain = 0, noise_gain = 0", None),
+    ("standard GoTo", "", None),
+    ("Stoytchev's demo values", "avoid_gain = 0.45, sphere = 0.68 m, safety_margin = 0.28 m", 0.28),
+    ("MissionLab's defaults", "avoid_gain = 1.0, sphere = 1.5 m, safety_margin = 0.5 m", 0.5),
+]
+
+MAPS = [
+    ("plain", dict(pillars=False, clutter=0)),
+    ("pillars 2.2 m", dict(pillars=True, corridor=2.2, clutter=0)),
+    ("clutter", dict(pillars=False, clutter=1)),
+    ("pillars 3 m + clutter", dict(pillars=True, corridor=3.0, clutter=1)),
+]
+
+
+@dataclass
+class Run:
+    arrived: bool
+    passable: bool
+    contacts: int
+    travelled: float
+    ratio: float
+    turn_per_m: float
+
+
+class Tracked(SimRobot):
+    """A SimRobot that adds up the true distance and turning of its body, every tick."""
+
+    def __init__(self, world: World, tick: float = 0.1) -> None:
+        super().__init__(world, tick)
+        self.travelled = self.turned = 0.0
+
+    def advance(self) -> float:
+        x0, y0, th0 = self.world.true_pose
+        t = super().advance()
+        x1, y1, th1 = self.world.true_pose
+        self.travelled += math.hypot(x1 - x0, y1 - y0)
+        self.turned += abs(math.remainder(th1 - th0, 2 * math.pi))
+        return t
+
+
+def mission(goal: tuple[float, float], kwargs: str) -> str:
+    g = f"({goal[0]:.3f}, {goal[1]:.3f})"
+    args = f"{g}, {kwargs}" if kwargs else g
+    return f"""import "standard.cdl";
+mission P2P {{
+    start state Go: GoTo({args});
+    terminal state There: Stop() {{ on enter {{ outcome arrived; }} }}
+    Go -> There when AtGoal({g});
+}}"""
+
+
+def passable(fm, margin: float | None, a, b) -> bool:
+    if margin is None or margin <= ROBOT_RADIUS + 0.1:
+        return True
+    try:
+        Planner(fm, ROBOT_RADIUS, margin - ROBOT_RADIUS).plan(a, b)
+        return True
+    except PlanningError:
+        return False
+
+
+def one(fm, start, goal, optimal: float, kwargs: str, seed: int) -> tuple[bool, int, float, float, float]:
+    fsa = compile_source(mission(goal, kwargs))
+    robot = Tracked(World(fm, start, seed=seed))
+    summary = Summary("bench", seed)
+    places = {n: (p.x, p.y) for n, p in fm.places.items()}
+    limit = 3 * optimal / BASE_SPEED + 60
+    Executive(fsa, robot, EventStream([summary]), planner=planner_for(fm), places=places, seed=seed).run(limit)
+    d = summary.data
+    return (d["outcome"] == "arrived", d["contacts"], robot.travelled, d["sim_time"] / (optimal / BASE_SPEED),
+            math.degrees(robot.turned) / max(robot.travelled, 1e-9))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--pairs", type=int, default=13, help="start/goal pairs per map (4 maps)")
+    ap.add_argument("--rooms", type=int, default=20)
+    args = ap.parse_args()
+    results: dict[str, list[Run]] = {label: [] for label, _, _ in SETS}
+    t0 = time.perf_counter()
+    pairs = 0
+    for k, (name, kw) in enumerate(MAPS):
+        fm = office(args.rooms, seed=100 + k, doors=(0.8, 1.2), **kw)
+        planner = planner_for(fm)
+        names = sorted(fm.places)
+        rng = np.random.default_rng(k)
+        chosen = 0
+        while chosen < args.pairs:
+            a, b = rng.choice(len(names), 2, replace=False)
+            pa, pb = fm.places[names[a]], fm.places[names[b]]
+            try:
+                optimal = planner.plan((pa.x, pa.y), (pb.x, pb.y)).length
+            except PlanningError:
+                continue
+            chosen += 1
+            pairs += 1
+            heading = float(rng.uniform(-math.pi, math.pi))
+            for label, kwargs, margin in SETS:
+                ok = passable(fm, margin, (pa.x, pa.y), (pb.x, pb.y))
+                arrived, contacts, travelled, ratio, turn = one(fm, (pa.x, pa.y, heading), (pb.x, pb.y),
+                                                                optimal, kwargs, seed=1000 * k + chosen)
+                results[label].append(Run(arrived, ok, contacts, travelled, ratio, turn))
+    wall = time.perf_counter() - t0
+    print(f"navigation: {pairs} start/goal pairs on {len(MAPS)} generated offices of {args.rooms} rooms "
+          f"(doors 0.8-1.2 m), {wall:.0f} s")
+    print(f"{'set':28s} {'arrived':>9s} {'passable':>14s} {'contacts/100 m':>15s} {'time ratio':>11s} "
+          f"{'deg/m':>7s}")
+    for label, runs in results.items():
+        ok = [r for r in runs if r.arrived]
+        pas = [r for r in runs if r.passable]
+        metres = sum(r.travelled for r in runs)
+        contacts = 100 * sum(r.contacts for r in runs) / max(metres, 1e-9)
+        ratio = statistics.median(r.ratio for r in ok) if ok else math.nan
+        turn = statistics.median(r.turn_per_m for r in ok) if ok else math.nan
+        print(f"{label:28s} {len(ok):3d}/{len(runs):<3d}   {sum(r.arrived for r in pas):3d}/{len(pas):<3d} of "
+              f"those {contacts:11.2f} {ratio:11.2f} {turn:7.1f}")
+
+
+if __name__ == "__main__":
+    main()
