@@ -89,15 +89,10 @@ _map_option = click.option(
 @_reports_errors
 def compile_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...], fmt: str, output: Path | None) -> None:
     """Compile MISSION to its FSA (text, json, dot or mermaid)."""
-    from missionctl.compiler import compile_file, planned_legs
     from missionctl.compiler.writers import write
-    from missionctl.deliberative.maps import load_map
 
-    floor_map = load_map(map_path) if map_path is not None else None
-    fsa = compile_file(mission, libs, floor_map)
-    for w in fsa.warnings:
-        click.echo(w.render(), err=True)
-    text = write(fsa, fmt, planned_legs(fsa, floor_map) if floor_map is not None else None)
+    fsa, preview = _compiled(mission, map_path, libs)
+    text = write(fsa, fmt, preview.legs if preview is not None else None)
     if output is None:
         click.echo(text, nl=False)
     else:
@@ -107,6 +102,19 @@ def compile_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...], fm
             raise BadInput.at(f"cannot write {output}: {e.strerror}") from None
 
 
+def _compiled(mission: Path, map_path: Path | None, libs: tuple[Path, ...]) -> tuple[Any, Any]:
+    """The FSA and, with a map, its plan preview (the same planning for compile and check); warnings echoed."""
+    from missionctl.compiler import compile_file, plan_preview
+    from missionctl.deliberative.maps import load_map
+
+    floor_map = load_map(map_path) if map_path is not None else None
+    fsa = compile_file(mission, libs, floor_map)
+    preview = plan_preview(fsa, floor_map) if floor_map is not None else None
+    for w in (*fsa.warnings, *(preview.warnings if preview is not None else ())):
+        click.echo(w.render(), err=True)
+    return fsa, preview
+
+
 @main.command("check")
 @click.argument("mission", type=click.Path(dir_okay=False, path_type=Path))
 @_map_option
@@ -114,16 +122,8 @@ def compile_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...], fm
 @_reports_errors
 def check_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...]) -> None:
     """Report the errors and warnings of MISSION, nothing else."""
-    from missionctl.compiler import compile_file, planned_legs
-    from missionctl.deliberative.maps import load_map
-
-    floor_map = load_map(map_path) if map_path is not None else None
-    fsa = compile_file(mission, libs, floor_map)
-    if floor_map is not None:
-        planned_legs(fsa, floor_map)  # the same planning as `compile --map`: a goal it cannot plan is an error
-    for w in fsa.warnings:
-        click.echo(w.render(), err=True)
-    n = len(fsa.warnings)
+    fsa, preview = _compiled(mission, map_path, libs)
+    n = len(fsa.warnings) + (len(preview.warnings) if preview is not None else 0)
     click.echo(f"{mission}: ok" + (f", {n} warning{'s' if n > 1 else ''}" if n else ""), err=True)
 
 

@@ -98,3 +98,16 @@ def test_check_warns_of_an_exception_shadowed_by_an_earlier_one(tmp_path):
     code, out = cli("check", str(tmp_path / "m.cdl"))
     assert code == 0, out
     assert "m.cdl:10:5: warning: never fires: exception 'Quick' (line 9)" in out
+
+
+def test_check_warns_when_a_states_avoidance_cannot_pass_the_door_on_any_route(tmp_path):
+    w = world(tmp_path, lo=2.55, hi=3.45)  # a 0.9 m door: a centre-measured margin over 0.45 m cannot pass
+    (w / "m.cdl").write_text(MISSION.replace("GoTo(GOAL)", "GoTo(GOAL, safety_margin = 0.5 m)").replace("GOAL", "east"))
+    code, out = cli("check", str(w / "m.cdl"), "--map", str(w / "map.yaml"))
+    assert code == 0, out
+    assert "m.cdl:5:5: warning: state 'Go': its avoidance (safety margin 0.5 m from the robot's centre) cannot " \
+           "pass the door of room 'east_room' (0.90 m wide) on any route to its goal" in out
+    assert "the largest margin that fits is 0.44 m" in out or "the largest margin that fits is 0.45 m" in out
+    (w / "m.cdl").write_text(MISSION.replace("GoTo(GOAL)", "GoTo(GOAL, safety_margin = 0.4 m)").replace("GOAL", "east"))
+    code, out = cli("check", str(w / "m.cdl"), "--map", str(w / "map.yaml"))
+    assert code == 0 and "warning" not in out

@@ -7,6 +7,7 @@ error of the file. Warnings never stop a compile; they ride on ``FSA.warnings``.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -62,7 +63,20 @@ def _line(sources: dict[str, str], d: Diagnostic) -> str | None:
 
 
 def planned_legs(fsa: FSA, floor_map: Any, start: str | tuple[float, ...] = "home") -> dict[str, list[tuple[float, float]]]:
-    """Waypoints of each planned state whose goal is static, as the robot would get them on entry.
+    """Waypoints of each planned state whose goal is static, as the robot would get them on entry."""
+    return plan_preview(fsa, floor_map, start).legs
+
+
+@dataclass(frozen=True)
+class PlanPreview:
+    """What ``--map`` knows of a mission's plans before it runs: each static leg, and warnings about them."""
+
+    legs: dict[str, list[tuple[float, float]]]
+    warnings: tuple[Diagnostic, ...] = ()
+
+
+def plan_preview(fsa: FSA, floor_map: Any, start: str | tuple[float, ...] = "home") -> PlanPreview:
+    """Plan each planned state whose goal is static, as the robot would get it on entry.
 
     Each plan starts where the FSA says the robot comes from: the static goal of
     the nearest planned state that leads into it (through states that do not
@@ -70,13 +84,15 @@ def planned_legs(fsa: FSA, floor_map: Any, start: str | tuple[float, ...] = "hom
     ``run`` and of scenarios) or a point. A state the robot reaches only from
     goals known at run time (the requester) gets none. ``check``, ``compile``,
     ``sim`` and ``run`` all call this with ``--map``, so they agree on what can
-    be planned: a goal that cannot be is a BadInput naming the state.
+    be planned: a goal that cannot be is a BadInput naming the state. A state
+    whose avoidance keeps a wider safety margin than every route to its goal
+    leaves room for gets a warning naming the door and the margin that fits.
     """
     from missionctl.deliberative.planner import planner_for
 
     if isinstance(start, str):
         if start not in floor_map.places:
-            return {}
+            return PlanPreview({})
         home, start = (floor_map.places[start].x, floor_map.places[start].y), f"'{start}'"
     else:
         home, start = (float(start[0]), float(start[1])), f"the start ({start[0]:.2f}, {start[1]:.2f})"
@@ -93,6 +109,7 @@ def planned_legs(fsa: FSA, floor_map: Any, start: str | tuple[float, ...] = "hom
         if xy is not None:
             goals[state.name] = xy
     legs: dict[str, list[tuple[float, float]]] = {}
+    warnings: list[Diagnostic] = []
     for name, goal in goals.items():
         before = _coming_from(fsa, name, goals)
         if before == "":
@@ -103,9 +120,39 @@ def planned_legs(fsa: FSA, floor_map: Any, start: str | tuple[float, ...] = "hom
         except BadInput as e:
             problems += [Diagnostic(f"cannot plan state '{name}' from {where} on map '{floor_map.name}': "
                                     f"{d.message}", fsa.state(name).span, hint=d.hint) for d in e.diagnostics]
+            continue
+        warnings += _avoidance_fits(fsa.state(name), floor_map, planner, origin, goal)
     if problems:
         raise BadInput(problems)
-    return legs
+    return PlanPreview(legs, tuple(warnings))
+
+
+def _avoidance_fits(state: Any, floor_map: Any, planner: Any, origin: tuple[float, float],
+                    goal: tuple[float, float]) -> list[Diagnostic]:
+    """A warning when the state's avoidance cannot pass some door on every route to its goal.
+
+    AvoidStaticObstacles pushes the robot away at full strength when its centre
+    is within ``safety_margin`` of a sensed point, so an opening narrower than
+    twice the margin holds it back: plan with the margin as the growth and see.
+    """
+    from missionctl.compiler.analysis import const_value
+    from missionctl.deliberative.planner import pinch, widest_route
+    from missionctl.language import ast
+
+    margins = [const_value(dict(s.args).get("safety_margin", ast.Number(0)))
+               for s in state.behavior.schemas if s.name == "AvoidStaticObstacles"]
+    margin = max((float(m) for m in margins if isinstance(m, (int, float)) and not isinstance(m, bool)), default=0.0)
+    if margin <= planner.margin:
+        return []  # every plan keeps the centre this far from everything
+    fits, best = widest_route(floor_map, origin, goal, planner.margin, margin)
+    if fits >= margin - 0.005:
+        return []
+    width, (mx, my), door = pinch(floor_map, *best, planner.robot_radius)
+    what = f"the door of room '{door}'" if door else f"the opening at ({mx:.2f}, {my:.2f})"
+    return [Diagnostic(f"state '{state.name}': its avoidance (safety margin {margin:g} m from the robot's centre) "
+                       f"cannot pass {what} ({width:.2f} m wide) on any route to its goal; the largest margin "
+                       f"that fits is {fits:.2f} m", state.span, severity="warning",
+                       hint="lower safety_margin, or the robot stops in front of it")]
 
 
 def _static_goal(goal: Any, floor_map: Any, planner: Any) -> tuple[float, float] | None:

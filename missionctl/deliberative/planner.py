@@ -289,20 +289,46 @@ def what_closes(floor_map: FloorMap, start: XY, goal: XY, radius: float, clearan
     if tight is None:
         return (f"walls close the way: no opening a robot of radius {radius:g} m fits through joins them",
                 "is a room without a door, or a door not in its wall?")
-    plan, planner = tight
-    if not plan.crossings:
-        return f"the way is too narrow: {robot}", None
-    # the narrowest chord of free space the bare robot crosses is the pinch (a door's mouth, mostly)
-    q = min((q for q, _ in plan.crossings), key=lambda q: math.dist(*planner.passage(q)))
-    a, b = planner.passage(q)
-    width, (mx, my) = math.dist(a, b) + 2 * radius, ((a[0] + b[0]) / 2, (a[1] + b[1]) / 2)
-    for name, room in floor_map.rooms.items():
-        if LineString(room.door).distance(shapely.Point(mx, my)) < radius + 0.3:
-            return (f"the door of room '{name}' is {math.dist(*room.door):.2f} m wide"
-                    + (f" and leaves {width:.2f} m" if width < math.dist(*room.door) - 0.01 else "")
-                    + f": {robot}", "widen the door, or plan around the room")
+    width, (mx, my), door = pinch(floor_map, *tight, radius)
+    if door is not None:
+        return (f"the door of room '{door}' is {math.dist(*floor_map.rooms[door].door):.2f} m wide"
+                + (f" and leaves {width:.2f} m" if width < math.dist(*floor_map.rooms[door].door) - 0.01 else "")
+                + f": {robot}", "widen the door, or plan around the room")
     return (f"the way narrows to {width:.2f} m near ({mx:.2f}, {my:.2f}): {robot}",
             "widen the opening, or move what stands in it")
+
+
+def pinch(floor_map: FloorMap, plan: Plan, planner: "Planner", radius: float) -> tuple[float, XY, str | None]:
+    """The narrowest opening a plan goes through: (width, middle, the room whose door it is, if one).
+
+    The narrowest chord of free space the plan crosses is the pinch; its width
+    for the robot's centre plus the planner's growth on both sides is the
+    opening's. A plan in one region has no pinch: its width is reported as inf.
+    """
+    from shapely import LineString
+
+    if not plan.crossings:
+        return math.inf, plan.waypoints[0], None
+    q = min((q for q, _ in plan.crossings), key=lambda q: math.dist(*planner.passage(q)))
+    a, b = planner.passage(q)
+    width, middle = math.dist(a, b) + 2 * planner.margin, ((a[0] + b[0]) / 2, (a[1] + b[1]) / 2)
+    for name, room in floor_map.rooms.items():
+        if LineString(room.door).distance(shapely.Point(middle)) < radius + 0.3:
+            return width, middle, name
+    return width, middle, None
+
+
+def widest_route(floor_map: FloorMap, start: XY, goal: XY, lo: float, hi: float) -> tuple[float, Any]:
+    """The largest growth in [lo, hi] (to 5 mm) with which ``goal`` can still be planned to, and that plan.
+
+    ``lo`` must be plannable. Each try builds a planner: for the rare checks that need it (``check --map``).
+    """
+    best = _try_plan(floor_map, start, goal, lo, 0.0, keep=True)
+    while hi - lo > 0.005:
+        mid = (lo + hi) / 2
+        found = _try_plan(floor_map, start, goal, mid, 0.0, keep=True)
+        lo, hi, best = (mid, hi, found) if found is not None else (lo, mid, best)
+    return lo, best
 
 
 def _try_plan(floor_map: FloorMap, start: XY, goal: XY, radius: float, clearance: float,
