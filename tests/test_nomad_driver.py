@@ -94,7 +94,9 @@ def test_setup_sequence_and_units(sim: Robot) -> None:
             robot.advance()
             robot.sense()
             robot.drive(0.0, 0.3)
-        x, y, th = robot.sense().pose
+        last = robot.sense()
+        x, y, th = last.pose
+        assert last.sonar_pose == last.pose  # the readings came in the reply that carried the registers
     assert sim.commands()[-1] == "st"
     # believed pose: the registers' motion, turned into the map frame from the start pose
     bx, by, bth = sim.body.pose

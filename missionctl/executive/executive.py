@@ -134,15 +134,23 @@ class Context:
 
     @property
     def obstacles(self) -> list[Obstacle]:
-        """The sonar echoes as obstacle points, worked out only when a schema asks (once a tick)."""
+        """The sonar echoes as obstacle points, worked out only when a schema asks (once a tick).
+
+        Each echo is placed in the world from the believed pose the ring fired from (``Percepts.sonar_pose``),
+        then given relative to where the robot believes it is now: between two firings the robot moves and
+        turns, and a point placed with this tick's heading would turn with it.
+        """
         if self._obstacles is None:
             p, radius = self.percepts, self._radius
-            c0, s0 = math.cos(self.theta), math.sin(self.theta)
+            sx, sy, sth = p.sonar_pose if p.sonar_pose is not None else p.pose
+            c0, s0 = math.cos(sth), math.sin(sth)
+            ox, oy = sx - self.x, sy - self.y
             out = []
             for r, (cb, sb) in zip(p.sonar, _unit_vectors(self._bearings)):
                 if r < SONAR_MAX:
                     d = radius + r
-                    out.append(Obstacle(d * (c0 * cb - s0 * sb), d * (s0 * cb + c0 * sb), r))
+                    dx, dy = ox + d * (c0 * cb - s0 * sb), oy + d * (s0 * cb + c0 * sb)
+                    out.append(Obstacle(dx, dy, math.hypot(dx, dy) - radius))
             self._obstacles = out
         return self._obstacles
 

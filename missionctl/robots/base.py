@@ -38,6 +38,9 @@ class Percepts:
     clock: float  # time of day, s since midnight
     pose: Pose  # believed pose (odometry, corrected by localization)
     sonar: tuple[float, ...] = ()  # 16 ranges in m, sonar i at bearing i * 22.5 deg; inf = no echo
+    #: the believed pose the sonar readings were measured from (the ring fires slower than the tick, so the
+    #: robot may have moved and turned since); None: this tick's ``pose``
+    sonar_pose: Pose | None = None
     bumped: bool = False  # any bumper in contact
     sound_level: float = 0.0  # loudest sound this tick, 0..5, 0 when silent
     sound_bearing: float = 0.0  # its bearing, robot frame, rad

@@ -139,8 +139,9 @@ class NomadRobot(Robot):
         bumped = self._bump_latched or bool(state.bumpers)
         self._bump_latched = False
         t = self.now()
-        return Percepts(t=t, clock=self._clock0 + t, pose=self.pose, sonar=self._ranges(state), bumped=bumped,
-                        events=self.operator.poll(t) if self.operator else [])
+        # the sonar bytes came in the same state reply as the x, y, steer registers: its pose is theirs
+        return Percepts(t=t, clock=self._clock0 + t, pose=self.pose, sonar=self._ranges(state),
+                        sonar_pose=self.pose, bumped=bumped, events=self.operator.poll(t) if self.operator else [])
 
     def drive(self, vx: float, vy: float) -> None:
         trans, turn = steer_command(vx, vy, self.pose[2], self.config.max_speed, self.config.max_turn)

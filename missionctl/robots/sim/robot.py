@@ -32,7 +32,10 @@ class SimRobot(Robot):
         self._closed = False
 
     def sense(self) -> Percepts:
-        """The percepts of this tick: sonar and truth from the true pose, the belief from odometry."""
+        """The percepts of this tick: sonar and truth from the true pose, the belief from odometry.
+
+        The sonar readings come with the believed pose of the instant the ring fired (``sonar_pose``).
+        """
         w = self.world
         heard = w.hearing()
         bx, by, bth = w.odometry_pose
@@ -42,7 +45,7 @@ class SimRobot(Robot):
             level, bearing = heard.level, heard.bearing
             source = (bx + heard.distance * math.cos(bth + bearing), by + heard.distance * math.sin(bth + bearing))
         return Percepts(
-            t=w.t, clock=(self._clock + w.t) % _DAY, pose=(bx, by, bth), sonar=w.sonar(),
+            t=w.t, clock=(self._clock + w.t) % _DAY, pose=(bx, by, bth), sonar=w.sonar(), sonar_pose=w.sonar_pose,
             bumped=w.bumped(), sound_level=level, sound_bearing=bearing, sound_source=source,
             nearest_person=w.nearest_person(), events=w.pop_events(), localizing=w.localizing,
             true_pose=w.true_pose)

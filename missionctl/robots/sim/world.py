@@ -11,7 +11,8 @@ does not change another's draws: the same seed and the same calls give the
 same run, bit for bit.
 
 The sonar ring fires every ``sonar_period`` (0.4 s), not every step; the
-readings a caller sees are the latest firing's.
+readings a caller sees are the latest firing's, and ``sonar_pose`` is the
+believed pose they were measured from.
 """
 
 from __future__ import annotations
@@ -128,6 +129,8 @@ class World:
         # the ring fires at t = 0, then every sonar_period (every step if 0)
         self._sonar_period = sonar_period
         self._next_fire = sonar_period
+        #: the believed pose at the instant the ring last fired: where its readings were measured from
+        self.sonar_pose: Pose = self.odometry.pose
         self.ring.fire(*start, self._people_circles())
 
     # -- what the world looks like ----------------------------------------------------------------
@@ -229,6 +232,7 @@ class World:
                 self._answer(w)
         if t >= self._next_fire:
             self.ring.fire(x, y, th, self._people_circles())
+            self.sonar_pose = self.odometry.pose
             if self._map is not None:
                 self._map_track()
             if self._sonar_period == 0.0:
@@ -325,7 +329,7 @@ class World:
             return
         estimate = self._map.update(delta, self.ring.ranges, BEARINGS)
         if self._map.spread < MAP_ADOPT_SPREAD:
-            self.odometry.reset(estimate)
+            self._believe(estimate)
         self._map_ref = self.odometry.pose
 
     def _operator_localizes(self) -> None:
@@ -334,5 +338,13 @@ class World:
             x += LOCALIZATION_SIGMA * self._operator.scalar()
             y += LOCALIZATION_SIGMA * self._operator.scalar()
             th += LOCALIZATION_HEADING_SIGMA * self._operator.scalar()
-        self.odometry.reset((x, y, math.remainder(th, 2.0 * math.pi)))
+        self._believe((x, y, math.remainder(th, 2.0 * math.pi)))
         self._localize_due = None
+
+    def _believe(self, pose: Pose) -> None:
+        """Replace the belief (a localization); the pose the latest readings were measured from moves with it."""
+        fwd, left, turn = odometry_delta(self.odometry.pose, self.sonar_pose)
+        self.odometry.reset(pose)
+        x, y, th = pose
+        c, s = math.cos(th), math.sin(th)
+        self.sonar_pose = (x + c * fwd - s * left, y + s * fwd + c * left, math.remainder(th + turn, 2.0 * math.pi))
