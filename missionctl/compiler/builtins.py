@@ -88,7 +88,7 @@ _TABLE = (
     Builtin("MoveToGoal", "schema", None, (_p("goal", POINT),), doc="unit vector toward the goal"),
     Builtin("AvoidStaticObstacles", "schema", None,
             (_p("sphere", LENGTH, Number(1.5, "m")), _p("safety_margin", LENGTH, Number(0.5, "m"))),
-            doc="away from sensed obstacles, falling off linearly over sphere"),
+            doc="away from sensed obstacles, falling off linearly over sphere; distances from the robot's centre"),
     Builtin("Noise", "schema", None, (_p("persistence", NUMBER, Number(10)),),
             doc="a random unit direction held for persistence ticks"),
     Builtin("Stop", "schema", None, (), doc="no motion"),

@@ -150,7 +150,7 @@ class Context:
                 if r < SONAR_MAX:
                     d = radius + r
                     dx, dy = ox + d * (c0 * cb - s0 * sb), oy + d * (s0 * cb + c0 * sb)
-                    out.append(Obstacle(dx, dy, math.hypot(dx, dy) - radius))
+                    out.append(Obstacle(dx, dy, math.hypot(dx, dy)))
             self._obstacles = out
         return self._obstacles
 

@@ -14,16 +14,21 @@ from typing import NamedTuple, Protocol, Sequence
 
 Vector = tuple[float, float]
 
-#: magnitude of the repulsion inside an obstacle's safety margin: it must dominate everything
-AVOID_INSIDE_GAIN = 1000.0
+#: MissionLab's GT_INFINITY: the magnitude of the repulsion from a point inside the safety margin. Large and
+#: finite: it dominates every other schema (the assemblage's sum is clipped to the robot's top speed anyway),
+#: and two such points on opposite sides still cancel instead of giving inf - inf.
+AVOID_INFINITY = 1000.0
 
 
 class Obstacle(NamedTuple):
-    """A sensed obstacle point: offset from the robot's centre (world axes) and its gap from the robot's skin."""
+    """A sensed obstacle point in robot-centred coordinates (world axes), and its distance from the robot's centre.
+
+    ``distance`` is ``hypot(dx, dy)``, MissionLab's ``dist = len_2d(pt)``: carried because every schema needs it.
+    """
 
     dx: float
     dy: float
-    gap: float  # distance from the robot's surface, m
+    distance: float  # from the robot's centre, m
 
 
 class Situation(Protocol):
@@ -42,22 +47,22 @@ def move_to_goal(s: Situation, goal: tuple[float, float]) -> Vector:
 
 
 def avoid_static_obstacles(s: Situation, sphere: float, safety_margin: float) -> Vector:
-    """Repulsion from each sensed point, summed.
+    """MissionLab's AVOID_OBJECTS (MacKenzie, 1995): a repulsion from each sensed point, summed.
 
-    With R = obstacle radius (0 for a sensed point) + safety margin: inside R the
-    magnitude is AVOID_INSIDE_GAIN; from R to R + sphere it falls linearly from 1
-    to 0; beyond, nothing. The direction is away from the obstacle.
+    ``dist`` is measured from the robot's centre to the point, as in MissionLab: nearer than
+    ``safety_margin`` the magnitude is AVOID_INFINITY; from ``safety_margin`` to ``safety_margin + sphere``
+    it is ``(sphere - (dist - safety_margin)) / sphere``, falling from 1 to 0; beyond, nothing. The
+    direction is away from the point. A margin that should keep the robot's skin some gap from obstacles
+    is that gap plus the robot's radius.
     """
     vx = vy = 0.0
     reach = safety_margin + sphere
-    for dx, dy, gap in s.obstacles:
-        if gap >= reach:
+    for dx, dy, dist in s.obstacles:
+        if dist >= reach or dist <= 1e-9:  # at reach the magnitude is 0 (and sphere = 0 never divides)
             continue
-        mag = AVOID_INSIDE_GAIN if gap < safety_margin else (sphere - (gap - safety_margin)) / sphere
-        n = math.hypot(dx, dy)
-        if n > 1e-9:
-            vx -= mag * dx / n
-            vy -= mag * dy / n
+        mag = AVOID_INFINITY if dist < safety_margin else (sphere - (dist - safety_margin)) / sphere
+        vx -= mag * dx / dist
+        vy -= mag * dy / dist
     return vx, vy
 
 
