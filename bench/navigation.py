@@ -66,6 +66,7 @@ MAPS = [
 
 @dataclass
 class Run:
+    where: str
     arrived: bool
     passable: bool
     contacts: int
@@ -127,6 +128,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--pairs", type=int, default=13, help="start/goal pairs per map (4 maps)")
     ap.add_argument("--rooms", type=int, default=20)
+    ap.add_argument("--failures", action="store_true", help="list the runs that did not arrive")
     args = ap.parse_args()
     results: dict[str, list[Run]] = {label: [] for label, _, _ in SETS}
     t0 = time.perf_counter()
@@ -151,7 +153,8 @@ def main() -> None:
                 ok = passable(fm, margin, (pa.x, pa.y), (pb.x, pb.y))
                 arrived, contacts, travelled, ratio, turn = one(fm, (pa.x, pa.y, heading), (pb.x, pb.y),
                                                                 optimal, kwargs, seed=1000 * k + chosen)
-                results[label].append(Run(arrived, ok, contacts, travelled, ratio, turn))
+                where = f"{name}: {names[a]} -> {names[b]} (seed {1000 * k + chosen})"
+                results[label].append(Run(where, arrived, ok, contacts, travelled, ratio, turn))
     wall = time.perf_counter() - t0
     print(f"navigation: {pairs} start/goal pairs on {len(MAPS)} generated offices of {args.rooms} rooms "
           f"(doors 0.8-1.2 m), {wall:.0f} s")
@@ -166,6 +169,12 @@ def main() -> None:
         turn = statistics.median(r.turn_per_m for r in ok) if ok else math.nan
         print(f"{label:28s} {len(ok):3d}/{len(runs):<3d}   {sum(r.arrived for r in pas):3d}/{len(pas):<3d} of "
               f"those {contacts:11.2f} {ratio:11.2f} {turn:7.1f}")
+    if args.failures:
+        for label, runs in results.items():
+            for r in runs:
+                if (r.passable and not r.arrived) or r.contacts:
+                    print(f"  {label}: {r.where}: {'arrived' if r.arrived else 'did not arrive'}, "
+                          f"{r.contacts} contacts")
 
 
 if __name__ == "__main__":

@@ -87,9 +87,12 @@ def test_clapping_is_attended_then_habituated_to_then_warned_against():
     assert resumed > first  # attended, then the plan resumed
     assert any(e.type == "say" and e.data["text"] == "Yes? I heard you." for e in events)
     samples = [e for e in events if e.type == "sample"]
-    habituated = next(e.t for e in samples if e.data["motivations"]["curiosity"] <= 0.4)
+    attended = next(e.t for e in events if e.type == "say" and e.data["text"] == "Yes? I heard you.")
     ignored = [e for e in events if e.type == "reaction" and "curiosity <= 0.4" in e.data["label"]]
-    assert ignored and ignored[0].t >= habituated - 1.0
+    assert ignored and ignored[0].t > attended
+    # ignored once curiosity is down to 0.4: the next sample shows at most one Curiosity step (+0.045) more
+    after = next(e for e in samples if e.t >= ignored[0].t)
+    assert after.data["motivations"]["curiosity"] <= 0.4 + 0.045 + 1e-9
     warned = [e for e in events if e.type == "say" and "stop clapping" in e.data["text"]]
     assert warned and warned[0].t > ignored[0].t
     angry = [e for e in events if e.type == "reaction" and "anger > 0.75" in e.data["label"]]

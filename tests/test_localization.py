@@ -13,10 +13,6 @@ from missionctl.robots.localization import field_for, odometry_delta
 from missionctl.robots.sim.odometry import OdometryModel
 from missionctl.robots.sim.world import World
 
-#: a fax_trials run that times out stuck at a door, lost to dead reckoning, without map localization
-LOST_SEED = 1919737433
-
-
 @pytest.fixture(scope="module")
 def office():
     return load_map(data_dir("maps") / "office.yaml")
@@ -84,8 +80,10 @@ def test_odometry_delta_is_the_move_in_the_robots_own_frame():
 
 
 def test_a_fax_trial_lost_to_dead_reckoning_succeeds_with_map_localization():
-    lost = simulate(prepare("fax_trials", overrides="localization=none"), LOST_SEED)
-    assert lost["outcome"] == "timeout" and lost["pose_error"] > 0.25
-    found = simulate(prepare("fax_trials", overrides="localization=map"), LOST_SEED)
+    blind = prepare("fax_trials", overrides="localization=none")
+    # the first seed whose trial dead reckoning loses (about one in four are: docs/trials.md)
+    seed, lost = next((s, r) for s in range(40) if (r := simulate(blind, s))["outcome"] == "timeout")
+    assert lost["pose_error"] > 0.25
+    found = simulate(prepare("fax_trials", overrides="localization=map"), seed)
     assert found["outcome"] in ("delivered", "returned_home")
     assert found["pose_error"] < 0.1

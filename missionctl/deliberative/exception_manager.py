@@ -32,6 +32,9 @@ Point = tuple[float, float]
 PASSAGE_LOOKAHEAD = 2.0
 #: a passage the robot is partway through still counts (m behind its progress along the plan)
 PASSAGE_BEHIND = 0.5
+#: where it can, a plan keeps the robot's centre this share of the avoidance's sphere beyond its safety margin
+#: from the corners it bends round (0: along the margin, where the repulsion is strongest; 1: out of reach)
+KEEP_SPHERE = 0.5
 
 
 @dataclass(frozen=True)
@@ -128,7 +131,8 @@ class ExceptionManager:
         stay = self._stays.get(rule.name) or _Stay()
         return rule.strategies[min(stay.step, len(rule.strategies) - 1)]
 
-    def fire(self, rule: ExceptionRule, pose: Point, legs: Any | None, goal: Point | None) -> Repair:
+    def fire(self, rule: ExceptionRule, pose: Point, legs: Any | None, goal: Point | None,
+             avoidance: tuple[float, float] | None = None) -> Repair:
         """Fire ``rule``: disarm it and choose the repair, trying the chain's next steps while replans find no way.
 
         ``legs`` (executive.legs.Legs) is the plan being followed and ``goal`` its goal, both None
@@ -146,26 +150,27 @@ class ExceptionManager:
             stay.step += 1
             if strategy.kind != "replan":
                 return Repair(rule, index + 1, strategy, blocked=tuple(stay.blocked), failed=tuple(failed))
-            route, why = self._replan(stay, pose, legs, goal)
+            route, why = self._replan(stay, pose, legs, goal, avoidance)
             if route is not None:
                 return Repair(rule, index + 1, strategy, route, tuple(stay.blocked), tuple(failed))
             failed.append(f"#{index + 1} replan: {why}")
             if last and goal is not None:
                 # Nothing left to try: forget what this stay blocked and try the known way again.
                 stay.blocked.clear()
-                route = self.plan(pose, goal)
+                route = self.plan(pose, goal, avoidance=avoidance)
                 return Repair(rule, index + 1, strategy, route, (), tuple(failed))
             if last:
                 return Repair(rule, index + 1, None, blocked=tuple(stay.blocked), failed=tuple(failed))
 
-    def _replan(self, stay: _Stay, pose: Point, legs: Any | None, goal: Point | None) -> tuple[Route | None, str]:
+    def _replan(self, stay: _Stay, pose: Point, legs: Any | None, goal: Point | None,
+                avoidance: tuple[float, float] | None) -> tuple[Route | None, str]:
         """The deliberative repair: block the passage where progress stopped, and plan around it."""
         if goal is None or legs is None:
             return None, "this state follows no plan"
         passage = self.obstructed(legs, pose)
         if passage is not None and all(p.portal != passage.portal for p in stay.blocked):
             stay.blocked.append(passage)
-        route = self.plan(pose, goal, frozenset(p.portal for p in stay.blocked))
+        route = self.plan(pose, goal, frozenset(p.portal for p in stay.blocked), avoidance)
         if route.failure is not None:
             return None, route.failure
         return route, ""
@@ -197,16 +202,25 @@ class ExceptionManager:
 
         return bool(self._free.covers(LineString([a, b])))
 
-    def plan(self, start: Point, goal: Point, blocked: frozenset[int] = frozenset()) -> Route:
-        """The route from ``start`` to ``goal`` around the ``blocked`` portals.
+    def plan(self, start: Point, goal: Point, blocked: frozenset[int] = frozenset(),
+             avoidance: tuple[float, float] | None = None) -> Route:
+        """The route from ``start`` to ``goal`` around the ``blocked`` portals, fit for the state's avoidance.
 
-        Without a planner, or when the goal cannot be planned to, the route is the
-        goal alone, and ``failure`` says why.
+        ``avoidance`` is the state's (sphere, safety margin), centre-measured: the
+        route avoids openings narrower than twice the margin while another way
+        exists, and keeps ``KEEP_SPHERE`` of the sphere beyond the margin from
+        corners where there is room. Without a planner, or when the goal cannot be
+        planned to, the route is the goal alone, and ``failure`` says why.
         """
         if self.planner is None:
             return Route([goal], math.dist(start, goal))
+        min_width = keep = 0.0
+        if avoidance is not None:
+            sphere, margin = avoidance
+            min_width = max(0.0, 2 * (margin - self.planner.margin))
+            keep = max(0.0, margin + KEEP_SPHERE * sphere - self.planner.margin)
         try:
-            plan = self.planner.plan(start, goal, blocked)
+            plan = self.planner.plan(start, goal, blocked, min_width=min_width, keep=keep)
         except BadInput as e:
             return Route([goal], math.dist(start, goal), failure="; ".join(d.message for d in e.diagnostics))
         crossings = tuple((Passage(q, *self.planner.passage(q)), at) for q, at in plan.crossings)

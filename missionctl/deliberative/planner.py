@@ -85,6 +85,7 @@ class Planner:
         d = self.decomposition
         self._polygons = _polygons(d)
         self._tree = shapely.STRtree(self._polygons)
+        self._narrow: dict[float, frozenset[int]] = {}
         self._build_graph()
 
     def _build_graph(self) -> None:
@@ -150,11 +151,18 @@ class Planner:
         _, _, u, v = self.decomposition.portals[portal]
         return self.decomposition.vertices[u], self.decomposition.vertices[v]
 
-    def plan(self, start: XY, goal: XY, blocked: frozenset[int] = frozenset()) -> Plan:
+    def plan(self, start: XY, goal: XY, blocked: frozenset[int] = frozenset(), *, min_width: float = 0.0,
+             keep: float = 0.0) -> Plan:
         """The shortest path within the best chain of regions; PlanningError saying which end fails.
 
         ``blocked`` portals are closed, as if walled off: the exception manager's
-        repair of a plan whose passage is obstructed.
+        repair of a plan whose passage is obstructed. A state whose avoidance
+        needs room asks for ``min_width``: portals narrower than that (free width
+        for the robot's centre) are avoided while some route has none, and the
+        path keeps ``keep`` farther than the planner's margin from the corners it
+        bends round, where the portals are wide enough (each portal is narrowed
+        by ``keep`` at both ends, at most to its middle): so the plan runs where
+        the reactive layer is at ease, down the middle of doors.
         """
         start, goal = (float(start[0]), float(start[1])), (float(goal[0]), float(goal[1]))
         s_region, s_free = self._settle(start, "start")
@@ -165,7 +173,13 @@ class Planner:
             raise PlanningError(
                 f"goal ({goal[0]:.2f}, {goal[1]:.2f}) is unreachable from start ({start[0]:.2f}, {start[1]:.2f}): "
                 f"{reason}", end="goal", point=goal, hint=hint)
-        chain = [] if s_region == g_region else self._search(s_free, s_region, g_free, g_region, blocked)
+        chain: list[int] | None = []
+        if s_region != g_region:
+            chain = None
+            if min_width > 0:
+                chain = self._search(s_free, s_region, g_free, g_region, blocked | self._narrower(min_width))
+            if chain is None:
+                chain = self._search(s_free, s_region, g_free, g_region, blocked)
         if chain is None:
             raise PlanningError(
                 f"no route from ({start[0]:.2f}, {start[1]:.2f}) to ({goal[0]:.2f}, {goal[1]:.2f}) avoids the "
@@ -174,12 +188,19 @@ class Planner:
         for s in chain:
             _, _, u, v = d.portals[s // 2]
             pu, pv = d.vertices[u], d.vertices[v]
-            portals.append((pv, pu) if s % 2 == 0 else (pu, pv))
+            portals.append(_narrowed((pv, pu) if s % 2 == 0 else (pu, pv), keep))
         portals.append((g_free, g_free))
         path = _funnel(portals)
         waypoints = ([start] if start != s_free else []) + path + ([goal] if goal != g_free else [])
         length = sum(math.dist(a, b) for a, b in zip(waypoints, waypoints[1:]))
         return Plan(waypoints, length, len(chain) + 1, _crossings(waypoints, [c // 2 for c in chain], portals[1:-1]))
+
+    def _narrower(self, width: float) -> frozenset[int]:
+        """The portals narrower than ``width``, worked out once per width asked for."""
+        if width not in self._narrow:
+            self._narrow[width] = frozenset(q for q in range(len(self.decomposition.portals))
+                                            if math.dist(*self.passage(q)) < width)
+        return self._narrow[width]
 
     # -- the parts of a query ----------------------------------------------------------------------
 
@@ -262,6 +283,16 @@ class Planner:
         if blocked:
             return None
         raise AssertionError("regions of one component are connected")  # the component check comes first
+
+
+def _narrowed(portal: tuple[XY, XY], keep: float) -> tuple[XY, XY]:
+    """A portal shortened by ``keep`` at both ends, at most to its middle."""
+    (x0, y0), (x1, y1) = portal
+    length = math.hypot(x1 - x0, y1 - y0)
+    if keep <= 0 or length < 1e-9:
+        return portal
+    f = min(keep, length / 2) / length
+    return (x0 + (x1 - x0) * f, y0 + (y1 - y0) * f), (x1 - (x1 - x0) * f, y1 - (y1 - y0) * f)
 
 
 def what_closes(floor_map: FloorMap, start: XY, goal: XY, radius: float, clearance: float) -> tuple[str, str | None]:

@@ -333,7 +333,7 @@ class Executive:
         rule, effects = fired
         run = self.current
         goal = tuple(run.goal(C, M, p)) if run.goal is not None else None
-        repair = self.deliberative.fire(rule, (C.x, C.y), self.legs, goal)
+        repair = self.deliberative.fire(rule, (C.x, C.y), self.legs, goal, run.assemblage.avoidance(C, M, p))
         self.stream.emit(p.t, "exception", name=rule.name, state=name, target=repair.target, step=repair.step,
                          blocked=[self._passage(b) for b in repair.blocked], failed=list(repair.failed))
         for kind, sym in rule.consumes:
@@ -429,8 +429,11 @@ class Executive:
 
     def _plan(self, p: Percepts) -> None:
         """Ask the deliberative subsystem for this state's waypoints from the believed pose."""
-        goal = tuple(self.current.goal(self.C, self.M, p))
-        self._follow(self.deliberative.plan((self.C.x, self.C.y), goal, self._blocked()), p, goal)
+        run = self.current
+        goal = tuple(run.goal(self.C, self.M, p))
+        route = self.deliberative.plan((self.C.x, self.C.y), goal, self._blocked(),
+                                       run.assemblage.avoidance(self.C, self.M, p))
+        self._follow(route, p, goal)
 
     def _blocked(self) -> frozenset[int]:
         """Portals the current stays' replans closed: a fresh plan in the same stay keeps out of them too."""

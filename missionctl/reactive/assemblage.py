@@ -32,6 +32,17 @@ class Assemblage:
             for s in behavior.schemas
         ]
         self.localizes = any(s.name == "Localize" for s in behavior.schemas)
+        self._avoiding = [(tuple(compile_expr(e) for _, e in s.args), compile_expr(s.weight))
+                          for s in behavior.schemas if s.name == "AvoidStaticObstacles"]
+
+    def avoidance(self, C: Any, M: dict[str, float], P: Any) -> tuple[float, float] | None:
+        """(sphere, safety_margin) of the avoidance this tick (the widest margin if several), None if none.
+
+        The planner asks it, so that the plan leaves the room the avoidance needs.
+        """
+        found = [(float(sphere(C, M, P)), float(margin(C, M, P))) for (sphere, margin), weight in self._avoiding
+                 if weight(C, M, P) != 0]
+        return max(found, key=lambda f: f[1]) if found else None
 
     def velocity(self, C: Any, M: dict[str, float], P: Any) -> schemas.Vector:
         """The weighted sum of the members' vectors for this tick."""
