@@ -75,8 +75,19 @@ def _shipped_map(ctx: click.Context, param: click.Parameter, value: Path | None)
 
 _map_option = click.option(
     "--map", "map_path", type=click.Path(dir_okay=False, path_type=Path), callback=_shipped_map,
-    help="Floor plan (YAML file, or a shipped map's name): checks place names and expands planned legs.",
+    help="Floor plan (a map file, a MissionLab .ovl overlay, or a shipped map's name): checks place names and "
+         "expands planned legs.",
 )
+
+
+def _load_map(path: Path) -> Any:
+    """The map at ``path``, its warnings (what a converted overlay left out) on stderr."""
+    from missionctl.deliberative.maps import load_map
+
+    floor_map = load_map(path)
+    for w in floor_map.warnings:
+        click.echo(w.render(), err=True)
+    return floor_map
 
 
 @main.command("compile")
@@ -105,9 +116,8 @@ def compile_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...], fm
 def _compiled(mission: Path, map_path: Path | None, libs: tuple[Path, ...]) -> tuple[Any, Any]:
     """The FSA and, with a map, its plan preview (the same planning for compile and check); warnings echoed."""
     from missionctl.compiler import compile_file, plan_preview
-    from missionctl.deliberative.maps import load_map
 
-    floor_map = load_map(map_path) if map_path is not None else None
+    floor_map = _load_map(map_path) if map_path is not None else None
     fsa = compile_file(mission, libs, floor_map)
     preview = plan_preview(fsa, floor_map) if floor_map is not None else None
     for w in (*fsa.warnings, *(preview.warnings if preview is not None else ())):
@@ -129,7 +139,7 @@ def check_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...]) -> N
 
 @main.command("plan")
 @click.option("--map", "map_path", required=True, type=click.Path(dir_okay=False, path_type=Path),
-              callback=_shipped_map, help="Floor plan: a YAML file, or a shipped map's name (office).")
+              callback=_shipped_map, help="Floor plan: a map file, a MissionLab .ovl, or a shipped map's name.")
 @click.option("--from", "start", required=True, help="A place of the map or x,y in metres.")
 @click.option("--to", "goal", required=True, help="A place of the map or x,y in metres.")
 @click.option("--json", "as_json", is_flag=True, help="Print the plan as JSON.")
@@ -139,10 +149,9 @@ def plan_cmd(map_path: Path, start: str, goal: str, as_json: bool, plot: Path | 
     """Plan a path between two places of a floor plan."""
     import json
 
-    from missionctl.deliberative.maps import load_map
     from missionctl.deliberative.planner import plan_between, planner_for
 
-    floor_map = load_map(map_path)
+    floor_map = _load_map(map_path)
     result = plan_between(floor_map, start, goal)
     if plot is not None:
         from missionctl.deliberative.plot import save_plan_plot
@@ -154,6 +163,57 @@ def plan_cmd(map_path: Path, start: str, goal: str, as_json: bool, plot: Path | 
     click.echo(f"{floor_map.name}: {start} -> {goal}: {result.length:.2f} m through {result.regions} regions")
     for x, y in result.waypoints:
         click.echo(f"  {x:8.3f} {y:8.3f}")
+
+
+@main.command("map")
+@click.argument("map_path", metavar="MAP", type=click.Path(dir_okay=False, path_type=Path), callback=_shipped_map)
+@click.option("--json", "as_json", is_flag=True, help="Print the map as JSON (missionctl-map/1).")
+@click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), help="Draw the map with its names.")
+@_reports_errors
+def map_cmd(map_path: Path, as_json: bool, plot: Path | None) -> None:
+    """Show a map (a map file or a MissionLab overlay): walls, doors, rooms, places, bounds, warnings."""
+    import json
+
+    from missionctl.deliberative.mapview import map_json, map_text
+
+    floor_map = _load_map(map_path)
+    if plot is not None:
+        from missionctl.deliberative.plot import save_map_plot
+
+        save_map_plot(plot, floor_map)
+    click.echo(json.dumps(map_json(floor_map)) if as_json else map_text(floor_map), nl=as_json)
+
+
+@main.command("import")
+@click.argument("source", metavar="FILE", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("-o", "--output", type=click.Path(path_type=Path),
+              help="Where to write: a file when the import gives one file, else a directory (made if missing).")
+@click.option("--mission", type=click.Path(dir_okay=False, path_type=Path),
+              help="For a command file: the mission (of ours) its robots run, instead of their own.")
+@_reports_errors
+def import_cmd(source: Path, output: Path | None, mission: Path | None) -> None:
+    """Turn a MissionLab file into ours: an overlay into a map, a command file into scenarios."""
+    from missionctl.missionlab.convert import import_file
+
+    as_dir = output is not None and (output.is_dir() or not output.suffix)
+    out_dir = output if as_dir else (output.parent if output is not None else Path("."))
+    outputs, warnings = import_file(source, out_dir, mission)  # type: ignore[arg-type]
+    for w in warnings:
+        click.echo(w.render(), err=True)
+    if len(outputs) > 1 and not as_dir:
+        names = ", ".join(o.name for o in outputs)
+        raise click.UsageError(f"{source} gives {len(outputs)} files ({names}): give -o DIRECTORY")
+    if output is None:
+        click.echo(outputs[0].text, nl=False)
+        return
+    targets = [(out_dir / o.name if as_dir else output, o.text) for o in outputs]
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        for target, text in targets:
+            target.write_text(text, encoding="utf-8")
+    except OSError as e:
+        raise BadInput.at(f"cannot write {e.filename}: {e.strerror}") from None
+    click.echo(f"wrote {', '.join(str(t) for t, _ in targets)}", err=True)
 
 
 @main.command("sim")
@@ -230,7 +290,7 @@ def sim_cmd(scenario: str, seed: int | None, log_path: Path | None, plot: Path |
 @click.option("--port", required=True, help="pyserial URL: /dev/ttyUSB0, socket://host:65001, loop://")
 @click.option("--baud", type=int, default=38400, show_default=True)
 @click.option("--map", "map_path", required=True, type=click.Path(dir_okay=False, path_type=Path),
-              callback=_shipped_map, help="Floor plan: a YAML file, or a shipped map's name (office).")
+              callback=_shipped_map, help="Floor plan: a map file, a MissionLab .ovl, or a shipped map's name.")
 @click.option("--start", default="home", show_default=True, help="PLACE or x,y,heading_deg")
 @click.argument("mission", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--log", "log_path", type=click.Path(dir_okay=False, path_type=Path))

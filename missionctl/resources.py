@@ -30,9 +30,9 @@ def scenario_path(name_or_path: str) -> Path:
 
 
 def map_path(name_or_path: str | Path) -> Path:
-    """A map given by path, or by the name of a shipped one (``office``)."""
+    """A map given by path (a map file, or a MissionLab ``.ovl``), or by the name of a shipped one (``office``)."""
     p = Path(name_or_path)
-    if p.suffix in (".yaml", ".yml") or p.exists() or not (data_dir("maps") / f"{p}.yaml").exists():
+    if p.suffix.lower() in (".yaml", ".yml", ".ovl") or p.exists() or not (data_dir("maps") / f"{p}.yaml").exists():
         return p
     return data_dir("maps") / f"{p}.yaml"
 

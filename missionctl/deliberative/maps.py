@@ -6,15 +6,21 @@ here into polygons with flat caps so that a gap between two wall ends is
 exactly the door's opening. Every mistake in a map file is a ``BadInput``
 whose diagnostics point at the offending key or value (file:line:col), taken
 from the YAML node tree, so a user sees where to fix it.
+
+``load_map`` is the one place that tells map formats apart, by suffix: a
+MissionLab overlay (``.ovl``) is read by ``missionctl.missionlab.overlay``
+into the same document a map file holds, and validated here the same way.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any, Iterable, Iterator, NamedTuple
 
 import numpy as np
 import shapely
@@ -33,10 +39,20 @@ DEFAULT_THICKNESS = 0.15
 #: the most a circular obstacle's polygon may stand off the true circle (m)
 CIRCLE_TOLERANCE = 0.02
 
-_TOP_KEYS = ("name", "units", "walls", "obstacles", "rooms", "places")
+_TOP_KEYS = ("name", "units", "site", "scenario", "bounds", "walls", "obstacles", "rooms", "places", "aliases")
 _WALL_KEYS = ("points", "thickness")
-_OBSTACLE_KEYS = ("polygon", "circle", "radius", "name")
+_OBSTACLE_KEYS = ("polygon", "circle", "radius", "name", "class")
 _ROOM_KEYS = ("polygon", "door")
+_ALIAS_KEYS = ("place", "room")
+#: the suffixes ``load_map`` reads as MissionLab overlays
+OVERLAY_SUFFIXES = (".ovl",)
+
+
+class Spanned(NamedTuple):
+    """A value of a map document built in code, with where its source wrote it (an overlay's line)."""
+
+    value: Any
+    span: Span | None
 
 
 @dataclass(frozen=True)
@@ -63,9 +79,38 @@ class Room:
     door: tuple[tuple[float, float], tuple[float, float]]
 
 
+@dataclass(frozen=True)
+class MapObject:
+    """An obstacle with a class the robot can perceive it by (an overlay OBJECT's colour)."""
+
+    cls: str
+    polygon: Polygon
+    name: str | None = None
+
+    @property
+    def centre(self) -> tuple[float, float]:
+        c = self.polygon.centroid
+        return (c.x, c.y)
+
+
+@dataclass(frozen=True)
+class Alias:
+    """A second name for a place and/or a room of the map (``home`` for an overlay's ``StartPlace``)."""
+
+    name: str
+    place: str | None
+    room: str | None
+
+
 @dataclass(eq=False)
 class FloorMap:
-    """A floor plan in metres. Compared by identity, so planners can be memoised per map."""
+    """A floor plan in metres. Compared by identity, so planners can be memoised per map.
+
+    ``places`` and ``rooms`` hold the aliases too, under their own names, so
+    everything that looks a name up sees them; ``aliases`` says which they are.
+    ``area`` is the world's extent when the file gives one (an overlay's
+    MISSION-AREA); ``warnings`` are what a conversion left out, as diagnostics.
+    """
 
     name: str
     path: str | None
@@ -73,6 +118,12 @@ class FloorMap:
     obstacles: list[Polygon]
     rooms: dict[str, Room] = field(default_factory=dict)
     places: dict[str, Place] = field(default_factory=dict)
+    objects: list[MapObject] = field(default_factory=list)
+    aliases: dict[str, Alias] = field(default_factory=dict)
+    area: tuple[float, float, float, float] | None = None
+    site: str | None = None
+    scenario: str | None = None
+    warnings: tuple[Diagnostic, ...] = ()
 
     @cached_property
     def solid(self) -> shapely.Geometry:
@@ -93,7 +144,9 @@ class FloorMap:
         return self._segments
 
     def bounds(self) -> tuple[float, float, float, float]:
-        """(minx, miny, maxx, maxy) of the walls and obstacles."""
+        """(minx, miny, maxx, maxy): the map's ``area`` if it has one, else that of the walls and obstacles."""
+        if self.area is not None:
+            return self.area
         if self.solid.is_empty:
             pts = [(p.x, p.y) for p in self.places.values()] or [(0.0, 0.0)]
             xs, ys = zip(*pts)
@@ -122,16 +175,13 @@ class FloorMap:
 
 
 def load_map(path: str | Path) -> FloorMap:
-    """Read and validate a map file; BadInput with file:line:col for every problem found."""
+    """Read and validate a map file (YAML, or a MissionLab ``.ovl``); BadInput with file:line:col for every problem."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        from missionctl.resources import data_dir
+    text = read_map_text(path)
+    if path.suffix.lower() in OVERLAY_SUFFIXES:
+        from missionctl.missionlab.overlay import overlay_map
 
-        shipped = sorted(p.stem for p in data_dir("maps").glob("*.yaml"))
-        raise BadInput.at(f"cannot read map file {path}: {getattr(e, 'strerror', None) or e}",
-                          hint=did_you_mean(path.stem, shipped) or f"shipped maps: {', '.join(shipped)}") from None
+        return overlay_map(text, str(path))
     try:
         node = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.YAMLError as e:
@@ -144,9 +194,79 @@ def load_map(path: str | Path) -> FloorMap:
     return _Reader(str(path)).floor_map(_Value.of_node(node, str(path)), default_name=path.stem)
 
 
-def map_from_dict(data: dict[str, Any], name: str = "generated") -> FloorMap:
-    """A map from a dict shaped like a map file (generated maps), with the same validation."""
-    return _Reader(None).floor_map(_Value.of_data(data), default_name=name)
+def read_map_text(path: Path) -> str:
+    """A map file's text; BadInput naming the shipped maps when it cannot be read."""
+    try:
+        return path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        from missionctl.resources import data_dir
+
+        shipped = sorted(p.stem for p in data_dir("maps").glob("*.yaml"))
+        raise BadInput.at(f"cannot read map file {path}: {getattr(e, 'strerror', None) or e}",
+                          hint=did_you_mean(path.stem, shipped) or f"shipped maps: {', '.join(shipped)}") from None
+
+
+def map_from_dict(data: dict[str, Any], name: str = "generated", path: str | None = None,
+                  warnings: tuple[Diagnostic, ...] = ()) -> FloorMap:
+    """A map from a dict shaped like a map file, with the same validation.
+
+    Generated maps and converted overlays come this way; a value wrapped in
+    ``Spanned`` gives its errors that source position.
+    """
+    fm = _Reader(path).floor_map(_Value.of_data(data), default_name=name)
+    fm.warnings = tuple(warnings)
+    return fm
+
+
+def dump_map(doc: dict[str, Any], comments: dict[tuple[str, Any], str] | None = None,
+             header: Iterable[str] = ()) -> str:
+    """A map document as the text of a map file: one line per wall, room, place; ``# comment`` after each.
+
+    ``comments`` is keyed by (section, index or name), or (key, None) for a
+    top-level value. Values may be ``Spanned`` (a converted overlay's).
+    """
+    comments = comments or {}
+    out = [f"# {line}".rstrip() for line in header]
+
+    def note(key: tuple[str, Any]) -> str:
+        return f"  # {comments[key]}" if key in comments else ""
+
+    for key, value in doc.items():
+        key, value = _plain(key), _plain(value)
+        if isinstance(value, dict):
+            out.append(f"{key}:")
+            out += [f"  {_yaml_key(_plain(k))}: {_flow(v)}{note((key, _plain(k)))}" for k, v in value.items()]
+        elif isinstance(value, list) and key in ("walls", "obstacles"):
+            out.append(f"{key}:")
+            out += [f"  - {_flow(v)}{note((key, i))}" for i, v in enumerate(value)]
+        else:
+            out.append(f"{key}: {_flow(value)}{note((key, None))}")
+    return "\n".join(out) + "\n"
+
+
+def _plain(v: Any) -> Any:
+    return v.value if isinstance(v, Spanned) else v
+
+
+_YAML_WORDS = {"y", "n", "yes", "no", "on", "off", "true", "false", "null", "~"}
+
+
+def _yaml_key(name: Any) -> str:
+    text = str(name)
+    plain = text.replace("_", "a").isalnum() and text[:1].isalpha() and text.lower() not in _YAML_WORDS
+    return text if plain else json.dumps(text)
+
+
+def _flow(v: Any) -> str:
+    """A value in YAML flow style (JSON's strings and numbers are YAML's too)."""
+    v = _plain(v)
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{_yaml_key(_plain(k))}: {_flow(x)}" for k, x in v.items()) + "}"
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_flow(x) for x in v) + "]"
+    if isinstance(v, str) and v.strip() == v and _yaml_key(v) == v:
+        return v
+    return json.dumps(v)
 
 
 # -- the YAML value tree, with where each value was written --------------------------------------
@@ -183,12 +303,17 @@ class _Value:
         return cls(_LOADER.construct_object(node, deep=True), span)
 
     @classmethod
-    def of_data(cls, data: Any) -> _Value:
+    def of_data(cls, data: Any, span: Span | None = None) -> _Value:
+        """Plain data; a ``Spanned`` value (and all inside it) takes its span."""
+        if isinstance(data, Spanned):
+            return cls.of_data(data.value, data.span)
         if isinstance(data, dict):
-            return cls(None, None, fields={str(k): (None, cls.of_data(v)) for k, v in data.items()})
+            return cls(None, span, fields={str(k.value if isinstance(k, Spanned) else k):
+                                           (k.span if isinstance(k, Spanned) else span, cls.of_data(v, span))
+                                           for k, v in data.items()})
         if isinstance(data, (list, tuple)):
-            return cls(None, None, items=[cls.of_data(v) for v in data])
-        return cls(data, None)
+            return cls(None, span, items=[cls.of_data(v, span) for v in data])
+        return cls(data, span)
 
     def describe(self) -> str:
         if self.fields is not None:
@@ -302,13 +427,9 @@ class _Reader:
         if top is None:
             self.check()
         assert top is not None
-        name = default_name
-        if "name" in top:
-            nv = top["name"][1]
-            if isinstance(nv.data, str) and nv.data.strip():
-                name = nv.data
-            else:
-                self.error(f"name must be a text, got {nv.describe()}", nv.span)
+        name = self.text(top["name"][1], "name") if "name" in top else None
+        site = self.text(top["site"][1], "site") if "site" in top else None
+        scenario = self.text(top["scenario"][1], "scenario") if "scenario" in top else None
         if "units" in top:
             uv = top["units"][1]
             if uv.data in MAP_UNITS:
@@ -317,16 +438,77 @@ class _Reader:
                 self.error(f"unknown length unit {uv.describe()}", uv.span,
                            did_you_mean(str(uv.data), MAP_UNITS) or f"units: {', '.join(MAP_UNITS)}")
                 self.check()
+        area = self.area(top["bounds"][1]) if "bounds" in top else None
         walls = list(self.walls(top["walls"][1])) if "walls" in top else []
         obstacles = list(self.obstacles(top["obstacles"][1])) if "obstacles" in top else []
         rooms = self.rooms(top["rooms"][1]) if "rooms" in top else {}
         places = self.places(top["places"][1]) if "places" in top else {}
         self.check()
-        fm = FloorMap(name=name, path=self.path, walls=[w for w, _ in walls], obstacles=[o for o, _ in obstacles],
-                      rooms={n: r for n, (r, _) in rooms.items()}, places={n: p for n, (p, _) in places.items()})
-        self.geometry(fm, walls, obstacles, rooms, places)
+        fm = FloorMap(name=name or default_name, path=self.path, walls=[w for w, _ in walls],
+                      obstacles=[o.polygon for o, _ in obstacles],
+                      rooms={n: r for n, (r, _) in rooms.items()}, places={n: p for n, (p, _) in places.items()},
+                      objects=[o for o, _ in obstacles if o.cls], area=area, site=site, scenario=scenario)
+        self.geometry(fm, walls, [(o.polygon, sp) for o, sp in obstacles], rooms, places)
+        if "aliases" in top:
+            self.aliases(fm, top["aliases"][1])
         self.check()
         return fm
+
+    def text(self, v: _Value, what: str) -> str | None:
+        if isinstance(v.data, str) and v.data.strip():
+            return v.data
+        self.error(f"{what} must be a text, got {v.describe()}", v.span)
+        return None
+
+    def area(self, v: _Value) -> tuple[float, float, float, float] | None:
+        """``bounds: [minx, miny, maxx, maxy]``: where the world ends (the planner's free space, too)."""
+        items = self.sequence(v, "bounds")
+        nums = [self.number(i, "a number of bounds") for i in items or []]
+        if items is None or None in nums:
+            return None
+        if len(nums) != 4 or not (nums[0] < nums[2] and nums[1] < nums[3]):  # type: ignore[operator]
+            self.error("bounds must be [minx, miny, maxx, maxy] with min < max", v.span)
+            return None
+        return tuple(n * self.scale for n in nums)  # type: ignore[return-value, operator]
+
+    def aliases(self, fm: FloorMap, v: _Value) -> None:
+        """Second names: ``home: StartPlace`` (the place and/or room so called) or ``{place: P1, room: Lab}``."""
+        if v.fields is None:
+            self.error(f"aliases must be a mapping of new names to places or rooms, got {v.describe()}", v.span)
+            return
+        for alias, (kspan, item) in v.fields.items():
+            targets: dict[str, str | None] = {"place": None, "room": None}
+            if isinstance(item.data, str):
+                targets = {"place": item.data if item.data in fm.places else None,
+                           "room": item.data if item.data in fm.rooms else None}
+                if not any(targets.values()):
+                    self.error(f"alias '{alias}': '{item.data}' is neither a place nor a room of the map", item.span,
+                               did_you_mean(item.data, [*fm.places, *fm.rooms]))
+                    continue
+            else:
+                fields = self.mapping(item, f"alias '{alias}'", _ALIAS_KEYS)
+                if not fields:
+                    if fields is not None:
+                        self.error(f"alias '{alias}' names neither a place nor a room", item.span)
+                    continue
+                for kind, (_, tv) in fields.items():
+                    table: dict[str, Any] = fm.places if kind == "place" else fm.rooms
+                    if not isinstance(tv.data, str) or tv.data not in table:
+                        self.error(f"alias '{alias}': {tv.describe()} is not a {kind} of the map", tv.span,
+                                   did_you_mean(str(tv.data), table))
+                    else:
+                        targets[kind] = tv.data
+            for kind, target in targets.items():
+                table = fm.places if kind == "place" else fm.rooms
+                if target is None:
+                    continue
+                if alias in table:
+                    self.error(f"alias '{alias}': the map already has a {kind} called '{alias}'", kspan)
+                elif kind == "place":
+                    fm.places[alias] = dataclasses.replace(fm.places[target], name=alias)
+                else:
+                    fm.rooms[alias] = dataclasses.replace(fm.rooms[target], name=alias)
+            fm.aliases[alias] = Alias(alias, targets["place"], targets["room"])
 
     def walls(self, v: _Value) -> Iterator[tuple[Polygon, Span | None]]:
         for i, item in enumerate(self.sequence(v, "walls") or []):
@@ -346,19 +528,21 @@ class _Reader:
                 continue
             yield _thicken(pts, thickness), item.span
 
-    def obstacles(self, v: _Value) -> Iterator[tuple[Polygon, Span | None]]:
+    def obstacles(self, v: _Value) -> Iterator[tuple[MapObject, Span | None]]:
+        """Each obstacle as a MapObject (class "" when it has none)."""
         for i, item in enumerate(self.sequence(v, "obstacles") or []):
             what = f"obstacle {i + 1}"
             fields = self.mapping(item, what, _OBSTACLE_KEYS)
             if fields is None:
                 continue
+            cls = self.text(fields["class"][1], f"the class of {what}") if "class" in fields else ""
+            name = self.text(fields["name"][1], f"the name of {what}") if "name" in fields else None
+            poly = None
             if "polygon" in fields and "circle" not in fields:
                 if "radius" in fields:
                     self.error(f"{what}: 'radius' belongs to a circle, not a polygon", fields["radius"][0])
                     continue
                 poly = self.polygon(fields["polygon"][1], what)
-                if poly is not None:
-                    yield poly, item.span
             elif "circle" in fields and "polygon" not in fields:
                 centre = self.xy(fields["circle"][1], f"the centre of {what}")
                 if "radius" not in fields:
@@ -366,9 +550,11 @@ class _Reader:
                     continue
                 radius = self.length(fields["radius"][1], f"the radius of {what}")
                 if centre is not None and radius is not None:
-                    yield _circle(centre[0], centre[1], radius), item.span
+                    poly = _circle(centre[0], centre[1], radius)
             else:
                 self.error(f"{what} must have exactly one of 'polygon' or 'circle'", item.span)
+            if poly is not None and cls is not None:
+                yield MapObject(cls, poly, name), item.span
 
     def rooms(self, v: _Value) -> dict[str, tuple[Room, Span | None]]:
         out: dict[str, tuple[Room, Span | None]] = {}
@@ -414,23 +600,34 @@ class _Reader:
         solid = fm.solid
         shapely.prepare(solid)
         for name, (room, span) in rooms.items():
-            boundary = room.polygon.exterior
-            for end in room.door:
-                d = boundary.distance(Point(end))
-                if d > DOOR_TOLERANCE:
-                    self.error(f"the door of room '{name}' is not on the room's outline: "
-                               f"{self.at(*end)} is {d:.2f} m from it", span)
-                    break
-            else:
-                mid = ((room.door[0][0] + room.door[1][0]) / 2, (room.door[0][1] + room.door[1][1]) / 2)
-                if solid.contains(Point(mid)):
-                    self.error(f"the door of room '{name}' is walled up: there is no opening at {self.at(*mid)}", span)
+            fault = door_fault(room.polygon, room.door, solid)
+            if fault is not None and fault[0] == "off":
+                self.error(f"the door of room '{name}' is not on the room's outline: "
+                           f"{self.at(*fault[1])} is {fault[2]:.2f} m from it", span)
+            elif fault is not None:
+                self.error(f"the door of room '{name}' is walled up: there is no opening at {self.at(*fault[1])}",
+                           span)
         for name, (place, span) in places.items():
             pt = Point(place.x, place.y)
             if not solid.intersects(pt):
                 continue
             what = "a wall" if any(w.intersects(pt) for w, _ in walls) else "an obstacle"
             self.error(f"place '{name}' at {self.at(place.x, place.y)} is inside {what}", span)
+
+
+def door_fault(outline: Polygon, door: tuple[tuple[float, float], tuple[float, float]],
+               solid: shapely.Geometry) -> tuple[str, tuple[float, float], float] | None:
+    """Why ``door`` cannot be the door of a room of this outline, or None.
+
+    ``("off", end, distance)``: an end is more than DOOR_TOLERANCE off the
+    outline; ``("walled", middle, 0)``: a wall or obstacle fills the opening.
+    """
+    for end in door:
+        d = outline.exterior.distance(Point(end))
+        if d > DOOR_TOLERANCE:
+            return ("off", end, d)
+    mid = ((door[0][0] + door[1][0]) / 2, (door[0][1] + door[1][1]) / 2)
+    return ("walled", mid, 0.0) if solid.contains(Point(mid)) else None
 
 
 def _thicken(points: list[tuple[float, float]], thickness: float) -> Polygon:

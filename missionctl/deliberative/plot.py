@@ -1,4 +1,5 @@
-"""A plan drawn as the paper's Fig. 3: walls, grown obstacles, convex regions, the region graph, the path.
+"""A plan drawn as the paper's Fig. 3: walls, grown obstacles, convex regions, the region graph, the path;
+and a map alone (``missionctl map --plot``): walls, rooms and doors, objects, places, all with their names.
 
 Only the CLI and reports import this (matplotlib is heavy).
 """
@@ -16,6 +17,7 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.patches import PathPatch  # noqa: E402
 from matplotlib.path import Path as MplPath  # noqa: E402
 
+from missionctl.deliberative.maps import FloorMap  # noqa: E402
 from missionctl.deliberative.planner import Plan, Planner  # noqa: E402
 
 
@@ -49,11 +51,57 @@ def draw_plan(ax: Axes, planner: Planner, plan: Plan | None = None, labels: bool
     ax.set_ylabel("y (m)")
 
 
+def draw_map(ax: Axes, fm: FloorMap) -> None:
+    """The map with its names: walls, objects (by class), rooms and their doors, places and aliases, bounds."""
+    x0, y0, x1, y1 = fm.bounds()
+    ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], color="#aaaaaa", lw=0.6, ls="--", zorder=1)
+    rooms = {n: r for n, r in fm.rooms.items() if n not in fm.aliases}
+    also: dict[str, list[str]] = {}
+    for a in fm.aliases.values():
+        for target in (a.place, a.room):
+            if target is not None and a.name not in also.setdefault(target, []):
+                also[target].append(a.name)
+    for name, room in rooms.items():
+        _fill(ax, room.polygon, color="#eef3fa", zorder=0)
+        c = room.polygon.representative_point()
+        label = name + "".join(f"\n= {a}" for a in also.get(name, []))
+        ax.annotate(label, (c.x, c.y), fontsize=6, color="#3b5b8a", ha="center", va="center", zorder=5)
+        (dx0, dy0), (dx1, dy1) = room.door
+        ax.plot([dx0, dx1], [dy0, dy1], color="#2ca02c", lw=2.5, solid_capstyle="butt", zorder=4)
+    _fill(ax, fm.solid, color="#333333", zorder=3)
+    for obj in fm.objects:
+        cx, cy = obj.centre
+        ax.annotate(obj.cls, (cx, cy), fontsize=5, color="#8a3b3b", ha="center", va="bottom", zorder=5)
+    for p in (p for n, p in fm.places.items() if n not in fm.aliases):
+        ax.scatter([p.x], [p.y], s=10, color="#d62728", zorder=6)
+        label = p.name + "".join(f" = {a}" for a in also.get(p.name, []))
+        ax.annotate(label, (p.x, p.y), fontsize=6, xytext=(3, 3), textcoords="offset points", zorder=7)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+
+
+def save_map_plot(path: str | Path, fm: FloorMap) -> None:
+    """Write the map's drawing to ``path`` (PNG, or any format matplotlib knows by the suffix)."""
+    fig, ax = _figure(fm)
+    try:
+        draw_map(ax, fm)
+        ax.set_title(fm.name + (f": {fm.site}" if fm.site else ""), fontsize=9)
+        fig.tight_layout()
+        fig.savefig(path, dpi=200)
+    finally:
+        plt.close(fig)
+
+
+def _figure(fm: FloorMap) -> tuple[object, Axes]:
+    x0, y0, x1, y1 = fm.bounds()
+    width = 10.0
+    return plt.subplots(figsize=(width, max(2.5, width * (y1 - y0) / max(x1 - x0, 1e-9)) + 0.8))
+
+
 def save_plan_plot(path: str | Path, planner: Planner, plan: Plan | None = None) -> None:
     """Write the drawing to ``path`` (PNG, or any format matplotlib knows by the suffix)."""
-    x0, y0, x1, y1 = planner.floor_map.bounds()
-    width = 10.0
-    fig, ax = plt.subplots(figsize=(width, max(2.5, width * (y1 - y0) / max(x1 - x0, 1e-9)) + 0.8))
+    fig, ax = _figure(planner.floor_map)
     try:
         draw_plan(ax, planner, plan)
         title = f"{planner.floor_map.name}: {len(planner.decomposition.regions)} convex regions"
