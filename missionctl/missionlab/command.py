@@ -39,7 +39,7 @@ FORMAT = syntax.Format(
            "STEP_NUMBER": "a step number ('1.')", "COMMAND_LIST": "'COMMAND LIST:'", "MISSION_NAME": "'MISSION NAME'",
            "IMMEDIATE_COMMAND": "'IMMEDIATE COMMAND:'", "BOOLEAN": "ON or OFF", "TIME": "a time",
            "DATE": "a date", "FORMATION_TYPE": "a formation", "TECHNIQUE_TYPE": "a technique",
-           "LPAR": "'('", "RPAR": "')'", "COMMA": "','", "EQUAL": "'='", "LESSTHAN": "'<'", "MORETHAN": "'>'"},
+           "$END": "the end", "LPAR": "'('", "RPAR": "')'", "COMMA": "','", "EQUAL": "'='", "LESSTHAN": "'<'", "MORETHAN": "'>'"},
     groups=(("a statement (MISSION NAME, OVERLAY, NEW-ROBOT, UNIT, SET, ...)", _INFO),))
 
 #: robot parameters that set the generated GoTo's arguments (MissionLab's name -> ours, unit)
@@ -137,8 +137,8 @@ def read_command_file(path: Path, text: str) -> CommandFile:
             _statement(cf, node, p, errors, display)
     if display:
         lines = ", ".join(str(s.line) for s in display)
-        cf.warnings.append(Diagnostic(f"display and debugging settings are not used (lines {lines}): they are "
-                                      "MissionLab console's", display[0], "warning"))
+        cf.warnings.append(Diagnostic(f"display and debugging settings are not used (line{'s' * (len(display) > 1)} "
+                                      f"{lines}): they are MissionLab console's", display[0], "warning"))
     _check_units(cf, errors)
     if errors:
         raise BadInput(sorted(errors, key=lambda d: (d.span.line, d.span.col) if d.span else (0, 0)))
@@ -302,7 +302,7 @@ def scenarios(cf: CommandFile, out_dir: Path, mission: Path | None = None,
                                      "robot once", again.span))
         if start.target not in floor_map.places:
             errors.append(Diagnostic(f"START: '{start.target}' is not a PP of the overlay {overlay}", start.span,
-                                     did_you_mean(start.target or "", floor_map.places)))
+                                     hint=did_you_mean(start.target or "", floor_map.places)))
             continue
         steps = [c for c in mine if c.kind != "start_command"]
         drives = [c for c in steps if c.kind in ("moveto", "occupy")]
@@ -370,7 +370,7 @@ def _robot_parameters(robot: Robot, generated: bool, errors: list[Diagnostic], w
                                      "its own base speed (0.45 m/s, at most 0.5 m/s)", at))
         else:
             errors.append(Diagnostic(f"robot parameter '{key}' has no equivalent in missionctl", at,
-                                     did_you_mean(key, [*GOTO_PARAMETERS, *TOLERANCE_PARAMETERS])))
+                                     hint=did_you_mean(key, [*GOTO_PARAMETERS, *TOLERANCE_PARAMETERS])))
 
 
 def _number(text: str) -> float | None:
@@ -425,7 +425,7 @@ def _steps_mission(cf: CommandFile, robot: Robot, start: Command, steps: list[Co
         place = c.target or ""
         if place not in floor_map.places:
             errors.append(Diagnostic(f"{c.kind.upper()}: '{place}' is not a PP of the overlay", c.span,
-                                     did_you_mean(place, floor_map.places)))
+                                     hint=did_you_mean(place, floor_map.places)))
         elif not _NAME.match(place):
             errors.append(Diagnostic(f"{c.kind.upper()}: '{place}' cannot be named in a mission of ours "
                                      "(letters, digits and _ only)", c.span,

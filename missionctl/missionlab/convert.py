@@ -22,8 +22,8 @@ from missionctl.missionlab.command import Output
 #: (file, its text, output directory, --mission) -> (files to write, warnings)
 Importer = Callable[[Path, str, Path, "Path | None"], tuple[list[Output], list[Diagnostic]]]
 
-_COMMAND_START = re.compile(r"(MISSION\s+NAME|OVERLAY|NEW-ROBOT|UNIT|COMMAND\s+LIST:|IMMEDIATE\s+COMMAND:)\b", re.I)
-_OVERLAY_START = re.compile(r"(MISSION-AREA|CONTROL\s+MEASURES:|SITE|ORIGIN|GLOBAL_REF_POINT|HEADING|LOAD-MAP)\b",
+_COMMAND_START = re.compile(r"(MISSION\s+NAME|OVERLAY|NEW-ROBOT|UNIT)\b|COMMAND\s+LIST:|IMMEDIATE\s+COMMAND:", re.I)
+_OVERLAY_START = re.compile(r"(MISSION-AREA|SITE|ORIGIN|GLOBAL_REF_POINT|HEADING|LOAD-MAP)\b|CONTROL\s+MEASURES:",
                             re.I)
 _CDL_START = re.compile(r"(bindArch|instBP|/\*)")
 
@@ -37,7 +37,7 @@ def kind_of(path: Path, text: str) -> str:
         return "cdl"
     for line in text.splitlines():
         s = line.strip()
-        if not s or s.startswith("--"):
+        if not s or s.startswith("--") or re.match(r"SCENARIO\b", s, re.I):  # both formats have SCENARIO
             continue
         for kind, pattern in (("command", _COMMAND_START), ("overlay", _OVERLAY_START), ("cdl", _CDL_START)):
             if pattern.match(s):
@@ -57,7 +57,8 @@ def import_file(path: Path, out_dir: Path, mission: Path | None = None) -> tuple
         raise BadInput.at(f"importing {_TITLES[kind]} is not there yet", Span(str(path), 1, 1))
     if mission is not None and kind != "command":
         raise BadInput.at(f"--mission is for command files; {path.name} is {_TITLES[kind]}")
-    return importer(path, text, out_dir, mission)
+    outputs, warnings = importer(path, text, out_dir, mission)
+    return outputs, sorted(warnings, key=lambda d: (d.span.line, d.span.col) if d.span else (0, 0))
 
 
 def _read(path: Path) -> str:

@@ -43,7 +43,7 @@ FORMAT = syntax.Format(
     words={"NUMBER": "a number", "ID": "a name", "QSTRING": "a name in quotes", "FILENAME": "a file name",
            "CONTROL_MEASURES": "'CONTROL MEASURES:'", "OBJ_STYLE": "FIXED, MOVABLE or CONTAINER", "$END": "the end"},
     groups=(("a control measure (WALL, DOOR, ROOM, PP, OBJECT, ...)", _CONTROL),
-            ("an info statement (MISSION-AREA, SCENARIO, SITE, ORIGIN, ...)", _INFO - {"SET"})))
+            ("an info statement (MISSION-AREA, SCENARIO, SITE, ORIGIN, ...)", _INFO)))
 
 #: statements kept in the overlay but of no use in a floor map: why, as the warning says it
 _IGNORED = {

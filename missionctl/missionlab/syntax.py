@@ -11,6 +11,7 @@ rest, and a phrase for a whole group of keywords (every control measure).
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from functools import cache
 
@@ -71,9 +72,10 @@ def _diagnostic(fmt: Format, e: UnexpectedInput, text: str, path: str) -> Diagno
         at = Span(path, e.line, e.column, e.line, e.column + 1)
         if char == '"':
             return Diagnostic("unterminated name in quotes", at, hint='a quoted name ends with \'"\' on its line')
-        expected = _expected(fmt, set(e.allowed or ()))
+        accepts = _accepts(fmt, text, e.pos_in_stream) or set(e.allowed or ())
+        expected = _expected(fmt, accepts)
         word = _word_at(text, e.pos_in_stream)
-        hint = did_you_mean(word.upper(), _keywords(fmt, set(e.allowed or ()))) if word else None
+        hint = did_you_mean(word.upper(), _keywords(fmt, accepts)) if word else None
         found = f"'{word}'" if word else f"the character {char!r}"
         return Diagnostic(f"expected {expected}, found {found}", at, hint=hint)
     if isinstance(e, UnexpectedEOF) or (isinstance(e, UnexpectedToken) and e.token.type == "$END"):
@@ -92,6 +94,16 @@ def _diagnostic(fmt: Format, e: UnexpectedInput, text: str, path: str) -> Diagno
     return Diagnostic(f"expected {_expected(fmt, accepts)}, found {found}", span(tok, path), hint=hint)
 
 
+def _accepts(fmt: Format, text: str, pos: int) -> set[str] | None:
+    """The terminals the parser takes after ``text[:pos]``: exactly, not the lexer state's (LALR) superset."""
+    try:
+        parser = _parser(fmt.grammar).parse_interactive(text[:pos])
+        parser.exhaust_lexer()
+        return set(parser.accepts())
+    except UnexpectedInput:
+        return None
+
+
 def _word_at(text: str, pos: int) -> str:
     end = pos
     while end < len(text) and not text[end].isspace():
@@ -107,8 +119,13 @@ def _keywords(fmt: Format, terminals: set[str]) -> list[str]:
 
 @cache
 def _keyword_table(grammar: str) -> dict[str, str]:
-    """Keyword terminals of a grammar -> their text (``WALL``)."""
-    return {t.name: t.pattern.value.upper() for t in _parser(grammar).terminals if t.pattern.type == "str"}
+    """Keyword terminals of a grammar -> their text (``WALL``): a case-insensitive word, as Lark wrote it."""
+    table = {}
+    for t in _parser(grammar).terminals:
+        words = re.findall(r"\(\?i:((?:[A-Za-z0-9_/]|\\.)+)\)", t.pattern.value)
+        if words:
+            table[t.name] = words[0].replace("\\", "").upper()
+    return table
 
 
 def _describe(fmt: Format, tok: Token) -> str:
