@@ -294,11 +294,11 @@ def test_compile_check_and_plan_take_an_overlay_as_the_map(tmp_path: Path) -> No
     mission = tmp_path / "m.cdl"
     mission.write_text('import "standard.cdl";\nmission M {\n    start state Go: GoTo(Bench);\n'
                        "    terminal state Done: Stop();\n    Go -> Done when AtGoal(Bench);\n}\n")
-    for args in (["check", str(mission), "--map", str(LAB)], ["compile", str(mission), "--map", str(LAB)]):
-        r = CliRunner().invoke(main, args)
+    for command, says in (("check", "m.cdl: ok"), ("compile", "planned goal: Bench")):
+        r = CliRunner().invoke(main, [command, str(mission), "--map", str(LAB)])
         assert r.exit_code == 0, r.output
         assert "lab.ovl:25:1: warning: ROOM \"\" is named 'East Lab'" in r.output  # the map's warnings, shown
-    assert "m.cdl: ok" in r.output or "Go" in r.output
+        assert says in r.output, r.output
     r = CliRunner().invoke(main, ["plan", "--map", str(LAB), "--from", "StartPlace", "--to", "Bench", "--json"])
     assert r.exit_code == 0, r.output
     plan = json.loads(r.stdout)
