@@ -16,16 +16,17 @@ from missionctl.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
 CORPUS = sorted((ROOT / "tests" / "broken").glob("*.cdl"))
-_EXPECT = re.compile(r"^//\s*expect:\s*(\d+):(\d+):\s*(.+?)\s*$")
 
 
-def expectations(path: Path) -> list[tuple[int, int, str]]:
+def expectations(path: Path, comment: str = "//") -> list[tuple[int, int, str]]:
+    """The ``expect: LINE:COL: message`` lines of a corpus file's opening comments (``//``, or MissionLab's ``--``)."""
+    expect = re.compile(rf"^{re.escape(comment)}\s*expect:\s*(\d+):(\d+):\s*(.+?)\s*$")
     out = []
     for line in path.read_text(encoding="utf-8").splitlines():
-        m = _EXPECT.match(line)
+        m = expect.match(line)
         if m:
             out.append((int(m.group(1)), int(m.group(2)), m.group(3)))
-        elif not line.startswith("//"):
+        elif not line.startswith(comment):
             break
     return out
 

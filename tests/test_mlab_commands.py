@@ -8,13 +8,13 @@ the team's shared copy) is at hand.
 from __future__ import annotations
 
 import os
-import re
 from pathlib import Path
 
 import pytest
 import yaml
 from click.testing import CliRunner
 
+import test_broken as broken_corpus
 from missionctl.cli import main
 from missionctl.diagnostics import BadInput
 from missionctl.executive.runner import prepare, simulate
@@ -204,7 +204,6 @@ def test_importing_a_cfgedit_cdl_is_not_there_yet(tmp_path: Path) -> None:
 
 # ---------------------------------------------------------------- broken command files: file:line:col, exit 1
 BROKEN = sorted((DATA / "broken").glob("*.cmd"))
-_EXPECT = re.compile(r"^--\s*expect:\s*(\d+):(\d+):\s*(.+?)\s*$")
 
 
 @pytest.mark.parametrize("path", BROKEN, ids=[p.stem for p in BROKEN])
@@ -212,8 +211,7 @@ def test_a_broken_command_file_is_reported_where_it_is_wrong(path: Path, tmp_pat
                                                              monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(ROOT)
     shown = str(path.relative_to(ROOT))
-    (line, col, message), = [tuple(int(g) if g.isdigit() else g for g in m.groups())
-                             for m in map(_EXPECT.match, path.read_text().splitlines()) if m]
+    (line, col, message), = broken_corpus.expectations(path, comment="--")
     result = run_import(shown, "-o", str(tmp_path / "out"))
     assert result.exit_code == 1, result.output
     assert "Traceback" not in result.output

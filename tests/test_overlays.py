@@ -21,6 +21,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString
 
+import test_broken as broken_corpus
 from missionctl.cli import main
 from missionctl.deliberative.maps import FloorMap, load_map
 from missionctl.deliberative.places import door, outside
@@ -173,16 +174,10 @@ def test_every_rule_of_the_overlay_grammar_is_covered_by_these_tests() -> None:
 
 # ---------------------------------------------------------------- broken overlays: file:line:col, exit 1
 BROKEN = sorted((DATA / "broken").glob("*.ovl"))
-_EXPECT = re.compile(r"^--\s*expect:\s*(\d+):(\d+):\s*(.+?)\s*$")
 
 
 def expectations(path: Path) -> list[tuple[int, int, str]]:
-    out = []
-    for line in path.read_text(encoding="utf-8").splitlines():
-        m = _EXPECT.match(line)
-        if m:
-            out.append((int(m.group(1)), int(m.group(2)), m.group(3)))
-    return out
+    return broken_corpus.expectations(path, comment="--")
 
 
 @pytest.mark.parametrize("path", BROKEN, ids=[p.stem for p in BROKEN])
