@@ -93,6 +93,7 @@ class CommandFile:
     overlay: tuple[str, Span] | None = None
     robots: dict[str, Robot] = field(default_factory=dict)
     units: dict[str, list[str]] = field(default_factory=dict)
+    unit_spans: dict[str, Span] = field(default_factory=dict)  # where each unit was defined
     seed: int | None = None
     tick: float | None = None
     commands: list[Command] = field(default_factory=list)
@@ -175,7 +176,7 @@ def _statement(cf: CommandFile, node: Tree, p: str, errors: list[Diagnostic], di
             errors.append(Diagnostic(f"NEW-ROBOT '{name}' is defined twice", at))
         cf.robots[name] = Robot(name, executable, at, params)
     elif kind == "unit":
-        _unit(cf, node)
+        _unit(cf, node, at)
     elif kind == "set":
         _setting(cf, node, p, errors, display)
     elif kind in ("scenario", "print"):
@@ -196,20 +197,20 @@ def _statement(cf: CommandFile, node: Tree, p: str, errors: list[Diagnostic], di
         errors.append(Diagnostic(f"{kw} has no equivalent in a scenario", at))
 
 
-def _unit(cf: CommandFile, node: Tree) -> None:
+def _unit(cf: CommandFile, node: Tree, at: Span) -> None:
     """``UNIT <name> members``: members are robots or ``(...)`` subunits, themselves maybe named."""
     name = _names(node)[0]
     members = _names(node)[1:]
     for i, sub in enumerate(syntax.subtrees(node, "subunit")):
         inner = _names(sub)
         if syntax.tokens(sub)[1:2] and str(syntax.tokens(sub)[1]) == "<":
-            _unit(cf, Tree("unit", [Token("UNIT", "UNIT"), *sub.children[1:-1]]))
+            _unit(cf, Tree("unit", [Token("UNIT", "UNIT"), *sub.children[1:-1]]), at)
             members.append(inner[0])
         else:
             anon = f"{name}({i + 1})"
-            cf.units[anon] = inner
+            cf.units[anon], cf.unit_spans[anon] = inner, at
             members.append(anon)
-    cf.units[name] = members
+    cf.units[name], cf.unit_spans[name] = members, at
 
 
 def _setting(cf: CommandFile, node: Tree, p: str, errors: list[Diagnostic], display: list[Span]) -> None:
@@ -268,7 +269,8 @@ def _check_units(cf: CommandFile, errors: list[Diagnostic]) -> None:
     for unit, members in cf.units.items():
         for m in members:
             if m not in known:
-                errors.append(Diagnostic(f"unit '{unit}': no robot called '{m}'", None, hint=did_you_mean(m, known)))
+                errors.append(Diagnostic(f"unit '{unit}': no robot called '{m}'", cf.unit_spans.get(unit),
+                                         hint=did_you_mean(m, known)))
 
 
 # -------------------------------------------------------------------------------- to scenarios
