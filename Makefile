@@ -4,14 +4,16 @@ VENV := .venv
 BIN := $(VENV)/bin
 OUT := out
 
-.PHONY: demo test bench clean
+CHROMIUM := /usr/bin/chromium
+
+.PHONY: demo test bench clean browser
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
 
 $(VENV)/.installed: pyproject.toml | $(BIN)/python
-	$(BIN)/pip install -q -e .
+	$(BIN)/pip install -q -e '.[console]'
 	touch $@
 
 $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
@@ -23,7 +25,18 @@ demo: $(VENV)/.installed
 	$(BIN)/missionctl sim --scenario no_helpers --plot $(OUT)/no_helpers.png --trajectory $(OUT)/no_helpers_path.png
 	@echo "plots: $(OUT)/no_helpers.png $(OUT)/no_helpers_path.png"
 
-test: $(VENV)/.installed-test
+# The console's tests drive Debian's chromium (Playwright never downloads a browser here). Installed with
+# apt when missing and possible; if it cannot be had, those tests skip and say why.
+browser:
+	@if [ ! -x $(CHROMIUM) ]; then \
+	    echo "installing chromium for the console's browser tests"; \
+	    APT="$$([ "$$(id -u)" = 0 ] || echo sudo -n) env DEBIAN_FRONTEND=noninteractive apt-get -y -q"; \
+	    ( $$APT install chromium >/dev/null 2>&1 || \
+	      ( $$APT update >/dev/null 2>&1 && $$APT install chromium >/dev/null 2>&1 ) ) || \
+	    echo "chromium could not be installed: the browser tests will be skipped"; \
+	fi
+
+test: $(VENV)/.installed-test browser
 	$(BIN)/python -m pytest -p no:cacheprovider
 
 bench: $(VENV)/.installed-test

@@ -156,6 +156,41 @@ def plan_cmd(map_path: Path, start: str, goal: str, as_json: bool, plot: Path | 
         click.echo(f"  {x:8.3f} {y:8.3f}")
 
 
+def _check_console(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
+    if value is not None:
+        from missionctl.console.server import parse_address
+
+        try:
+            parse_address(value)
+        except ValueError as e:
+            raise click.BadParameter(str(e)) from None
+    return value
+
+
+def _console_options(fn: Callable[..., Any]) -> Callable[..., Any]:
+    fn = click.option("--hold", is_flag=True, help="Keep serving the console after the run, until Ctrl-C.")(fn)
+    return click.option("--console", "console_at", metavar="[HOST:]PORT", callback=_check_console,
+                        help="Serve the operator console here while the mission runs (host 127.0.0.1 unless "
+                             "given; any other host needs the token it prints).")(fn)
+
+
+def _console(where: str | None, hold: bool, mission: Any, floor_map: Any, pace: Any) -> Any:
+    """The run's console (``console.server.Console``), or None without ``--console``."""
+    if where is None:
+        if hold:
+            raise click.UsageError("--hold keeps the console serving: give --console too")
+        return None
+    try:
+        import starlette  # noqa: F401
+        import uvicorn  # noqa: F401
+    except ImportError as e:
+        raise click.UsageError(f"the console needs its extra ({e.name} is missing): "
+                               "pip install 'missionctl[console]'") from None
+    from missionctl.console.server import Console
+
+    return Console(where, mission, floor_map, pace=pace, hold=hold, say=lambda line: click.echo(line, err=True))
+
+
 @main.command("sim")
 @click.option("--scenario", required=True, help="A shipped scenario name or a scenario file.")
 @click.option("--seed", type=int, help="Overrides the scenario's seed.")
@@ -164,11 +199,16 @@ def plan_cmd(map_path: Path, start: str, goal: str, as_json: bool, plot: Path | 
 @click.option("--trajectory", type=click.Path(dir_okay=False, path_type=Path), help="Map and paths (Fig. 3).")
 @click.option("--json", "as_json", is_flag=True, help="Print the run's summary as JSON.")
 @click.option("--quiet", is_flag=True, help="No live view.")
-@click.option("--realtime", is_flag=True, help="Run at wall-clock speed.")
+@click.option("--realtime", is_flag=True, help="Run at wall-clock speed (as --speed 1).")
+@click.option("--speed", type=click.FloatRange(min=0.01), metavar="K",
+              help="Run at K x wall-clock speed (with --console, 1 unless given).")
+@_console_options
 @_reports_errors
 def sim_cmd(scenario: str, seed: int | None, log_path: Path | None, plot: Path | None, trajectory: Path | None,
-            as_json: bool, quiet: bool, realtime: bool) -> None:
+            as_json: bool, quiet: bool, realtime: bool, speed: float | None, console_at: str | None,
+            hold: bool) -> None:
     """Run a scenario's mission in the built-in simulator."""
+    import contextlib
     import json
 
     from missionctl.executive.runner import prepare, simulate
@@ -185,22 +225,25 @@ def sim_cmd(scenario: str, seed: int | None, log_path: Path | None, plot: Path |
 
         log = JsonlLog(log_path)
         listeners.append(log)
-    if realtime:
-        from missionctl.report.pace import WallClockPace
+    pace = None
+    if realtime or speed is not None or console_at:
+        from missionctl.robots.sim.pace import Pace
 
-        listeners.append(WallClockPace())
+        pace = Pace(speed or 1.0)
+    console = _console(console_at, hold, prepared.mission, prepared.floor_map, pace)
+    if console is not None:
+        listeners.append(console.hub)
     live = None
     if not quiet and not as_json and sys.stderr.isatty():
         from missionctl.report.live import LiveView
 
         live = LiveView(f"missionctl sim: {prepared.scenario.name}", thresholds(prepared.mission))
         listeners.append(live)
+    on_tick = console.on_tick if console is not None else (lambda world: pace(world.t)) if pace else None
     try:
-        if live:
-            with live:
-                summary = simulate(prepared, seed, listeners)
-        else:
-            summary = simulate(prepared, seed, listeners)
+        with console or contextlib.nullcontext(), live or contextlib.nullcontext():
+            summary = simulate(prepared, seed, listeners, operator=console.input if console else None,
+                               on_tick=on_tick)
     finally:
         if log:
             log.close()
@@ -240,18 +283,23 @@ def sim_cmd(scenario: str, seed: int | None, log_path: Path | None, plot: Path |
 @click.option("--speed", type=click.FloatRange(min=0.01), default=1.0, show_default=True,
               help="Mission seconds per wall-clock second: only to rehearse against `nomad-sim --speed`.")
 @click.option("--quiet", is_flag=True, help="Do not echo the mission's events on stderr.")
+@_console_options
 @_reports_errors
 def run_cmd(robot: str, port: str, baud: int, map_path: Path, start: str, mission: Path,
             log_path: Path | None, events_path: Path | None, libs: tuple[Path, ...], speed: float,
-            quiet: bool) -> None:
+            quiet: bool, console_at: str | None, hold: bool) -> None:
     """Run MISSION on a real Nomad 200.
 
     While it runs, type operator commands on standard input, one a line:
-    `request fax_delivery from office_12`, `press fax_loaded`.
+    `request fax_delivery from office_12`, `press fax_loaded`; or use the
+    page `--console` serves.
     """
-    from missionctl.executive.runner import run_on_robot
+    import contextlib
+
+    from missionctl.executive.runner import prepare_run, run_on_robot
     from missionctl.report.console import EventEcho
 
+    prepared = prepare_run(mission, map_path, start, libs)
     listeners: list[Any] = [] if quiet else [EventEcho(lambda line: click.echo(line, err=True))]
     log = None
     if log_path:
@@ -259,10 +307,14 @@ def run_cmd(robot: str, port: str, baud: int, map_path: Path, start: str, missio
 
         log = JsonlLog(log_path)
         listeners.insert(0, log)
+    console = _console(console_at, hold, prepared.mission, prepared.floor_map, None)
+    if console is not None:
+        listeners.append(console.hub)
     try:
-        summary = run_on_robot(mission, map_path, port, baud, start, events_path=events_path,
-                               operator_stream=sys.stdin, speed=speed, libs=libs, listeners=listeners,
-                               on_operator_error=lambda msg: click.echo(f"operator: {msg}", err=True))
+        with console or contextlib.nullcontext():
+            summary = run_on_robot(prepared, port, baud, events_path=events_path, operator_stream=sys.stdin,
+                                   speed=speed, listeners=listeners, operator=console.input if console else None,
+                                   on_operator_error=lambda msg: click.echo(f"operator: {msg}", err=True))
     except KeyboardInterrupt:
         click.echo("interrupted: the robot was told to stop", err=True)
         sys.exit(130)

@@ -14,7 +14,7 @@ import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Callable
 
 import yaml
 
@@ -29,6 +29,7 @@ from missionctl.units import parse_clock, parse_quantity
 
 if TYPE_CHECKING:
     from missionctl.deliberative.maps import FloorMap
+    from missionctl.robots.base import OperatorInput
     from missionctl.robots.sim.robot import SimRobot
 
 _TOP = ("name", "map", "mission", "seed", "tick", "duration", "clock", "robot", "people", "sounds", "events",
@@ -88,10 +89,13 @@ def load_scenario(name_or_path: str) -> Scenario:
     return _Reader(path).scenario(_value(node, str(path)), yaml.safe_load(text))
 
 
-def build_robot(scenario: Scenario, seed: int | None = None, floor_map: "FloorMap | None" = None) -> "SimRobot":
+def build_robot(scenario: Scenario, seed: int | None = None, floor_map: "FloorMap | None" = None, *,
+                operator: "OperatorInput | None" = None,
+                on_tick: "Callable[[World], None] | None" = None) -> "SimRobot":
     """A simulated Nomad 200 standing at the scenario's start, its world seeded by ``seed`` (default: the file's).
 
-    Pass ``floor_map`` to reuse a map already loaded (batch runs).
+    Pass ``floor_map`` to reuse a map already loaded (batch runs); ``operator`` and
+    ``on_tick`` are the SimRobot's (the console's input, a pace).
     """
     from missionctl.deliberative.maps import load_map
     from missionctl.robots.sim.robot import SimRobot
@@ -105,7 +109,7 @@ def build_robot(scenario: Scenario, seed: int | None = None, floor_map: "FloorMa
     except ValueError as e:  # a start on a person, a mode set by hand: still the scenario's fault
         raise BadInput.at(f"scenario '{scenario.name}' cannot be simulated: {e}", Span(str(scenario.path), 1, 1)) \
             from None
-    return SimRobot(world, tick=scenario.tick, clock=scenario.clock)
+    return SimRobot(world, tick=scenario.tick, clock=scenario.clock, operator=operator, on_tick=on_tick)
 
 
 # -- the YAML value tree, with where each value was written ----------------------------------------

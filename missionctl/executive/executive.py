@@ -126,7 +126,8 @@ class Context:
         self.t, self.clock = p.t, p.clock
         self.x, self.y, self.theta = p.pose
         for e in p.events:
-            self.pending.setdefault((e.kind, e.name), []).append(e)
+            if e.kind in ("request", "button"):
+                self.pending.setdefault((e.kind, e.name), []).append(e)
         if p.sound_source is not None and p.sound_level > 0:
             self.sound_source = p.sound_source
         self._radius, self._bearings = radius, bearings
@@ -294,6 +295,7 @@ class Executive:
         C, M = self.C, self.M
         self.ticks += 1
         run = self.current
+        self._operator_events(p)
         self._processes.run_due(p.t, run.state.name)
         for i, (period, actions) in enumerate(run.every):
             if C.time_in_state + 1e-9 >= self._every_due[i]:
@@ -314,6 +316,13 @@ class Executive:
         if not self.done:
             self._drive(p)
         self._sample(p)
+
+    def _operator_events(self, p: Percepts) -> None:
+        """Log what the operator told the robot; a ``set`` writes the motivational vector here, in the tick."""
+        for e in p.events:
+            self.stream.emit(p.t, "operator", **e.record())
+            if e.kind == "set" and e.name in self.M and e.value is not None:
+                self.M.write(e.name, "=", e.value)
 
     # --------------------------------------------------------- the FSA
     def _handle_exception(self, p: Percepts) -> bool:

@@ -48,8 +48,13 @@ def places_of(floor_map: Any) -> dict[str, tuple[float, float]]:
     return {name: (p.x, p.y) for name, p in floor_map.places.items()}
 
 
-def simulate(prepared: Prepared, seed: int | None = None, listeners: Iterable[Listener] = ()) -> dict[str, Any]:
-    """Run the scenario's mission in the simulator; return the ``sim --json`` summary."""
+def simulate(prepared: Prepared, seed: int | None = None, listeners: Iterable[Listener] = (), *,
+             operator: Any = None, on_tick: Any = None) -> dict[str, Any]:
+    """Run the scenario's mission in the simulator; return the ``sim --json`` summary.
+
+    ``operator`` (an OperatorInput: the console) adds operator events to the
+    scenario's; ``on_tick(world)`` runs after every tick (a pace, the console).
+    """
     from missionctl.executive.executive import Executive
     from missionctl.scenarios import build_robot
 
@@ -57,7 +62,7 @@ def simulate(prepared: Prepared, seed: int | None = None, listeners: Iterable[Li
     seed = sc.seed if seed is None else seed
     summary = Summary(sc.name, seed)
     stream = EventStream([*listeners, summary])
-    robot = build_robot(sc, seed=seed, floor_map=prepared.floor_map)
+    robot = build_robot(sc, seed=seed, floor_map=prepared.floor_map, operator=operator, on_tick=on_tick)
     try:
         executive = Executive(prepared.mission, robot, stream, planner=prepared.planner,
                               places=places_of(prepared.floor_map), seed=seed)
@@ -86,34 +91,54 @@ def start_pose(floor_map: Any, text: str) -> tuple[float, float, float]:
     return (x, y, math.radians(rest[0]) if rest else 0.0)
 
 
-def run_on_robot(mission_path: Path, map_path: Path, port: str, baud: int, start: str, *,
-                 events_path: Path | None = None, operator_stream: Any = None, speed: float = 1.0,
-                 libs: Iterable[Path] = (), listeners: Iterable[Listener] = (),
-                 on_operator_error: Any = None) -> dict[str, Any]:
-    """Run a mission on a Nomad 200 until a terminal state; the robot is stopped on every way out.
+@dataclass
+class PreparedRun:
+    """Everything a run on a real robot needs before it connects: mission, map, start pose, planner."""
 
-    Link faults become ``fault`` events on the stream; a dead link raises
-    RobotFailure after the robot was told to stop, with the log intact.
-    """
-    import dataclasses
+    mission: Any
+    floor_map: Any
+    start: tuple[float, float, float]
+    planner: Any
 
+
+def prepare_run(mission_path: Path, map_path: Path, start: str, libs: Iterable[Path] = ()) -> PreparedRun:
+    """Load the map and the mission and find the start, so every mistake is reported before the robot moves."""
     from missionctl.compiler import compile_file, planned_legs
     from missionctl.deliberative.maps import load_map
     from missionctl.deliberative.planner import planner_for
-    from missionctl.diagnostics import RobotFailure
-    from missionctl.executive.executive import Executive
-    from missionctl.robots.nomad.driver import NomadConfig, connect, sigterm_exits
-    from missionctl.robots.nomad.operator import ScriptedEvents, TerminalInput
 
     floor_map = load_map(map_path)
     mission = compile_file(mission_path, libs=tuple(libs), floor_map=floor_map)
     pose = start_pose(floor_map, start)
     planned_legs(mission, floor_map, pose)  # refuse static goals that cannot be planned, before moving
-    planner = planner_for(floor_map)
+    return PreparedRun(mission, floor_map, pose, planner_for(floor_map))
+
+
+def run_on_robot(prepared: PreparedRun, port: str, baud: int, *,
+                 events_path: Path | None = None, operator_stream: Any = None, speed: float = 1.0,
+                 listeners: Iterable[Listener] = (), on_operator_error: Any = None,
+                 operator: Any = None) -> dict[str, Any]:
+    """Run a mission on a Nomad 200 until a terminal state; the robot is stopped on every way out.
+
+    Link faults become ``fault`` events on the stream; a dead link raises
+    RobotFailure after the robot was told to stop, with the log intact.
+    ``operator`` (an OperatorInput: the console) is polled beside the terminal
+    or the events file.
+    """
+    import dataclasses
+
+    from missionctl.diagnostics import RobotFailure
+    from missionctl.executive.executive import Executive
+    from missionctl.robots.nomad.driver import NomadConfig, connect, sigterm_exits
+    from missionctl.robots.nomad.operator import Merged, ScriptedEvents, TerminalInput
+
+    mission, floor_map = prepared.mission, prepared.floor_map
     if events_path is not None:
-        operator = ScriptedEvents.from_file(events_path, resolve=floor_map.point)
+        typed: Any = ScriptedEvents.from_file(events_path, resolve=floor_map.point)
     else:
-        operator = TerminalInput(operator_stream, resolve=floor_map.point, on_error=on_operator_error)
+        typed = TerminalInput(operator_stream, resolve=floor_map.point, on_error=on_operator_error)
+    if operator is not None:
+        typed = Merged(typed, operator)
     summary = Summary(mission.name, None)
     stream = EventStream([*listeners, summary])
     clock = {"robot": None}
@@ -123,10 +148,11 @@ def run_on_robot(mission_path: Path, map_path: Path, port: str, baud: int, start
         stream.emit(robot.now() if robot is not None else 0.0, "fault", kind=kind, detail=detail)
 
     config = dataclasses.replace(NomadConfig(), time_scale=speed)
-    with sigterm_exits(), connect(port, baud, pose, on_fault=on_fault, operator=operator, config=config) as robot:
+    with sigterm_exits(), connect(port, baud, prepared.start, on_fault=on_fault, operator=typed,
+                                  config=config) as robot:
         clock["robot"] = robot
         try:
-            Executive(mission, robot, stream, planner=planner, places=places_of(floor_map)).run(None)
+            Executive(mission, robot, stream, planner=prepared.planner, places=places_of(floor_map)).run(None)
         except RobotFailure as e:
             stream.emit(robot.now(), "fault", kind="robot", detail=str(e))
             raise

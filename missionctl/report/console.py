@@ -6,7 +6,7 @@ from typing import Callable
 
 from missionctl.executive.events import Event
 
-_SHOWN = ("transition", "exception", "say", "outcome", "fault", "localized", "end")
+_SHOWN = ("operator", "transition", "exception", "say", "outcome", "fault", "localized", "end")
 
 
 class EventEcho:
@@ -20,6 +20,7 @@ class EventEcho:
             return
         d = e.data
         text = {
+            "operator": lambda: f"operator: {_told(d)}",
             "transition": lambda: f"{d['from']} -> {d['to']}  ({d['cause']})",
             "exception": lambda: f"exception {d['name']} in {d['state']}: {d['target']}",
             "say": lambda: f'says "{d["text"]}"',
@@ -29,3 +30,12 @@ class EventEcho:
             "end": lambda: f"end: {d['outcome']}",
         }[e.type]()
         self._write(f"{e.t:8.1f} s  {text}")
+
+
+def _told(d: dict) -> str:
+    """An ``operator`` line as the operator would say it."""
+    where = f" ({d['place'][0]}, {d['place'][1]})" if "place" in d else ""
+    return {"request": f"request {d['name']}" + (f" from{where}" if where else ""),
+            "button": f"press {d['name']}",
+            "set": f"set {d['name']} = {d.get('value')}",
+            "sound": f"a sound of level {d.get('value')} at{where}"}.get(d["kind"], d["kind"])

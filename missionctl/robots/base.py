@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
+from typing import Any, Protocol
 
 Pose = tuple[float, float, float]
 Point = tuple[float, float]
@@ -22,12 +23,34 @@ Point = tuple[float, float]
 
 @dataclass(frozen=True)
 class OperatorEvent:
-    """A request or button press from a person at the GUI (or the terminal)."""
+    """What a person tells the robot: at the GUI (the console), the terminal, or a scenario's script.
 
-    kind: str  # "request" | "button"
-    name: str  # fax_delivery, fax_loaded, ...
+    ``request`` and ``button`` are tested by the mission's ``request(NAME)`` and
+    ``button(NAME)``; ``set`` writes a motivation (MissionLab's sliders) and is
+    applied by the executive; ``sound`` is a sound made in a simulated world.
+    """
+
+    kind: str  # "request" | "button" | "set" | "sound"
+    name: str  # fax_delivery, fax_loaded, a motivation's name; "" for a sound
     t: float  # mission time it arrived
-    place: Point | None = None  # where a request came from (the requester)
+    place: Point | None = None  # where a request came from (the requester); where a sound is made
+    value: float | None = None  # the motivation's new value (set); the sound's level, 0..5 (sound)
+
+    def record(self) -> dict[str, Any]:
+        """The event's fields for the log's ``operator`` line (mission time is the line's own ``t``)."""
+        out: dict[str, Any] = {"kind": self.kind, "name": self.name}
+        if self.place is not None:
+            out["place"] = [round(self.place[0], 3), round(self.place[1], 3)]
+        if self.value is not None:
+            out["value"] = round(self.value, 4)
+        return out
+
+
+class OperatorInput(Protocol):
+    """Where operator events come from (terminal, script, console); the robot polls it once a tick."""
+
+    def poll(self, t: float) -> list[OperatorEvent]:
+        """The events that arrived by mission time ``t`` and were not returned before."""
 
 
 @dataclass

@@ -24,12 +24,11 @@ from dataclasses import dataclass, replace
 from typing import Iterator
 
 from missionctl.diagnostics import RobotFailure
-from missionctl.robots.base import Percepts, Pose, Robot
+from missionctl.robots.base import OperatorInput, Percepts, Pose, Robot
 from missionctl.robots.nomad.codec import (IR_NO_RETURN, SONAR_NO_ECHO, STATE_REPLY_OPS, FaultHandler, Frame, Op,
                                            State, StateMask, decode_state)
 from missionctl.robots.nomad.link import NdirectLink
 from missionctl.robots.nomad.odometry import INCH, OdometryFrame, registers_pose, to_tenth_deg, to_tenth_inch
-from missionctl.robots.nomad.operator import OperatorInput
 from missionctl.robots.synchro import MAX_SPEED, MAX_TURN, steer_command
 
 SONAR_BEARINGS = tuple(i * math.pi / 8 for i in range(16))

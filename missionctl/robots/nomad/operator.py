@@ -22,10 +22,10 @@ import queue
 import re
 import threading
 from pathlib import Path
-from typing import Callable, Protocol, TextIO
+from typing import Callable, TextIO
 
 from missionctl.diagnostics import BadInput, Diagnostic, Span, did_you_mean
-from missionctl.robots.base import OperatorEvent, Point
+from missionctl.robots.base import OperatorEvent, OperatorInput, Point
 from missionctl.units import parse_quantity
 
 Resolver = Callable[[str], Point]
@@ -34,13 +34,6 @@ USAGE = "commands: request NAME [from PLACE|x,y], press BUTTON"
 _VERBS = {"request": "request", "press": "button", "button": "button"}
 _POINT = re.compile(r"^\s*([-+]?\d*\.?\d+)\s*,\s*([-+]?\d*\.?\d+)\s*$")
 _TIMED = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(ms|s|min|h)?\s+(\S.*)$")
-
-
-class OperatorInput(Protocol):
-    """Where operator events come from; the driver polls it once a tick."""
-
-    def poll(self, t: float) -> list[OperatorEvent]:
-        """The events that arrived by mission time ``t`` and were not returned before."""
 
 
 def parse_command(text: str, t: float, resolve: Resolver | None = None) -> OperatorEvent:
@@ -164,3 +157,13 @@ class TerminalInput:
                 out.append(parse_command(line, t, self._resolve))
             except ValueError as e:
                 self._on_error(f"{line.strip()}: {e}")
+
+
+class Merged:
+    """Several operator inputs as one (the terminal and the console): each poll asks them all."""
+
+    def __init__(self, *inputs: OperatorInput):
+        self._inputs = inputs
+
+    def poll(self, t: float) -> list[OperatorEvent]:
+        return [e for source in self._inputs for e in source.poll(t)]

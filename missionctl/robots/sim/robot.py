@@ -9,8 +9,9 @@ real-world error, the paper's failure mode.
 from __future__ import annotations
 
 import math
+from typing import Callable
 
-from missionctl.robots.base import Percepts, Robot
+from missionctl.robots.base import OperatorInput, Percepts, Robot
 from missionctl.robots.sim.sonar import BEARINGS
 from missionctl.robots.sim.world import World
 from missionctl.robots.synchro import steer_command
@@ -19,14 +20,24 @@ _DAY = 24 * 3600.0
 
 
 class SimRobot(Robot):
-    """A Robot whose body, sensors and surroundings are a ``World``."""
+    """A Robot whose body, sensors and surroundings are a ``World``.
+
+    Besides the scenario's own events, ``operator`` (the console) may tell the
+    robot things while it runs, as a person at the real robot's GUI would; its
+    sounds are made in the world. ``on_tick`` is called in the simulation's
+    thread after every tick, with the world: a pace holds simulated time to the
+    wall clock there, and the console looks at the world's people and sounds.
+    """
 
     sonar_bearings = BEARINGS
 
-    def __init__(self, world: World, tick: float = 0.1, clock: float = 0.0):
+    def __init__(self, world: World, tick: float = 0.1, clock: float = 0.0, *,
+                 operator: OperatorInput | None = None, on_tick: Callable[[World], None] | None = None):
         self.world = world
         self.tick = tick
         self.radius = world.body.radius
+        self.operator = operator
+        self.on_tick = on_tick
         self._clock = clock
         self._command = (0.0, 0.0)
         self._closed = False
@@ -37,6 +48,10 @@ class SimRobot(Robot):
         The sonar readings come with the believed pose of the instant the ring fired (``sonar_pose``).
         """
         w = self.world
+        told = self.operator.poll(w.t) if self.operator is not None else []
+        for e in told:
+            if e.kind == "sound" and e.place is not None and e.value is not None:
+                w.make_sound(e.place, e.value)
         heard = w.hearing()
         bx, by, bth = w.odometry_pose
         if heard is None:
@@ -47,7 +62,7 @@ class SimRobot(Robot):
         return Percepts(
             t=w.t, clock=(self._clock + w.t) % _DAY, pose=(bx, by, bth), sonar=w.sonar(), sonar_pose=w.sonar_pose,
             bumped=w.bumped(), sound_level=level, sound_bearing=bearing, sound_source=source,
-            nearest_person=w.nearest_person(), events=w.pop_events(), localizing=w.localizing,
+            nearest_person=w.nearest_person(), events=w.pop_events() + told, localizing=w.localizing,
             true_pose=w.true_pose)
 
     def drive(self, vx: float, vy: float) -> None:
@@ -63,6 +78,8 @@ class SimRobot(Robot):
     def advance(self) -> float:
         """One tick of simulated time with the last drive command (the motors decelerate after ``stop``)."""
         self.world.step(self.tick, *self._command)
+        if self.on_tick is not None:
+            self.on_tick(self.world)
         return self.world.t
 
     def localize(self) -> None:

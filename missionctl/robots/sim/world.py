@@ -198,14 +198,10 @@ class World:
         for s in self.sounds:
             if not s.sounding(self.t):
                 continue
-            if s.source is not None:
-                who = self._by_name.get(s.source)
-                if who is None:
-                    continue
-                sx, sy = who.x, who.y
-            else:
-                assert s.at is not None
-                sx, sy = s.at
+            where = self.sound_at(s)
+            if where is None:
+                continue
+            sx, sy = where
             d = math.hypot(sx - x, sy - y)
             level = sound_law.heard_level(s.level, d, self.grid.entries(x, y, sx, sy) if d > 0 else 0)
             if level > 0.0 and (loudest is None or level > loudest[0]):
@@ -216,6 +212,13 @@ class World:
         error = sound_law.BEARING_SIGMA * self._hearing.scalar() if self._noise else 0.0
         bearing = math.remainder(math.atan2(sy - y, sx - x) - th + error, 2.0 * math.pi)
         return Hearing(level, bearing, sound_law.estimated_distance(level))
+
+    def sound_at(self, s: Sound) -> Point | None:
+        """Where a sound comes from now: its point, or its person (None if that person did not turn up)."""
+        if s.source is None:
+            return s.at
+        who = self._by_name.get(s.source)
+        return None if who is None else (who.x, who.y)
 
     # -- what happens in it -----------------------------------------------------------------------
 
@@ -253,6 +256,10 @@ class World:
                     or not self._within_earshot(w, x, y)):
                 continue
             w.asked_at = self.t
+
+    def make_sound(self, at: Point, level: float) -> None:
+        """A sound of ``level`` (0..5) made at a point now, once (an operator's click on the console's map)."""
+        self.sounds = (*self.sounds, Sound(start=self.t, level=level, at=at))
 
     def pop_events(self) -> list[OperatorEvent]:
         """Operator events that arrived since the last call (scenario events and people's button presses)."""

@@ -1,0 +1,96 @@
+"""Fixtures shared by the console's tests: a `missionctl` run serving its console, and headless Chromium."""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Iterator
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+CHROMIUM = "/usr/bin/chromium"
+#: the flags this machine's closed network needs (no background connections, no sandbox as root)
+CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                  "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+
+
+class Served:
+    """A `missionctl sim|run ... --console` process and the URL it printed."""
+
+    def __init__(self, proc: subprocess.Popen, url: str, lines: list[str]):
+        self.proc, self.url, self.lines = proc, url, lines
+
+    @property
+    def base(self) -> str:
+        return self.url.split("?")[0]
+
+    @property
+    def port(self) -> int:
+        return int(re.search(r":(\d+)/", self.url).group(1))
+
+
+@contextmanager
+def console_run(*args: str, stdin=subprocess.DEVNULL) -> Iterator[Served]:
+    """Start ``missionctl ARGS`` (with a --console) and wait for its console's URL; stop it afterwards."""
+    proc = subprocess.Popen([sys.executable, "-m", "missionctl", *args], stdin=stdin, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, cwd=ROOT, env={**os.environ, "PYTHONUNBUFFERED": "1"})
+    lines: list[str] = []
+    url = None
+    for line in proc.stderr:
+        lines.append(line)
+        m = re.match(r"console: (http://\S+)", line)
+        if m:
+            url = m.group(1)
+            break
+    if url is None:
+        proc.wait(10)
+        pytest.fail("the console did not start:\n" + "".join(lines))
+    try:
+        yield Served(proc, url, lines)
+    finally:
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+            try:
+                proc.wait(10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+        proc.stdout.close()
+        proc.stderr.close()
+
+
+@pytest.fixture(scope="session")
+def browser(tmp_path_factory):
+    """One headless Chromium for the session (Debian's, driven by Playwright); skipped only if it cannot be had."""
+    if not (os.path.exists(CHROMIUM) or shutil.which("chromium")):
+        pytest.skip(f"no chromium at {CHROMIUM}: `make test` installs it with apt where it can "
+                    "(apt-get install chromium)")
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        pytest.skip("the playwright package is missing: pip install -e '.[test]'")
+    with sync_playwright() as p:
+        context = p.chromium.launch_persistent_context(
+            str(tmp_path_factory.mktemp("chromium-profile")), executable_path=CHROMIUM if os.path.exists(CHROMIUM)
+            else shutil.which("chromium"), headless=True, args=CHROMIUM_FLAGS, viewport={"width": 1400, "height": 1000})
+        context.set_default_timeout(20_000)
+        yield context
+        context.close()
+
+
+@pytest.fixture
+def page(browser):
+    """A fresh page; any script error on it fails the test."""
+    page = browser.new_page()
+    errors: list[str] = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    yield page
+    page.close()
+    assert not errors, errors

@@ -1,0 +1,198 @@
+"""The operator console in headless Chromium: the paper's fax mission watched and driven from the page.
+
+Each test starts a real `missionctl sim` (or `run` against `nomad-sim`) with
+``--console`` and clicks what a person would click. Simulations run at 20 to
+50 x real time; what the page shows is checked against the run's JSONL log.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from conftest import ROOT, console_run
+
+expect = pytest.importorskip("playwright.sync_api", reason="the playwright package is missing: "
+                             "pip install -e '.[test]'").expect
+
+FAX_ROOM = (24.75, 8.2)
+OFFICE_12 = (8.75, 7.6)
+
+
+def text(page, testid: str) -> str:
+    return page.get_by_test_id(testid).text_content() or ""
+
+
+def seconds(page) -> float:
+    return float(text(page, "time").split()[0])
+
+
+def wait_past(page, t: float, timeout: float = 30.0) -> None:
+    """Until the page shows mission time past ``t`` (polled here: the page's CSP forbids evaluating strings)."""
+    deadline = time.monotonic() + timeout
+    while seconds(page) <= t:
+        assert time.monotonic() < deadline, f"the page still shows {text(page, 'time')}"
+        page.wait_for_timeout(50)
+
+
+def log_lines(path: Path) -> list[dict]:
+    return [json.loads(x) for x in path.read_text().splitlines() if x.endswith("}")]
+
+
+def robot_at(page, testid: str) -> tuple[float, float]:
+    g = page.get_by_test_id(testid)
+    return float(g.get_attribute("data-x")), float(g.get_attribute("data-y"))
+
+
+def test_the_no_helpers_robot_reaches_the_fax_room_and_fax_loaded_sends_it_to_deliver(page, tmp_path):
+    log = tmp_path / "run.jsonl"
+    with console_run("sim", "--scenario", "no_helpers", "--quiet", "--console", "0", "--speed", "20",
+                     "--log", str(log)) as s:
+        page.goto(s.url)
+        expect(page.get_by_test_id("state")).to_have_text("AskForHelp", timeout=30_000)
+        x, y = robot_at(page, "robot-pose")
+        assert math.dist((x, y), FAX_ROOM) < 1.0  # the true pose on the map is at the fax room
+        assert page.locator('#fsa .node.current').get_attribute("data-state") == "AskForHelp"
+        expect(page.get_by_test_id("say-log")).to_contain_text("Could somebody please put the fax on my tray?")
+        page.get_by_test_id("press-fax_loaded").click()
+        expect(page.get_by_test_id("state")).to_have_text("DeliverFax")
+        expect(page.get_by_test_id("say-log")).to_contain_text("I have the fax. I am bringing it to you.")
+    lines = log_lines(log)
+    pressed = [x for x in lines if x["type"] == "operator" and x["kind"] == "button"]
+    assert [x["name"] for x in pressed] == ["fax_loaded"]
+    taken = [x for x in lines if x["type"] == "transition" and x["to"] == "DeliverFax"]
+    assert taken[0]["from"] == "AskForHelp" and taken[0]["cause"] == "button(fax_loaded)"
+    assert taken[0]["t"] == pressed[0]["t"]  # consumed in the tick it arrived
+
+
+def test_a_request_from_the_page_starts_the_helpers_mission_and_it_delivers_to_the_chosen_place(page, tmp_path):
+    scenario = yaml.safe_load((ROOT / "missions" / "scenarios" / "helpers.yaml").read_text())
+    scenario.update(map=str(ROOT / "maps" / "office.yaml"), mission=str(ROOT / "missions" / "fax_delivery.cdl"))
+    del scenario["events"]  # nobody asks: the request must come from the page
+    (tmp_path / "quiet_helpers.yaml").write_text(yaml.safe_dump(scenario))
+    log = tmp_path / "run.jsonl"
+    with console_run("sim", "--scenario", str(tmp_path / "quiet_helpers.yaml"), "--quiet", "--console", "0",
+                     "--speed", "50", "--log", str(log), "--hold") as s:
+        page.goto(s.url)
+        expect(page.get_by_test_id("time")).not_to_have_text("0.0 s")
+        wait_past(page, 10)
+        assert text(page, "state") == "Idle"  # ten seconds and nothing happens without a request
+        page.get_by_test_id("request-place").select_option("office_12")
+        page.get_by_test_id("request-fax_delivery").click()
+        expect(page.get_by_test_id("state")).to_have_text("GoToFaxRoom")
+        expect(page.get_by_test_id("outcome")).to_have_text("delivered", timeout=60_000)
+    lines = log_lines(log)
+    (request,) = [x for x in lines if x["type"] == "operator" and x["kind"] == "request"]
+    assert request["place"] == list(OFFICE_12) and request["t"] > 10
+    # the helpers' own presses are operator events too, from the simulated people
+    assert [x["name"] for x in lines if x["type"] == "operator" and x["kind"] == "button"] == [
+        "fax_loaded", "fax_taken"]
+    delivery = [x for x in lines if x["type"] == "plan" and x["state"] == "DeliverFax"]
+    assert delivery and delivery[0]["goal"] == list(OFFICE_12)  # the requester is where the page said
+
+
+def test_the_motivation_bars_track_the_logs_values_and_a_slider_sets_one(page, tmp_path):
+    log = tmp_path / "run.jsonl"
+    with console_run("sim", "--scenario", "no_helpers", "--quiet", "--console", "0", "--speed", "20",
+                     "--log", str(log)) as s:
+        page.goto(s.url)
+        wait_past(page, 25)
+        page.get_by_test_id("pause").click()
+        expect(page.get_by_test_id("clock-state")).to_have_text("paused")
+
+        def shown() -> dict[str, float]:
+            return {m: float(text(page, f"motivation-{m}")) for m in last["motivations"]}
+
+        deadline = time.monotonic() + 10
+        while True:  # the run is held: the page catches up with the log's last sample and stays there
+            last = [x for x in log_lines(log) if x["type"] == "sample"][-1]
+            if (shown() == last["motivations"] and seconds(page) >= last["t"]) or time.monotonic() > deadline:
+                break
+            time.sleep(0.05)
+        time.sleep(0.2)
+        assert shown() == last["motivations"] and [x for x in log_lines(log) if x["type"] == "sample"][-1] == last
+        assert last["motivations"]["curiosity"] > 0.5  # it has been rising, 0.045 every 10 s
+        width = page.locator("#fill-curiosity").evaluate("e => e.getBoundingClientRect().width")
+        track = page.locator("#fill-curiosity").evaluate("e => e.parentElement.getBoundingClientRect().width")
+        assert width / track == pytest.approx(last["motivations"]["curiosity"], abs=0.01)
+
+        t0 = seconds(page)
+        page.get_by_test_id("step").click()  # one tick, and held again
+        expect(page.get_by_test_id("time")).to_have_text(f"{t0 + 0.1:.1f} s")
+        time.sleep(0.2)
+        assert text(page, "time") == f"{t0 + 0.1:.1f} s" and text(page, "clock-state") == "paused"
+
+        page.get_by_test_id("set-curiosity").fill("0.2")  # MissionLab's slider
+        expect(page.get_by_test_id("feedback")).to_have_text("sent: set curiosity = 0.2")
+        page.get_by_test_id("resume").click()  # the executive applies it at its next tick; the next sample shows it
+        expect(page.get_by_test_id("motivation-curiosity")).not_to_have_text(
+            str(last["motivations"]["curiosity"]))
+    lines = log_lines(log)
+    (told,) = [x for x in lines if x["type"] == "operator"][1:]  # after the scenario's own request
+    assert told == {"t": told["t"], "type": "operator", "kind": "set", "name": "curiosity", "value": 0.2}
+    after = next(x for x in lines if x["type"] == "sample" and x["t"] >= told["t"])
+    rises = sum(1 for k in range(1, 100) if told["t"] <= 10 * k <= after["t"])  # the Curiosity process, every 10 s
+    assert after["motivations"]["curiosity"] == pytest.approx(0.2 + 0.045 * rises)
+
+
+def test_a_sound_made_on_the_map_is_attended_while_curious(page, tmp_path):
+    log = tmp_path / "run.jsonl"
+    with console_run("sim", "--scenario", "no_helpers", "--quiet", "--console", "0", "--speed", "20",
+                     "--log", str(log)) as s:
+        page.goto(s.url)
+        wait_past(page, 20)
+        expect(page.get_by_test_id("state")).to_have_text("GoToFaxRoom")
+        page.get_by_test_id("pause").click()
+        expect(page.get_by_test_id("clock-state")).to_have_text("paused")
+        assert float(text(page, "motivation-curiosity")) > 0.4  # curious
+        page.get_by_test_id("map-mode").select_option("sound")
+        page.get_by_test_id("sound-level").fill("5")
+        page.get_by_test_id("robot-pose").click()  # a clap right beside the robot
+        expect(page.get_by_test_id("feedback")).to_contain_text("sent: a sound of level 5 at")
+        page.get_by_test_id("resume").click()
+        expect(page.get_by_test_id("state")).to_have_text("AttendSound")
+        expect(page.get_by_test_id("say-log")).to_contain_text("Yes? I heard you.")
+        expect(page.locator("#map .sound")).to_have_count(1)
+    lines = log_lines(log)
+    (sound,) = [x for x in lines if x["type"] == "operator" and x["kind"] == "sound"]
+    attended = next(x for x in lines if x["type"] == "transition" and x["to"] == "AttendSound")
+    assert sound["value"] == 5 and attended["cause"] == "DetectSoundMotivated" and attended["t"] == sound["t"]
+    pose = next(x for x in lines if x["type"] == "sample" and x["t"] >= sound["t"])["pose"]
+    assert math.dist(sound["place"], pose[:2]) < 1.0
+
+
+def test_the_same_page_runs_a_nomad_against_nomad_sim(page, tmp_path):
+    sim = subprocess.Popen([sys.executable, "-m", "missionctl", "nomad-sim", "--pty", "--scenario", "helpers",
+                            "--speed", "10"], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, cwd=ROOT)
+    try:
+        port = sim.stdout.readline().strip()
+        assert port.startswith("/dev/")
+        log = tmp_path / "run.jsonl"
+        with console_run("run", "--robot", "nomad", "--port", port, "--map", "office", "--speed", "10", "--quiet",
+                         "--console", "0", "--log", str(log), str(ROOT / "missions" / "fax_delivery.cdl")) as s:
+            page.goto(s.url)
+            expect(page.get_by_test_id("state")).to_have_text("Idle")
+            expect(page.get_by_test_id("robot-belief")).to_have_count(1)
+            expect(page.get_by_test_id("robot-pose")).to_have_count(0)  # no true pose on a real robot
+            assert page.locator("#clock").is_hidden() and page.locator("#sound").is_hidden()
+            home = robot_at(page, "robot-belief")
+            page.get_by_test_id("request-place").select_option("office_12")
+            page.get_by_test_id("request-fax_delivery").click()
+            expect(page.get_by_test_id("state")).to_have_text("GoToFaxRoom")
+            expect(page.get_by_test_id("say-log")).to_contain_text("I will fetch the fax.")
+            wait_past(page, 20)
+            assert math.dist(robot_at(page, "robot-belief"), home) > 2.0  # it is on its way
+    finally:
+        sim.terminate()
+        sim.wait(10)
+        sim.stdout.close()
+    lines = log_lines(log)
+    (request,) = [x for x in lines if x["type"] == "operator"]
+    assert request["kind"] == "request" and request["place"] == list(OFFICE_12)
