@@ -123,7 +123,8 @@ def test_map_shows_the_legs_of_planned_states_from_where_the_robot_comes_from(of
 def test_help_does_not_import_the_heavy_modules() -> None:
     probe = ("import sys; from click.testing import CliRunner; from missionctl.cli import main; "
              "CliRunner().invoke(main, ['--help']); "
-             "print(sorted(m for m in ('numpy', 'shapely', 'matplotlib', 'lark', 'rich') if m in sys.modules))")
+             "print(sorted(m for m in ('numpy', 'shapely', 'matplotlib', 'lark', 'rich', 'starlette', 'uvicorn', "
+             "'networkx') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=60)
     assert out.stdout.strip() == "[]", out.stdout + out.stderr
 

@@ -30,6 +30,8 @@ def installed(tmp_path_factory) -> Path:
     for data in ("grammar/mission.lark", "behaviors/standard.cdl", "missions/fax_delivery.cdl",
                  "missions/scenarios/no_helpers.yaml", "maps/office.yaml"):
         assert f"missionctl/_data/{data}" in names
+    for page in ("index.html", "console.js", "console.css"):  # the console's page, served from the package
+        assert f"missionctl/console/static/{page}" in names
     target = tmp_path_factory.mktemp("site")
     subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", str(target), str(wheel)],
                    check=True, capture_output=True)

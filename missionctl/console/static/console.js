@@ -56,8 +56,14 @@ async function clock(body) {
 }
 function showClock(c) {
   if (!c) return;
-  byTest("clock-state").textContent = c.paused ? "paused" : `running at ${c.speed}x`;
-  byTest("speed").value = String(c.speed);
+  const said = c.paused ? "paused" : `running at ${c.speed}x`;
+  byTest("clock-state").textContent = said;
+  $("feedback").textContent = "clock: " + said;
+  const speed = byTest("speed");
+  if (![...speed.options].some((o) => +o.value === c.speed)) {
+    html("option", {value: String(c.speed)}, speed, `${c.speed}x`);
+  }
+  speed.value = [...speed.options].find((o) => +o.value === c.speed).value;
 }
 
 // ------------------------------------------------------------------ the parts drawn once
@@ -284,6 +290,8 @@ function render() {
     if (v === undefined) continue;
     byTest(`motivation-${m.name}`).textContent = fmt(v);
     $(`fill-${m.name}`).style.width = `${100 * (v - m.range[0]) / (m.range[1] - m.range[0])}%`;
+    const slider = byTest(`set-${m.name}`);
+    if (document.activeElement !== slider) slider.value = v;  // the sliders follow the vector, but not under a hand
   }
   renderMap();
   renderSeries();
@@ -310,7 +318,8 @@ function renderMap() {
     const sg = el("g", {class: "sound" + (fresh ? " heard" : "")}, g);
     el("circle", {cx: s.at[0], cy: -s.at[1], r: 0.12}, sg);
     if (fresh) {
-      const ring = el("circle", {cx: s.at[0], cy: -s.at[1], r: 0.3 + 0.3 * s.level * (1 + s.ago), class: "ring"}, sg);
+      const r = 0.2 + 0.12 * s.level * (1 + 2 * s.ago);  // a ring spreading out from the source, fading
+      const ring = el("circle", {cx: s.at[0], cy: -s.at[1], r, class: "ring"}, sg);
       ring.style.opacity = String(Math.max(0, 1 - s.ago / 2));
     }
   }
