@@ -55,15 +55,20 @@ def console_run(*args: str, stdin=subprocess.DEVNULL) -> Iterator[Served]:
     try:
         yield Served(proc, url, lines)
     finally:
-        if proc.poll() is None:
-            proc.send_signal(signal.SIGINT)
-            try:
-                proc.wait(10)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait()
+        interrupt(proc)
         proc.stdout.close()
         proc.stderr.close()
+
+
+def interrupt(proc: subprocess.Popen, timeout: float = 10.0) -> None:
+    """Ctrl-C a missionctl process (it stops its robot and its console), and kill it if it will not end."""
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
 
 
 @pytest.fixture(scope="session")

@@ -42,6 +42,19 @@ def wait_past(page, t: float, timeout: float = 30.0) -> None:
         page.wait_for_timeout(50)
 
 
+def no_helpers(log: Path):
+    """The no_helpers scenario at 20 x real time, serving its console, logging to ``log``."""
+    return console_run("sim", "--scenario", "no_helpers", "--quiet", "--console", "0", "--speed", "20",
+                       "--log", str(log))
+
+
+def hold_past(page, t: float) -> None:
+    """Let the run pass mission time ``t``, then pause it from the page."""
+    wait_past(page, t)
+    page.get_by_test_id("pause").click()
+    expect(page.get_by_test_id("clock-state")).to_have_text("paused")
+
+
 def log_lines(path: Path) -> list[dict]:
     return [json.loads(x) for x in path.read_text().splitlines() if x.endswith("}")]
 
@@ -53,15 +66,19 @@ def robot_at(page, testid: str) -> tuple[float, float]:
 
 def test_the_no_helpers_robot_reaches_the_fax_room_and_fax_loaded_sends_it_to_deliver(page, tmp_path):
     log = tmp_path / "run.jsonl"
-    with console_run("sim", "--scenario", "no_helpers", "--quiet", "--console", "0", "--speed", "20",
-                     "--log", str(log)) as s:
+    with no_helpers(log) as s:
         page.goto(s.url)
         expect(page.get_by_test_id("state")).to_have_text("AskForHelp", timeout=30_000)
+        page.get_by_test_id("pause").click()  # it asks for help only until it is frustrated (30 s)
+        expect(page.get_by_test_id("clock-state")).to_have_text("paused")
+        assert text(page, "state") == "AskForHelp"
         x, y = robot_at(page, "robot-pose")
         assert math.dist((x, y), FAX_ROOM) < 1.0  # the true pose on the map is at the fax room
         assert page.locator('#fsa .node.current').get_attribute("data-state") == "AskForHelp"
         expect(page.get_by_test_id("say-log")).to_contain_text("Could somebody please put the fax on my tray?")
         page.get_by_test_id("press-fax_loaded").click()
+        expect(page.get_by_test_id("feedback")).to_have_text("sent: press fax_loaded")
+        page.get_by_test_id("resume").click()
         expect(page.get_by_test_id("state")).to_have_text("DeliverFax")
         expect(page.get_by_test_id("say-log")).to_contain_text("I have the fax. I am bringing it to you.")
     lines = log_lines(log)
@@ -100,12 +117,9 @@ def test_a_request_from_the_page_starts_the_helpers_mission_and_it_delivers_to_t
 
 def test_the_motivation_bars_track_the_logs_values_and_a_slider_sets_one(page, tmp_path):
     log = tmp_path / "run.jsonl"
-    with console_run("sim", "--scenario", "no_helpers", "--quiet", "--console", "0", "--speed", "20",
-                     "--log", str(log)) as s:
+    with no_helpers(log) as s:
         page.goto(s.url)
-        wait_past(page, 25)
-        page.get_by_test_id("pause").click()
-        expect(page.get_by_test_id("clock-state")).to_have_text("paused")
+        hold_past(page, 25)
 
         def shown() -> dict[str, float]:
             return {m: float(text(page, f"motivation-{m}")) for m in last["motivations"]}
@@ -144,13 +158,10 @@ def test_the_motivation_bars_track_the_logs_values_and_a_slider_sets_one(page, t
 
 def test_a_sound_made_on_the_map_is_attended_while_curious(page, tmp_path):
     log = tmp_path / "run.jsonl"
-    with console_run("sim", "--scenario", "no_helpers", "--quiet", "--console", "0", "--speed", "20",
-                     "--log", str(log)) as s:
+    with no_helpers(log) as s:
         page.goto(s.url)
-        wait_past(page, 20)
-        expect(page.get_by_test_id("state")).to_have_text("GoToFaxRoom")
-        page.get_by_test_id("pause").click()
-        expect(page.get_by_test_id("clock-state")).to_have_text("paused")
+        hold_past(page, 20)
+        assert text(page, "state") == "GoToFaxRoom"
         assert float(text(page, "motivation-curiosity")) > 0.4  # curious
         page.get_by_test_id("map-mode").select_option("sound")
         page.get_by_test_id("sound-level").fill("5")
