@@ -239,7 +239,11 @@ def sim_cmd(scenario: str, seed: int | None, log_path: Path | None, plot: Path |
 
         live = LiveView(f"missionctl sim: {prepared.scenario.name}", thresholds(prepared.mission))
         listeners.append(live)
-    on_tick = console.on_tick if console is not None else (lambda world: pace(world.t)) if pace else None
+    on_tick = None  # after every tick: the console shows the world and keeps to the pace, or the pace alone
+    if console is not None:
+        on_tick = console.on_tick
+    elif pace is not None:
+        on_tick = lambda world: pace(world.t)  # noqa: E731
     try:
         with console or contextlib.nullcontext(), live or contextlib.nullcontext():
             summary = simulate(prepared, seed, listeners, operator=console.input if console else None,
@@ -264,6 +268,9 @@ def sim_cmd(scenario: str, seed: int | None, log_path: Path | None, plot: Path |
                    f"({summary['ticks']} ticks), pose error {summary['pose_error']} m")
         for tr in summary["transitions"]:
             click.echo(f"  {tr['t']:7.1f} s  {tr['from']} -> {tr['to']}  ({tr['cause']})")
+    if console is not None:
+        sys.stdout.flush()
+        console.wait()
         for f in summary["faults"]:
             click.echo(f"  {f['t']:7.1f} s  fault ({f['kind']}): {f['detail']}")
 
@@ -322,6 +329,9 @@ def run_cmd(robot: str, port: str, baud: int, map_path: Path, start: str, missio
         if log:
             log.close()
     click.echo(f"{summary['scenario']}: outcome {summary['outcome']} after {summary['sim_time']:.1f} s")
+    if console is not None:
+        sys.stdout.flush()
+        console.wait()
 
 
 _probability = click.FloatRange(0.0, 1.0)

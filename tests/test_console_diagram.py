@@ -54,6 +54,9 @@ def test_generated_missions_are_laid_out_cleanly(shape):
     n, edges = shape
     lines = ["mission Generated {", "    start state S0;"] + [f"    state S{i};" for i in range(1, n)]
     for k, (a, b) in enumerate(edges):
+        if b < 0:  # back to the previous state: from a state something enters
+            a = a or 1
+            lines.append(f"    S0 -> S{a} when time_in_state > {k + 100} s;")
         target = "previous" if b < 0 else f"S{b}"
         lines.append(f"    S{a} -> {target} when time_in_state > {k + 1} s;")
     check(compile_source("\n".join(lines + ["}"]) + "\n"))

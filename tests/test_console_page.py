@@ -42,9 +42,9 @@ def wait_past(page, t: float, timeout: float = 30.0) -> None:
         page.wait_for_timeout(50)
 
 
-def no_helpers(log: Path):
-    """The no_helpers scenario at 20 x real time, serving its console, logging to ``log``."""
-    return console_run("sim", "--scenario", "no_helpers", "--quiet", "--console", "0", "--speed", "20",
+def no_helpers(log: Path, speed: float = 20):
+    """The no_helpers scenario at ``speed`` x real time, serving its console, logging to ``log``."""
+    return console_run("sim", "--scenario", "no_helpers", "--quiet", "--console", "0", "--speed", str(speed),
                        "--log", str(log))
 
 
@@ -66,10 +66,12 @@ def robot_at(page, testid: str) -> tuple[float, float]:
 
 def test_the_no_helpers_robot_reaches_the_fax_room_and_fax_loaded_sends_it_to_deliver(page, tmp_path):
     log = tmp_path / "run.jsonl"
-    with no_helpers(log) as s:
+    with no_helpers(log, speed=40) as s:
         page.goto(s.url)
-        expect(page.get_by_test_id("state")).to_have_text("AskForHelp", timeout=30_000)
-        page.get_by_test_id("pause").click()  # it asks for help only until it is frustrated (30 s)
+        # watched frame by frame (expect's polling slows down to once a second): it asks for help only
+        # until it is frustrated, 30 s of mission time
+        page.wait_for_selector('[data-testid="state"]:text-is("AskForHelp")', timeout=30_000)
+        page.get_by_test_id("pause").click()
         expect(page.get_by_test_id("clock-state")).to_have_text("paused")
         assert text(page, "state") == "AskForHelp"
         x, y = robot_at(page, "robot-pose")

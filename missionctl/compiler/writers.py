@@ -100,7 +100,7 @@ def to_dot(fsa: FSA, legs: Legs | None = None) -> str:
     for t in fsa.transitions:
         target = "__previous" if t.target == "previous" else _q(t.target)
         out.append(f"    {_q(t.source)} -> {target} [label={_q(t.cause)}];")
-    for x, step, st in _strategy_steps(fsa):
+    for x, step, st in strategy_steps(fsa):
         label = f"{x.name}{step}: {format_expr(x.condition)}"
         for src in fsa.guarded(x):
             if st.kind == "state":
@@ -112,7 +112,7 @@ def to_dot(fsa: FSA, legs: Legs | None = None) -> str:
     return "\n".join(out) + "\n"
 
 
-def _strategy_steps(fsa: FSA) -> list[tuple[ExceptionRule, str, Strategy]]:
+def strategy_steps(fsa: FSA) -> list[tuple[ExceptionRule, str, Strategy]]:
     """Each strategy of each exception, with its place in the chain (" (2)") when there are several."""
     return [(x, f" ({i + 1})" if len(x.strategies) > 1 else "", st)
             for x in fsa.exceptions for i, st in enumerate(x.strategies)]
@@ -135,7 +135,7 @@ def to_mermaid(fsa: FSA, legs: Legs | None = None) -> str:
     for t in fsa.transitions:
         target = "previous_state" if t.target == "previous" else t.target
         out.append(f"    {t.source} --> {target} : {_m(t.cause)}")
-    for x, step, st in _strategy_steps(fsa):
+    for x, step, st in strategy_steps(fsa):
         for src in fsa.guarded(x):
             target = st.target if st.kind == "state" else src
             what = "" if st.kind == "state" else f" / {st}"

@@ -18,6 +18,7 @@ from typing import Any
 import networkx as nx
 
 from missionctl.compiler.fsa import FSA
+from missionctl.compiler.writers import strategy_steps
 from missionctl.language.printer import format_expr
 
 #: sizes in the page's pixels; a character of the diagram's 11 px font is about 6.6 px wide
@@ -57,15 +58,13 @@ def layout(fsa: FSA) -> dict[str, Any]:
         if t.target == HISTORY and HISTORY not in nodes:
             nodes[HISTORY] = Node(HISTORY, "H", w=BOX_H)
         edges.append({"from": t.source, "to": t.target, "label": t.cause, "kind": "transition"})
-    non_terminal = [s.name for s in fsa.states if not s.terminal]
-    for x in fsa.exceptions:
-        for src in x.during or non_terminal:
-            if x.strategy == "state" and x.target is not None:
-                edges.append({"from": src, "to": x.target, "label": f"{x.name}: {format_expr(x.condition)}",
-                              "kind": "exception"})
+    for x, step, strategy in strategy_steps(fsa):
+        label = f"{x.name}{step}: {format_expr(x.condition)}"
+        for src in fsa.guarded(x):
+            if strategy.kind == "state" and strategy.target is not None:
+                edges.append({"from": src, "to": strategy.target, "label": label, "kind": "exception"})
             else:
-                what = "recover localize" if x.strategy == "localize" else "replan"
-                nodes[src].notes.append(f"{x.name}: {format_expr(x.condition)} / {what}")
+                nodes[src].notes.append(f"{label} / {strategy}")
     for n in nodes.values():
         if n.name != HISTORY:
             n.w = max(len(n.name), len(n.label)) * CHAR + 2 * PAD

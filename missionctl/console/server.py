@@ -4,7 +4,7 @@ The run keeps the main thread (Ctrl-C and the robot's stop work as without a
 console); uvicorn runs its event loop in a thread of its own, on a socket bound
 here first, so the address (and a port 0's real port) is known and printed
 before the run starts. The server stops when the run ends, unless ``hold``:
-then it serves the finished run until Ctrl-C.
+then ``wait()`` serves the finished run until Ctrl-C.
 """
 
 from __future__ import annotations
@@ -118,17 +118,28 @@ class Console:
         return self
 
     def __exit__(self, kind: Any, *exc: Any) -> None:
+        """The run is over: the streams end; the server stops, unless it is to hold a finished run."""
         self.hub.close()
         if self.pace is not None:
             self.pace.release()
+        if not (self.hold and kind is None):
+            self.stop()
+
+    def wait(self) -> None:
+        """With ``hold``, after the run: serve the finished run until Ctrl-C, then stop."""
+        if not self.hold or self._thread is None or not self._thread.is_alive():
+            return
+        self._say(f"console: the run is over; still serving {self.url} (Ctrl-C to stop)")
         try:
-            if self.hold and kind is None:
-                self._say(f"console: the run is over; still serving {self.url} (Ctrl-C to stop)")
-                while self._thread is not None and self._thread.is_alive():
-                    self._thread.join(0.5)
+            while self._thread.is_alive():
+                self._thread.join(0.5)
         except KeyboardInterrupt:
             pass
         finally:
+            self.stop()
+
+    def stop(self) -> None:
+        if self._server is not None:
             self._server.should_exit = True
-            if self._thread is not None:
-                self._thread.join(5.0)
+        if self._thread is not None:
+            self._thread.join(5.0)

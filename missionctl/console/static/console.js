@@ -16,7 +16,7 @@ const byTest = (id) => document.querySelector(`[data-testid="${id}"]`);
 let mission = null;
 const run = {
   t: 0, state: null, outcome: null, running: true, pose: null, belief: null, motivations: {},
-  plan: null, people: [], sounds: [], trail: [], beliefTrail: [], samples: [], lastTransition: null,
+  plan: null, people: [], sounds: [], trail: [], beliefTrail: [], samples: [], lastTransition: null, liveT: -1,
 };
 let source = null;
 let drawing = false;
@@ -213,7 +213,7 @@ function onRecord(r) {
       run.state = r.state;
       run.motivations = r.motivations;
       run.samples.push({t: r.t, m: r.motivations});
-      if (!mission.simulated || run.pose === null) {
+      if (r.t >= run.liveT) {  // a page opened late draws the trail so far from the samples, then from live views
         run.belief = r.belief;
         if (mission.simulated) run.pose = r.pose;
         addTrail(r.pose, r.belief);
@@ -230,6 +230,7 @@ function onRecord(r) {
     case "outcome": run.outcome = r.name; log(r.t, "outcome", `outcome ${r.name}`); break;
     case "fault": log(r.t, "fault", `fault (${r.kind}): ${r.detail}`); break;
     case "localized": log(r.t, "localized", `localized at (${r.belief[0]}, ${r.belief[1]})`); break;
+    case "contact": log(r.t, "fault", `bumper contact in ${r.state} at (${r.pose[0]}, ${r.pose[1]})`); break;
     case "end":
       run.outcome = r.outcome; run.state = r.state; run.motivations = r.motivations; run.running = false;
       log(r.t, "end", `end: ${r.outcome}`);
@@ -241,6 +242,7 @@ function onRecord(r) {
 
 function onLive(v) {
   run.t = Math.max(run.t, v.t);
+  run.liveT = v.t;
   run.pose = v.pose; run.belief = v.belief; run.people = v.people; run.sounds = v.sounds;
   addTrail(v.pose, v.belief);
   redraw();
