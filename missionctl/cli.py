@@ -268,11 +268,11 @@ def sim_cmd(scenario: str, seed: int | None, log_path: Path | None, plot: Path |
                    f"({summary['ticks']} ticks), pose error {summary['pose_error']} m")
         for tr in summary["transitions"]:
             click.echo(f"  {tr['t']:7.1f} s  {tr['from']} -> {tr['to']}  ({tr['cause']})")
+        for f in summary["faults"]:
+            click.echo(f"  {f['t']:7.1f} s  fault ({f['kind']}): {f['detail']}")
     if console is not None:
         sys.stdout.flush()
         console.wait()
-        for f in summary["faults"]:
-            click.echo(f"  {f['t']:7.1f} s  fault ({f['kind']}): {f['detail']}")
 
 
 @main.command("run")
