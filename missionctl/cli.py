@@ -257,6 +257,8 @@ def _console(where: str | None, hold: bool, mission: Any, floor_map: Any, pace: 
 @click.option("--log", "log_path", type=click.Path(dir_okay=False, path_type=Path), help="JSONL event log.")
 @click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), help="Motivations over time (Fig. 7).")
 @click.option("--trajectory", type=click.Path(dir_okay=False, path_type=Path), help="Map and paths (Fig. 3).")
+@click.option("--without", "without", multiple=True, metavar="NAME",
+              help="Leave out a process, reaction, trigger's effects or exception (repeatable): a what-if run.")
 @click.option("--json", "as_json", is_flag=True, help="Print the run's summary as JSON.")
 @click.option("--quiet", is_flag=True, help="No live view.")
 @click.option("--realtime", is_flag=True, help="Run at wall-clock speed (as --speed 1).")
@@ -265,16 +267,18 @@ def _console(where: str | None, hold: bool, mission: Any, floor_map: Any, pace: 
 @_console_options
 @_reports_errors
 def sim_cmd(scenario: str, seed: int | None, log_path: Path | None, plot: Path | None, trajectory: Path | None,
-            as_json: bool, quiet: bool, realtime: bool, speed: float | None, console_at: str | None,
-            hold: bool) -> None:
+            without: tuple[str, ...], as_json: bool, quiet: bool, realtime: bool, speed: float | None,
+            console_at: str | None, hold: bool) -> None:
     """Run a scenario's mission in the built-in simulator."""
     import contextlib
     import json
 
+    from missionctl.compiler.without import without as leave_out
     from missionctl.executive.runner import prepare, simulate
-    from missionctl.report.plots import Recorder, thresholds
+    from missionctl.report.plots import Recorder
 
     prepared = prepare(scenario)
+    leave_out(prepared.mission, without)  # unknown names are an error before the run
     listeners: list[Any] = []
     recorder = Recorder()
     if plot or trajectory:
@@ -297,7 +301,7 @@ def sim_cmd(scenario: str, seed: int | None, log_path: Path | None, plot: Path |
     if not quiet and not as_json and sys.stderr.isatty():
         from missionctl.report.live import LiveView
 
-        live = LiveView(f"missionctl sim: {prepared.scenario.name}", thresholds(prepared.mission))
+        live = LiveView(f"missionctl sim: {prepared.scenario.name}", prepared.mission.thresholds())
         listeners.append(live)
     on_tick = None  # after every tick: the console shows the world and keeps to the pace, or the pace alone
     if console is not None:
@@ -307,20 +311,11 @@ def sim_cmd(scenario: str, seed: int | None, log_path: Path | None, plot: Path |
     try:
         with console or contextlib.nullcontext(), live or contextlib.nullcontext():
             summary = simulate(prepared, seed, listeners, operator=console.input if console else None,
-                               on_tick=on_tick)
+                               on_tick=on_tick, without=without)
     finally:
         if log:
             log.close()
-    if plot:
-        from missionctl.report.plots import plot_motivations
-
-        plot_motivations(recorder, prepared.mission, plot,
-                         title=f"{prepared.scenario.name} (seed {summary['seed']}): motivational variables")
-    if trajectory:
-        from missionctl.report.plots import plot_trajectory
-
-        plot_trajectory(recorder, prepared.floor_map, trajectory,
-                        title=f"{prepared.scenario.name} (seed {summary['seed']}): trajectory")
+    _draw(recorder, plot, trajectory, prepared.floor_map)
     if as_json:
         click.echo(json.dumps(summary, indent=2))
     else:
@@ -333,6 +328,86 @@ def sim_cmd(scenario: str, seed: int | None, log_path: Path | None, plot: Path |
     if console is not None:
         sys.stdout.flush()
         console.wait()
+
+
+def _draw(recorder: Any, fig7: Path | None, trajectory: Path | None, floor_map: Any) -> None:
+    """The paper's Fig. 7 and Fig. 3 of a recorded run, where asked."""
+    if fig7:
+        from missionctl.report.plots import plot_motivations
+
+        plot_motivations(recorder, fig7)
+    if trajectory:
+        from missionctl.report.plots import plot_trajectory
+
+        plot_trajectory(recorder, floor_map, trajectory)
+
+
+@main.command("plot")
+@click.argument("log_path", metavar="LOG.jsonl", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--fig7", type=click.Path(dir_okay=False, path_type=Path), help="Motivations over time (Fig. 7).")
+@click.option("--trajectory", type=click.Path(dir_okay=False, path_type=Path), help="Map and paths (Fig. 3).")
+@_map_option
+@_reports_errors
+def plot_cmd(log_path: Path, fig7: Path | None, trajectory: Path | None, map_path: Path | None) -> None:
+    """Draw the figures of a run from its log, simulated or on the robot.
+
+    The map of --trajectory is the one the log names (a shipped map), unless --map gives it.
+    """
+    from missionctl.report.log import read_log
+    from missionctl.report.plots import Recorder
+
+    if not fig7 and not trajectory:
+        raise click.UsageError("give --fig7 FILE.png, --trajectory FILE.png, or both")
+    recorder = Recorder.of(read_log(log_path))
+    floor_map = None
+    if trajectory:
+        from missionctl.deliberative.maps import load_map
+        from missionctl.resources import map_path as shipped
+
+        named = recorder.about.get("map")
+        if map_path is None and not named:
+            raise BadInput.at(f"{log_path} does not say which map the run was on: give --map MAP")
+        where = map_path or shipped(named)
+        if map_path is None and not where.exists():
+            raise BadInput.at(f"{log_path} ran on map '{named}', which is not a shipped map: give --map MAP")
+        floor_map = load_map(where)
+    _draw(recorder, fig7, trajectory, floor_map)
+
+
+@main.command("why")
+@click.argument("log_path", metavar="LOG.jsonl", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--at", "at", type=float, required=True, metavar="T", help="Seconds of mission time.")
+@click.option("--json", "as_json", is_flag=True, help="Print the explanation as JSON.")
+@_reports_errors
+def why_cmd(log_path: Path, at: float, as_json: bool) -> None:
+    """Explain the transition or exception taken at (or last before) T from the run's log.
+
+    Its condition, the values it read, and each motivation's value as the sum of
+    its writes since it was last set, by writer and statement.
+    """
+    import json
+
+    from missionctl.report.log import read_log
+    from missionctl.report.why import explain, render
+
+    e = explain(read_log(log_path), at)
+    click.echo(json.dumps(e, indent=2) if as_json else render(e))
+
+
+@main.command("diff")
+@click.argument("log_a", metavar="LOG_A", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("log_b", metavar="LOG_B", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--json", "as_json", is_flag=True, help="Print the comparison as JSON.")
+@_reports_errors
+def diff_cmd(log_a: Path, log_b: Path, as_json: bool) -> None:
+    """From when two runs differ, and their transitions side by side."""
+    import json
+
+    from missionctl.report.diff import compare, render
+    from missionctl.report.log import read_log
+
+    d = compare(read_log(log_a), read_log(log_b))
+    click.echo(json.dumps(d, indent=2) if as_json else render(d, (str(log_a), str(log_b))))
 
 
 @main.command("run")

@@ -27,6 +27,11 @@ class Span:
     def __str__(self) -> str:
         return f"{self.path}:{self.line}:{self.col}"
 
+    @property
+    def short(self) -> str:
+        """``name:line:col`` with the file's name alone: how logs say where a statement is, on any machine."""
+        return f"{Path(self.path).name}:{self.line}:{self.col}"
+
 
 @dataclass(frozen=True)
 class Diagnostic:

@@ -71,8 +71,10 @@ def test_fax_mission_attends_sounds_and_habituates(fax) -> None:
     assert attend and all(t.cause == "DetectSoundMotivated" for t in attend)
     cond = format_expr(attend[0].condition)
     assert cond == "sound_level > 3 and curiosity > 0.4"
-    assert all(("curiosity", "-=", "0.015") in [(a.target, a.op, format_expr(a.value)) for a in t.actions
-                                                 if isinstance(a, ast.Assign)] for t in attend)
+    assert all(("DetectSoundMotivated", "curiosity", "-=", "0.015")
+               in [(trigger, a.target, a.op, format_expr(a.value)) for trigger, a in t.effects] for t in attend)
+    effect = attend[0].effects[0][1]  # the effect keeps where the library wrote it
+    assert effect.span.short.startswith("standard.cdl:") and effect.span.line > 1
     assert any(t.source == "AttendSound" and t.target == "previous" for t in fax.transitions)
     assert any("anger > 0.75" in r.label and r.actions for r in fax.reactions)
 

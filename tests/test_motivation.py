@@ -6,15 +6,15 @@ from hypothesis import strategies as st
 from missionctl.compiler.fsa import Motivation, Process
 from missionctl.motivation.processes import ProcessScheduler
 from missionctl.motivation.reactions import EdgeDetector
-from missionctl.motivation.vector import MotivationalVector
+from missionctl.motivation.vector import SCALE, MotivationalVector, decimal, fixed
 
 
 def test_writes_are_clamped_to_the_range():
     m = MotivationalVector([Motivation("anger", 0.5), Motivation("mood", 0.0, -1.0, 1.0)])
-    assert m.write("anger", "+=", 0.7) == 1.0
-    assert m.write("anger", "-=", 3.0) == 0.0
-    assert m.write("mood", "=", -0.5) == -0.5
-    assert m.write("mood", "-=", 2) == -1.0
+    assert decimal(m.write("anger", "+=", fixed(0.7))) == 1.0
+    assert decimal(m.write("anger", "-=", fixed(3.0))) == 0.0
+    assert decimal(m.write("mood", "=", fixed(-0.5))) == -0.5
+    assert decimal(m.write("mood", "-=", fixed(2))) == -1.0
 
 
 @settings(max_examples=200, deadline=None)
@@ -23,10 +23,39 @@ def test_writes_are_clamped_to_the_range():
 def test_motivations_always_stay_in_range(effects):
     m = MotivationalVector([Motivation("curiosity", 0.5), Motivation("x", 2.0, 1.0, 3.0)])
     for op, value in effects:
-        m.write("curiosity", op, value)
-        m.write("x", op, value)
-        assert 0.0 <= m["curiosity"] <= 1.0
-        assert 1.0 <= m["x"] <= 3.0
+        m.write("curiosity", op, fixed(value))
+        m.write("x", op, fixed(value))
+        assert 0 <= m["curiosity"] <= SCALE
+        assert SCALE <= m["x"] <= 3 * SCALE
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.integers(-10**6, 10**6), st.integers(1, 10**6), st.integers(1, 60))
+def test_sums_of_decimal_effects_are_exact_and_print_as_decimals(start, step, n):
+    """n x (+step) from start, both decimals of up to 6 places, is start + n * step exactly."""
+    a, b = start / 10**6, step / 10**6
+    m = MotivationalVector([Motivation("x", 0.0, -100.0, 100.0)])
+    m.write("x", "=", fixed(a))
+    for _ in range(n):
+        m.write("x", "+=", fixed(b))
+    assert m["x"] == (start + n * step) * 1000
+    assert repr(decimal(m["x"])) == repr((start + n * step) / 10**6)  # the shortest repr is the decimal
+
+
+def test_a_threshold_met_exactly_is_not_passed():
+    """19 x 0.04 from 0 is 0.7600000000000001 in floats; in the vector it is 0.76, which `> 0.76` is not."""
+    from missionctl.compiler import compile_source
+    from missionctl.executive.expressions import compile_expr
+
+    fsa = compile_source("motivation h = 0;\nmission M { start state A; terminal state B;\n"
+                         "A -> B when h > 0.76; B -> A when h >= 0.76; }")
+    m = MotivationalVector(fsa.motivations)
+    for _ in range(19):
+        m.write("h", "+=", fixed(0.04))
+    assert sum([0.04] * 19) > 0.76  # what floating point would have done
+    above, at_least = (compile_expr(t.condition, frozenset(m)) for t in fsa.transitions)
+    assert not above(None, m, None)
+    assert at_least(None, m, None)
 
 
 def _schedule(during=()):

@@ -3,7 +3,7 @@
 This is the contract between the compiler and the executive. Everything a
 user wrote by name has been resolved: trigger calls are inlined into the
 conditions that use them (their effects collected on the transitions they
-guard), assemblages are flattened into weighted primitive motor schemas with
+guard, each still naming its trigger and where it was written), assemblages are flattened into weighted primitive motor schemas with
 their arguments substituted, ``any`` is expanded, durations are seconds.
 Expressions are the language's own AST nodes (``missionctl.language.ast``);
 the names left in them are motivations, built-in percepts (``sound_level``,
@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from typing import Iterable, Protocol
 
 from missionctl.diagnostics import Diagnostic, Span
-from missionctl.language.ast import Action, Expr, Strategy
+from missionctl.language.ast import Action, Binary, Expr, Name, Number, Strategy, Unary
 
 
 @dataclass(frozen=True)
@@ -88,17 +88,30 @@ class State:
     span: Span | None = field(default=None, compare=False)
 
 
+#: a trigger's effects where the trigger guards a transition or exception: (trigger name, effect), file order
+Effects = tuple[tuple[str, Action], ...]
+
+
 @dataclass(frozen=True)
 class Transition:
-    """One edge, from exactly one state; per state, the FSA keeps file order."""
+    """One edge, from exactly one state; per state, the FSA keeps file order.
+
+    Taking it runs its own ``actions``, then its triggers' ``effects``.
+    """
 
     source: str
     target: str  # a state name or "previous"
     condition: Expr
-    actions: tuple[Action, ...]  # the transition's own actions, then its triggers' effects
+    actions: tuple[Action, ...]  # the transition's own actions
     cause: str  # the trigger name(s) or the condition text, for the event stream
     consumes: tuple[tuple[str, str], ...] = ()  # ("button"|"request", NAME) tested by the condition
     span: Span | None = field(default=None, compare=False)
+    effects: Effects = ()
+
+    @property
+    def all_actions(self) -> tuple[Action, ...]:
+        """What taking it runs, in order: its own actions, then its triggers' effects."""
+        return (*self.actions, *(a for _, a in self.effects))
 
 
 class _Named(Protocol):
@@ -122,7 +135,7 @@ class ExceptionRule:
     condition: Expr
     during: tuple[str, ...]  # empty: every non-terminal state
     strategies: tuple[Strategy, ...]
-    actions: tuple[Action, ...] = ()  # its triggers' effects
+    effects: Effects = ()  # its triggers' effects
     consumes: tuple[tuple[str, str], ...] = ()
     span: Span | None = field(default=None, compare=False)
 
@@ -156,3 +169,23 @@ class FSA:
     def guarded(self, rule: ExceptionRule) -> tuple[str, ...]:
         """The states ``rule`` guards."""
         return guarded(rule.during, self.states)
+
+    def thresholds(self) -> dict[str, set[float]]:
+        """The numbers each motivation is compared with in a condition (the dashed lines of Fig. 7)."""
+        found: dict[str, set[float]] = {m.name: set() for m in self.motivations}
+
+        def walk(e: Expr) -> None:
+            if isinstance(e, Binary):
+                if e.op in ("<", "<=", ">", ">="):
+                    for a, b in ((e.left, e.right), (e.right, e.left)):
+                        if isinstance(a, Name) and a.id in found and isinstance(b, Number):
+                            found[a.id].add(b.si)
+                walk(e.left)
+                walk(e.right)
+            elif isinstance(e, Unary):
+                walk(e.operand)
+
+        for c in (*(t.condition for t in self.transitions), *(x.condition for x in self.exceptions),
+                  *(r.condition for r in self.reactions), *(r.condition for s in self.states for r in s.reactions)):
+            walk(c)
+        return found

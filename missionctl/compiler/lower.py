@@ -75,13 +75,13 @@ class _Lowering:
                          tuple(on_enter), tuple(on_exit), tuple(every), tuple(reactions), span=s.span)
 
     def transition(self, source: str, t: ast.Transition) -> fsa.Transition:
-        effects: list[ast.Action] = []
+        effects: list[tuple[str, ast.Action]] = []
         condition = self.inline(t.condition, {}, effects)
-        return fsa.Transition(source, t.target, condition, (*self.actions(t.actions), *effects),
-                              format_expr(t.condition), _consumes(condition), span=t.span)
+        return fsa.Transition(source, t.target, condition, self.actions(t.actions), format_expr(t.condition),
+                              _consumes(condition), span=t.span, effects=tuple(effects))
 
     def exception(self, x: ast.ExceptionDecl) -> fsa.ExceptionRule:
-        effects: list[ast.Action] = []
+        effects: list[tuple[str, ast.Action]] = []
         condition = self.inline(x.condition, {}, effects)
         return fsa.ExceptionRule(x.name, condition, x.during, x.strategies, tuple(effects),
                                  _consumes(condition), span=x.span)
@@ -134,7 +134,7 @@ class _Lowering:
         return {p.name: self.inline(bound[p.name], subst, None) if p.name in bound
                 else self.inline(p.default, {}, None) for p in params if p.name in bound or p.default is not None}
 
-    def builtin_args(self, call: ast.Call, subst: Subst, effects: list[ast.Action] | None) -> ast.Call:
+    def builtin_args(self, call: ast.Call, subst: Subst, effects: list[tuple[str, ast.Action]] | None) -> ast.Call:
         spec = BUILTINS[call.func]
         params = list(spec.params or ())
         if spec.variadic and len(call.args) > len(params):
@@ -150,8 +150,12 @@ class _Lowering:
             return call
         return ast.Call(call.func, tuple(args), span=call.span)
 
-    def inline(self, e: ast.Expr, subst: Subst, effects: list[ast.Action] | None) -> ast.Expr:
-        """``e`` with parameters substituted and trigger calls replaced by their conditions."""
+    def inline(self, e: ast.Expr, subst: Subst, effects: list[tuple[str, ast.Action]] | None) -> ast.Expr:
+        """``e`` with parameters substituted and trigger calls replaced by their conditions.
+
+        The effects of the triggers inlined go to ``effects``, each with its trigger's
+        name; they keep the span of the statement in the trigger's declaration.
+        """
         if isinstance(e, ast.Name):
             if e.id in subst:
                 return subst[e.id]
@@ -163,7 +167,7 @@ class _Lowering:
             if decl is not None:
                 inner = self.user_args(e, decl.params, subst)
                 if effects is not None:
-                    effects += self.actions(decl.effects, inner)
+                    effects += [(decl.name, act) for act in self.actions(decl.effects, inner)]
                 return self.inline(decl.condition, inner, effects)
             return self.builtin_args(e, subst, effects)
         if isinstance(e, ast.Unary):

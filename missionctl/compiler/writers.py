@@ -40,11 +40,11 @@ def to_dict(fsa: FSA, legs: Legs | None = None) -> dict[str, Any]:
                       for r in fsa.reactions],
         "states": [_state(s, legs) for s in fsa.states],
         "transitions": [{"from": t.source, "to": t.target, "when": format_expr(t.condition), "cause": t.cause,
-                         "actions": _acts(t.actions), "consumes": [list(c) for c in t.consumes],
+                         "actions": _acts(t.all_actions), "consumes": [list(c) for c in t.consumes],
                          "line": t.span.line if t.span else None} for t in fsa.transitions],
         "exceptions": [{"name": x.name, "when": format_expr(x.condition), "during": list(x.during),
                         "strategies": [{"kind": st.kind, "target": st.target} for st in x.strategies],
-                        "actions": _acts(x.actions),
+                        "actions": [format_action(a) for _, a in x.effects],
                         "consumes": [list(c) for c in x.consumes], "line": x.span.line if x.span else None}
                        for x in fsa.exceptions],
         "places": list(fsa.places),
@@ -189,7 +189,7 @@ def to_text(fsa: FSA, legs: Legs | None = None) -> str:
     for col in ("from", "to", "when", "then"):
         t.add_column(col)
     for tr in fsa.transitions:
-        t.add_row(tr.source, tr.target, tr.cause, "\n".join(_acts(tr.actions)))
+        t.add_row(tr.source, tr.target, tr.cause, "\n".join(_acts(tr.all_actions)))
     console.print(t)
     if fsa.exceptions:
         t = Table(title="exceptions (tested before the transitions)", title_justify="left")

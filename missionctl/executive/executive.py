@@ -13,19 +13,21 @@ import functools
 import math
 import random
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Callable
 
 from missionctl.compiler import fsa as F
 from missionctl.deliberative.exception_manager import ExceptionManager, Passage, Repair, Route
 from missionctl.diagnostics import BadInput, Diagnostic
 from missionctl.executive.events import EventStream
-from missionctl.executive.expressions import Evaluator, compile_expr
+from missionctl.executive.expressions import Evaluator, compile_effect, compile_expr, compile_reads
 from missionctl.executive.legs import Legs
 from missionctl.executive.monitor import ProcessMonitor
 from missionctl.language import ast
+from missionctl.language.printer import format_expr
 from missionctl.motivation.processes import ProcessScheduler
 from missionctl.motivation.reactions import EdgeDetector
-from missionctl.motivation.vector import MotivationalVector
+from missionctl.motivation.vector import MotivationalVector, decimal
 from missionctl.reactive.assemblage import Assemblage
 from missionctl.reactive.schemas import Obstacle
 from missionctl.robots.base import OperatorEvent, Percepts, Robot
@@ -177,8 +179,8 @@ class _StateRun:
     state: F.State
     assemblage: Assemblage
     goal: Evaluator | None
-    exceptions: list[tuple[F.ExceptionRule, Evaluator, Callable[[], None]]]
-    transitions: list[tuple[F.Transition, Evaluator, Callable[[], None]]]
+    exceptions: list[tuple[F.ExceptionRule, Evaluator, Callable[[], None], Callable[[], dict[str, Any]]]]
+    transitions: list[tuple[F.Transition, Evaluator, Callable[[], None], Callable[[], dict[str, Any]]]]
     reactions: list[tuple[F.Reaction, Evaluator, Callable[[], None]]]
     every: list[tuple[float, Callable[[], None]]]
     on_enter: Callable[[], None]
@@ -199,8 +201,10 @@ class Executive:
 
     def __init__(self, mission: F.FSA, robot: Robot, stream: EventStream, *, planner: Any | None = None,
                  places: dict[str, Point] | None = None, seed: int = 0, base_speed: float = BASE_SPEED,
-                 max_speed: float = MAX_SPEED) -> None:
+                 max_speed: float = MAX_SPEED, about: dict[str, Any] | None = None) -> None:
+        """``about`` is what the caller says of the run (scenario, seed, ...), for the ``start`` event."""
         self.fsa = mission
+        self.about = dict(about or {})
         self.robot = robot
         self.stream = stream
         self.base_speed, self.max_speed = base_speed, min(max_speed, MAX_SPEED)
@@ -211,8 +215,9 @@ class Executive:
         self._names = frozenset(self.M)
         self._edges = EdgeDetector()
         self._rng = random.Random(seed)
-        self._processes = ProcessScheduler(mission.processes, lambda p: self._actions(p.effects))
-        self._reactions = [(r, self._expr(r.condition), self._actions(r.actions)) for r in mission.reactions]
+        self._processes = ProcessScheduler(mission.processes, lambda p: self._actions(p.effects, f"process {p.name}"))
+        self._reactions = [(r, self._expr(r.condition), self._actions(r.actions, f"reaction {r.label}"))
+                           for r in mission.reactions]
         self._runs = {s.name: self._compile_state(s) for s in mission.states}
         self.current: _StateRun = self._runs[mission.start.name]
         self.legs: Legs | None = None
@@ -230,12 +235,32 @@ class Executive:
     def _expr(self, e: ast.Expr) -> Evaluator:
         return compile_expr(e, self._names)
 
-    def _actions(self, actions: tuple[ast.Action, ...]) -> Callable[[], None]:
+    def _actions(self, actions: tuple[ast.Action, ...], by: str) -> Callable[[], None]:
+        """One closure running ``actions`` in order; ``by`` names their writer in ``write`` events."""
+        return self._steps([(a, by) for a in actions])
+
+    def _effects(self, effects: F.Effects, by: str = "") -> Callable[[], None]:
+        """The triggers' effects of a transition (``by`` empty) or of an exception (``by`` names it)."""
+        return self._steps([(a, f"trigger {trigger}{by}") for trigger, a in effects])
+
+    def _write(self, a: ast.Assign, by: str) -> Callable[[], None]:
+        """A motivation effect that reports itself: a ``write`` event with before, after, writer and statement."""
+        f = compile_effect(a.value, self._names)
+        C, M, emit, name, op = self.C, self.M, self.stream.emit, a.target, a.op
+        source = a.span.short if a.span else None
+
+        def write() -> None:
+            before = M[name]
+            after = M.write(name, op, f(C, M, C.percepts))
+            emit(C.t, "write", name=name, op=op, before=decimal(before), after=decimal(after), by=by, source=source)
+
+        return write
+
+    def _steps(self, actions: list[tuple[ast.Action, str]]) -> Callable[[], None]:
         steps: list[Callable[[], None]] = []
-        for a in actions:
+        for a, by in actions:
             if isinstance(a, ast.Assign):
-                f = self._expr(a.value)
-                steps.append(lambda a=a, f=f: self.M.write(a.target, a.op, f(self.C, self.M, self.C.percepts)))
+                steps.append(self._write(a, by))
             elif isinstance(a, ast.Say):
                 f = self._expr(a.text)
                 steps.append(lambda f=f: self._say(str(f(self.C, self.M, self.C.percepts))))
@@ -250,25 +275,52 @@ class Executive:
 
     def _compile_state(self, s: F.State) -> _StateRun:
         applies = [e for e in self.fsa.exceptions if s.name in self.fsa.guarded(e)]
+        name = s.name
         return _StateRun(
             state=s,
             assemblage=Assemblage(s.behavior, self._expr, self._rng),
             goal=self._expr(s.behavior.planned_goal) if s.behavior.planned_goal is not None else None,
-            exceptions=[(e, self._expr(e.condition), self._actions(e.actions)) for e in applies],
-            transitions=[(t, self._expr(t.condition), self._actions(t.actions))
-                         for t in self.fsa.transitions_from(s.name)],
-            reactions=[(r, self._expr(r.condition), self._actions(r.actions)) for r in s.reactions],
-            every=[(period, self._actions(acts)) for period, acts in s.every],
-            on_enter=self._actions(s.on_enter),
-            on_exit=self._actions(s.on_exit),
+            exceptions=[(e, self._expr(e.condition), self._effects(e.effects, f" in exception {e.name}"),
+                         self._reads(e.condition)) for e in applies],
+            transitions=[(t, self._expr(t.condition), self._transition_actions(t), self._reads(t.condition))
+                         for t in self.fsa.transitions_from(name)],
+            reactions=[(r, self._expr(r.condition), self._actions(r.actions, f"reaction {r.label}"))
+                       for r in s.reactions],
+            every=[(period, self._actions(acts, f"every {period:g} s in {name}")) for period, acts in s.every],
+            on_enter=self._actions(s.on_enter, f"enter {name}"),
+            on_exit=self._actions(s.on_exit, f"exit {name}"),
         )
+
+    def _transition_actions(self, t: F.Transition) -> Callable[[], None]:
+        own, effects = self._actions(t.actions, f"transition {t.source} -> {t.target}"), self._effects(t.effects)
+
+        def run() -> None:
+            own()
+            effects()
+
+        return run
+
+    def _reads(self, condition: ast.Expr) -> Callable[[], dict[str, Any]]:
+        """The values a condition reads now (for the ``trigger`` and ``exception`` events), compiled when first asked."""
+        compiled: list[Callable[[Any, Any, Any], dict[str, Any]]] = []
+
+        def reads() -> dict[str, Any]:
+            if not compiled:
+                compiled.append(compile_reads(condition, self._names))
+            return compiled[0](self.C, self.M, self.C.percepts)
+
+        return reads
 
     # ------------------------------------------------------------------ run
     def run(self, duration: float | None = None) -> RunResult:
         """Tick until a terminal state is entered or ``duration`` of mission time has passed."""
         p = self.robot.sense()
         self._update(p)
-        self.stream.emit(p.t, "start", mission=self.fsa.name, state=self.current.state.name)
+        floor_map = getattr(self.deliberative.planner, "floor_map", None)
+        self.stream.emit(p.t, "start", mission=self.fsa.name, state=self.current.state.name, **self.about,
+                         source=Path(self.fsa.source).name, map=getattr(floor_map, "name", None),
+                         motivations=self.M.decimals(),
+                         thresholds={k: sorted(v) for k, v in self.fsa.thresholds().items()})
         self._enter(self.current, p)
         while True:
             self.tick(p)
@@ -282,7 +334,7 @@ class Executive:
         outcome = self.outcome or ("timeout" if not self.done else self.current.state.name)
         error = math.dist(p.pose[:2], p.true_pose[:2]) if p.true_pose else None
         self.stream.emit(p.t, "end", outcome=outcome, sim_time=round(p.t, 3), ticks=self.ticks,
-                         state=self.current.state.name, motivations=self._rounded(),
+                         state=self.current.state.name, motivations=self.M.decimals(),
                          pose_error=None if error is None else round(error, 4))
         return RunResult(outcome, p.t, self.ticks)
 
@@ -330,21 +382,23 @@ class Executive:
         C, M = self.C, self.M
         name = self.current.state.name
         fired = None
-        for rule, cond, effects in self.current.exceptions:
+        for rule, cond, effects, reads in self.current.exceptions:
             if not self.deliberative.due(rule, bool(cond(C, M, p))) or fired is not None:
                 continue
             upcoming = self.deliberative.upcoming(rule)
             if upcoming.kind == "state" and upcoming.target == name:
                 continue  # an exception does not send the robot to the state it is in
-            fired = rule, effects
+            fired = rule, effects, reads()
         if fired is None:
             return False
-        rule, effects = fired
+        rule, effects, values = fired
         run = self.current
         goal = tuple(run.goal(C, M, p)) if run.goal is not None else None
         repair = self.deliberative.fire(rule, (C.x, C.y), self.legs, goal, run.assemblage.avoidance(C, M, p))
         self.stream.emit(p.t, "exception", name=rule.name, state=name, target=repair.target, step=repair.step,
-                         blocked=[self._passage(b) for b in repair.blocked], failed=list(repair.failed))
+                         blocked=[self._passage(b) for b in repair.blocked], failed=list(repair.failed),
+                         condition=format_expr(rule.condition), values=values,
+                         source=rule.span.short if rule.span else None)
         for kind, sym in rule.consumes:
             C.consume(kind, sym)
         effects()
@@ -380,14 +434,16 @@ class Executive:
 
     def _take_transition(self, p: Percepts) -> None:
         C, M = self.C, self.M
-        for tr, cond, actions in self.current.transitions:
+        for tr, cond, actions, reads in self.current.transitions:
             if not cond(C, M, p):
                 continue
             if tr.target == "previous" and self._previous is None:
                 continue
+            values = reads()
             for kind, sym in tr.consumes:
                 C.consume(kind, sym)
-            self.stream.emit(p.t, "trigger", name=tr.cause, state=tr.source)
+            self.stream.emit(p.t, "trigger", name=tr.cause, state=tr.source, condition=format_expr(tr.condition),
+                             values=values, source=tr.span.short if tr.span else None)
             if tr.target == "previous":
                 back = self._previous
                 self._leave(p, back.state, tr.cause)
@@ -494,10 +550,7 @@ class Executive:
         self._next_sample = (math.floor(p.t / SAMPLE_PERIOD + 1e-9) + 1) * SAMPLE_PERIOD
         truth = p.true_pose or p.pose
         self.stream.emit(p.t, "sample", state=self.current.state.name, pose=_pose(truth), belief=_pose(p.pose),
-                         motivations=self._rounded())
-
-    def _rounded(self) -> dict[str, float]:
-        return {k: round(v, 4) for k, v in self.M.items()}
+                         motivations=self.M.decimals())
 
 
 def _pose(pose: tuple[float, float, float]) -> list[float]:

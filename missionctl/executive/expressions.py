@@ -4,6 +4,12 @@ The executive evaluates every condition of the current state each tick, so
 expressions are translated once into Python source and compiled to lambdas of
 ``(C, M, P)``: the executive's context (percept queries, places, the current
 waypoint), the motivational vector, and this tick's Percepts.
+
+Motivations are integers in units of 1e-9 (``motivation.vector``). Where an
+expression is made only of motivations and constants, by ``+``, ``-``,
+negation and integer multiples (``homesickness > 0.76``, ``anger > frustration``,
+``curiosity += 0.045``), it is compiled in those integers, so it is exact; any
+other expression reads a motivation as its decimal, a float.
 """
 
 from __future__ import annotations
@@ -11,7 +17,9 @@ from __future__ import annotations
 import math
 from typing import Any, Callable
 
+from missionctl.compiler.analysis import const_value
 from missionctl.language import ast
+from missionctl.motivation.vector import SCALE, fixed
 
 Evaluator = Callable[[Any, dict[str, float], Any], Any]
 
@@ -45,7 +53,7 @@ def source(e: ast.Expr, motivations: frozenset[str]) -> str:
         case ast.Name(id="pi"):
             return repr(math.pi)
         case ast.Name(id=n) if n in motivations:
-            return f"M[{n!r}]"
+            return f"(M[{n!r}] / {float(SCALE)!r})"
         case ast.Name(id=n) if n in _PERCEPT_ATTRS:
             return f"P.{n}"
         case ast.Name(id=n) if n in _CONTEXT_ATTRS:
@@ -58,6 +66,11 @@ def source(e: ast.Expr, motivations: frozenset[str]) -> str:
             return f"(not {source(o, motivations)})"
         case ast.Unary(op=op, operand=o):
             return f"({op}{source(o, motivations)})"
+        case ast.Binary(op=op, left=l, right=r) if op in _COMPARE and _reads(e, motivations):
+            left, right = exact(l, motivations), exact(r, motivations)
+            if left is not None and right is not None:
+                return f"({left} {op} {right})"
+            return f"({source(l, motivations)} {op} {source(r, motivations)})"
         case ast.Binary(op=op, left=l, right=r):
             return f"({source(l, motivations)} {_OPS[op]} {source(r, motivations)})"
         case ast.Call(func=f, args=args) if f in _MATH:
@@ -71,7 +84,98 @@ def source(e: ast.Expr, motivations: frozenset[str]) -> str:
     raise TypeError(f"cannot evaluate {e!r}")
 
 
+def exact(e: ast.Expr, motivations: frozenset[str]) -> str | None:
+    """Python source for ``e`` in units of 1e-9, when it can be computed exactly there; else None."""
+    match e:
+        case ast.Name(id=n) if n in motivations:
+            return f"M[{n!r}]"
+        case ast.Unary(op="-", operand=o):
+            inner = exact(o, motivations)
+            return None if inner is None else f"(-{inner})"
+        case ast.Binary(op="+" | "-" as op, left=l, right=r):
+            left, right = exact(l, motivations), exact(r, motivations)
+            return None if left is None or right is None else f"({left} {op} {right})"
+        case ast.Binary(op="*", left=l, right=r):
+            for factor, other in ((l, r), (r, l)):
+                k = const_value(factor)
+                inner = exact(other, motivations)
+                if _integral(k) and inner is not None:
+                    return f"({int(k)} * {inner})"
+            return _constant(e)
+    return _constant(e)
+
+
+def _constant(e: ast.Expr) -> str | None:
+    v = const_value(e)
+    return None if v is None or isinstance(v, bool) else repr(fixed(v))
+
+
+def _integral(k: object) -> bool:
+    return isinstance(k, (int, float)) and not isinstance(k, bool) and float(k).is_integer()
+
+
+def _reads(e: ast.Expr, motivations: frozenset[str]) -> bool:
+    """Whether ``e`` reads a motivation."""
+    match e:
+        case ast.Name(id=n):
+            return n in motivations
+        case ast.Unary(operand=o):
+            return _reads(o, motivations)
+        case ast.Binary(left=l, right=r):
+            return _reads(l, motivations) or _reads(r, motivations)
+        case ast.Call(args=args):
+            return any(_reads(a, motivations) for a in args)
+    return False
+
+
+_COMPARE = ("<", "<=", ">", ">=", "==", "!=")
+_GLOBALS = {"_m": math, "_clamp": _clamp, "_fixed": fixed, "__builtins__": {"abs": abs, "min": min, "max": max}}
+
+
 def compile_expr(e: ast.Expr, motivations: frozenset[str]) -> Evaluator:
     """A closure ``f(C, M, P)`` computing ``e``."""
-    code = f"lambda C, M, P: {source(e, motivations)}"
-    return eval(code, {"_m": math, "_clamp": _clamp, "__builtins__": {"abs": abs, "min": min, "max": max}})
+    return eval(f"lambda C, M, P: {source(e, motivations)}", dict(_GLOBALS))
+
+
+def compile_effect(value: ast.Expr, motivations: frozenset[str]) -> Evaluator:
+    """A closure ``f(C, M, P)`` computing the operand of a motivation effect, in units of 1e-9."""
+    code = exact(value, motivations) or f"_fixed({source(value, motivations)})"
+    return eval(f"lambda C, M, P: {code}", dict(_GLOBALS))
+
+
+def compile_reads(e: ast.Expr, motivations: frozenset[str]) -> Callable[[Any, Any, Any], dict[str, Any]]:
+    """A closure ``f(C, M, P)`` giving what condition ``e`` reads: its motivations, percepts and percept calls.
+
+    Keys are as the condition prints (``homesickness``, ``at_goal(fax_room, 0.5 m)``);
+    motivations are their exact decimals, other numbers are rounded to 1e-4.
+    """
+    from missionctl.language.printer import format_expr
+
+    leaves: dict[str, ast.Expr] = {}
+
+    def walk(x: ast.Expr) -> None:
+        match x:
+            case ast.Name(id=n) if n in motivations or n in _PERCEPT_ATTRS or n in ("t", "clock", "time_in_state"):
+                leaves.setdefault(n, x)
+            case ast.Call(func=f, args=args) if f in _MATH:
+                for a in args:
+                    walk(a)
+            case ast.Call():
+                leaves.setdefault(format_expr(x), x)
+            case ast.Unary(operand=o):
+                walk(o)
+            case ast.Binary(left=l, right=r):
+                walk(l)
+                walk(r)
+
+    walk(e)
+    keys = tuple(leaves)
+    exact_keys = frozenset(k for k in keys if k in motivations)
+    values = eval(f"lambda C, M, P: ({''.join(source(x, motivations) + ', ' for x in leaves.values())})",
+                  dict(_GLOBALS))
+
+    def reads(C: Any, M: Any, P: Any) -> dict[str, Any]:
+        return {k: v if k in exact_keys or not isinstance(v, float) else round(v, 4)
+                for k, v in zip(keys, values(C, M, P))}
+
+    return reads

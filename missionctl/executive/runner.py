@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any, Iterable, Sequence
 
 from missionctl.executive.events import EventStream, Listener
 from missionctl.report.summary import Summary
@@ -49,23 +49,30 @@ def places_of(floor_map: Any) -> dict[str, tuple[float, float]]:
 
 
 def simulate(prepared: Prepared, seed: int | None = None, listeners: Iterable[Listener] = (), *,
-             operator: Any = None, on_tick: Any = None) -> dict[str, Any]:
+             operator: Any = None, on_tick: Any = None, without: Sequence[str] = ()) -> dict[str, Any]:
     """Run the scenario's mission in the simulator; return the ``sim --json`` summary.
 
     ``operator`` (an OperatorInput: the console) adds operator events to the
     scenario's; ``on_tick(world)`` runs after every tick (a pace, the console).
+    ``without`` names processes, reactions, trigger effects or exceptions to leave
+    out of the mission (``compiler.without``): a what-if run, said so in the log's ``start``.
     """
+    from missionctl.compiler.without import without as leave_out
     from missionctl.executive.executive import Executive
     from missionctl.scenarios import build_robot
 
     sc = prepared.scenario
     seed = sc.seed if seed is None else seed
+    mission = leave_out(prepared.mission, without) if without else prepared.mission
     summary = Summary(sc.name, seed)
     stream = EventStream([*listeners, summary])
     robot = build_robot(sc, seed=seed, floor_map=prepared.floor_map, operator=operator, on_tick=on_tick)
+    about: dict[str, Any] = {"scenario": sc.name, "seed": seed}
+    if without:
+        about["without"] = list(without)
     try:
-        executive = Executive(prepared.mission, robot, stream, planner=prepared.planner,
-                              places=places_of(prepared.floor_map), seed=seed)
+        executive = Executive(mission, robot, stream, planner=prepared.planner,
+                              places=places_of(prepared.floor_map), seed=seed, about=about)
         executive.run(sc.duration)
     finally:
         robot.close()

@@ -1,16 +1,19 @@
-"""The JSONL log: one JSON object a line, written as the run goes.
+"""The JSONL log: one JSON object a line, written as the run goes, and read back by the tools.
 
 Lines are written whole and flushed as they are made, so a run killed half-way
 leaves a valid prefix; with the same scenario and seed the file is the same
 byte for byte (floats are rounded where they are made, keys keep their order).
+``why``, ``diff`` and ``plot`` read logs back with ``read_log``, so a simulated
+run and a run on the robot are explained and drawn the same way.
 """
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import IO
+from typing import IO, Any
 
+from missionctl.diagnostics import BadInput, Diagnostic, Span
 from missionctl.executive.events import Event
 
 
@@ -25,3 +28,34 @@ class JsonlLog:
 
     def close(self) -> None:
         self._file.close()
+
+
+def read_log(path: Path | str) -> list[dict[str, Any]]:
+    """The records of a log, in order; BadInput at ``file:line:col`` for a line that is not an event.
+
+    A last line cut short (a run killed while writing it) is dropped, as the
+    valid prefix the writer promises.
+    """
+    p = Path(path)
+    try:
+        lines = p.read_text(encoding="utf-8").splitlines()
+    except OSError as e:
+        raise BadInput.at(f"cannot read log {path}: {e.strerror}") from None
+    records: list[dict[str, Any]] = []
+    for i, line in enumerate(lines, 1):
+        if not line.strip():
+            continue
+        try:
+            r = json.loads(line)
+        except json.JSONDecodeError as e:
+            if i == len(lines):
+                break
+            raise BadInput(Diagnostic(f"not a log line: {e.msg}", Span(str(path), i, e.colno), source_line=line)) \
+                from None
+        if not isinstance(r, dict) or not isinstance(r.get("t"), (int, float)) or not isinstance(r.get("type"), str):
+            raise BadInput(Diagnostic('not a log line: expected an object with "t" and "type"', Span(str(path), i, 1),
+                                      source_line=line))
+        records.append(r)
+    if not records:
+        raise BadInput.at(f"{path}: the log is empty")
+    return records

@@ -1,26 +1,31 @@
 """Plots of a run: motivations over time (the paper's Fig. 7) and the trajectory (Fig. 3).
 
-A ``Recorder`` listens to the event stream; the drawing happens after the run,
-with matplotlib's non-interactive backend, imported only here.
+A ``Recorder`` keeps what the plots need from a run's records: as the run goes
+(a listener on the event stream) or afterwards, from its log (``missionctl plot``),
+and both ways draw the same figure, since a listener takes each event as the
+log line it becomes. The ``start`` record says the mission's motivations and
+the thresholds its conditions compare them with; samples, transitions and
+plans give the curves, the state bands and the planned paths. The drawing
+happens after the run, with matplotlib's non-interactive backend, imported
+only here.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterable
 
-from missionctl.compiler import fsa as F
 from missionctl.executive.events import Event
-from missionctl.language import ast
 
 _COLORS = ["tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple", "tab:brown", "tab:pink", "tab:olive"]
 
 
 @dataclass
 class Recorder:
-    """Keeps what the plots need: samples, state changes, plans."""
+    """Keeps what the plots need: the run's header, samples, state changes, plans."""
 
+    about: dict[str, Any] = field(default_factory=dict)  # the start record
     samples: list[dict[str, Any]] = field(default_factory=list)
     states: list[tuple[float, str]] = field(default_factory=list)
     plans: list[list[list[float]]] = field(default_factory=list)
@@ -28,42 +33,48 @@ class Recorder:
     end: float = 0.0
 
     def __call__(self, e: Event) -> None:
-        if e.type == "sample":
-            self.samples.append({"t": e.t, **e.data})
-        elif e.type == "start":
-            self.states.append((e.t, e.data["state"]))
-        elif e.type == "transition":
-            self.states.append((e.t, e.data["to"]))
-        elif e.type == "plan":
-            self.plans.append([e.data["start"], *e.data["waypoints"]])
-        elif e.type == "say":
-            self.said.append((e.t, e.data["text"]))
-        elif e.type == "end":
-            self.end = e.t
+        self.take(e.record())
 
+    def take(self, r: dict[str, Any]) -> None:
+        """One record, as the log has it."""
+        kind, t = r["type"], r["t"]
+        if kind == "sample":
+            self.samples.append(r)
+        elif kind == "start":
+            self.about = r
+            self.states.append((t, r["state"]))
+        elif kind == "transition":
+            self.states.append((t, r["to"]))
+        elif kind == "plan":
+            self.plans.append([r["start"], *r["waypoints"]])
+        elif kind == "say":
+            self.said.append((t, r["text"]))
+        elif kind == "end":
+            self.end = t
 
-def thresholds(mission: F.FSA) -> dict[str, set[float]]:
-    """The numbers each motivation is compared with anywhere in the mission."""
-    names = {m.name for m in mission.motivations}
-    found: dict[str, set[float]] = {n: set() for n in names}
+    @classmethod
+    def of(cls, records: Iterable[dict[str, Any]]) -> "Recorder":
+        rec = cls()
+        for r in records:
+            rec.take(r)
+        return rec
 
-    def walk(e: Any) -> None:
-        if isinstance(e, ast.Binary):
-            if e.op in ("<", "<=", ">", ">="):
-                for a, b in ((e.left, e.right), (e.right, e.left)):
-                    if isinstance(a, ast.Name) and a.id in names and isinstance(b, ast.Number):
-                        found[a.id].add(b.si)
-            walk(e.left)
-            walk(e.right)
-        elif isinstance(e, ast.Unary):
-            walk(e.operand)
+    @property
+    def motivations(self) -> list[str]:
+        """The motivations in declaration order: the start record's, else a log's first sample's."""
+        names = self.about.get("motivations") or (self.samples[0]["motivations"] if self.samples else {})
+        return list(names)
 
-    conditions = [t.condition for t in mission.transitions] + [x.condition for x in mission.exceptions]
-    conditions += [r.condition for r in mission.reactions]
-    conditions += [r.condition for s in mission.states for r in s.reactions]
-    for c in conditions:
-        walk(c)
-    return found
+    @property
+    def thresholds(self) -> dict[str, list[float]]:
+        return self.about.get("thresholds") or {}
+
+    def title(self, what: str) -> str:
+        """``no_helpers (seed 1): motivational variables``, from what the log says about the run."""
+        a = self.about
+        if a.get("scenario"):
+            return f"{a['scenario']} (seed {a.get('seed')}): {what}"
+        return f"{a.get('mission', 'run')}: {what}"
 
 
 def _pyplot():
@@ -75,13 +86,13 @@ def _pyplot():
     return plt
 
 
-def plot_motivations(rec: Recorder, mission: F.FSA, path: Path | str, title: str = "") -> None:
+def plot_motivations(rec: Recorder, path: Path | str) -> None:
     """The paper's Fig. 7: each motivation over time, its thresholds dashed, the states as bands."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(10, 5.2), dpi=110)
-    names = [m.name for m in mission.motivations]
+    names = rec.motivations
     ts = [s["t"] for s in rec.samples]
-    limits = thresholds(mission)
+    limits = rec.thresholds
     for i, name in enumerate(names):
         color = _COLORS[i % len(_COLORS)]
         ax.plot(ts, [s["motivations"][name] for s in rec.samples], color=color, lw=1.8, label=name)
@@ -92,7 +103,7 @@ def plot_motivations(rec: Recorder, mission: F.FSA, path: Path | str, title: str
     ax.set_ylim(-0.02, 1.12)
     ax.set_xlabel("mission time (s)")
     ax.set_ylabel("activation")
-    ax.set_title(title or f"{mission.name}: motivational variables over time")
+    ax.set_title(rec.title("motivational variables"))
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=len(names), fontsize=8, frameon=False)
     fig.tight_layout()
     fig.savefig(path)
@@ -111,7 +122,7 @@ def _state_bands(ax: Any, rec: Recorder) -> None:
                     bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.7, "pad": 1})
 
 
-def plot_trajectory(rec: Recorder, floor_map: Any, path: Path | str, title: str = "") -> None:
+def plot_trajectory(rec: Recorder, floor_map: Any, path: Path | str) -> None:
     """The paper's Fig. 3: walls and furniture, planned paths, true and believed trajectories."""
     plt = _pyplot()
     from shapely.geometry import MultiPolygon, Polygon
@@ -145,7 +156,7 @@ def plot_trajectory(rec: Recorder, floor_map: Any, path: Path | str, title: str 
     ax.set_aspect("equal")
     ax.set_xlim(minx - 0.5, maxx + 0.5)
     ax.set_ylim(miny - 0.5, maxy + 0.5)
-    ax.set_title(title or "trajectory")
+    ax.set_title(rec.title("trajectory"))
     ax.legend(loc="upper right", fontsize=7)
     fig.tight_layout()
     fig.savefig(path)
