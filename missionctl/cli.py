@@ -102,7 +102,7 @@ def compile_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...], fm
     """Compile MISSION to its FSA (text, json, dot or mermaid)."""
     from missionctl.compiler.writers import write
 
-    fsa, preview = _compiled(mission, map_path, libs)
+    fsa, preview, _ = _compiled(mission, map_path, libs)
     text = write(fsa, fmt, preview.legs if preview is not None else None)
     if output is None:
         click.echo(text, nl=False)
@@ -113,8 +113,9 @@ def compile_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...], fm
             raise BadInput.at(f"cannot write {output}: {e.strerror}") from None
 
 
-def _compiled(mission: Path, map_path: Path | None, libs: tuple[Path, ...]) -> tuple[Any, Any]:
-    """The FSA and, with a map, its plan preview (the same planning for compile and check); warnings echoed."""
+def _compiled(mission: Path, map_path: Path | None, libs: tuple[Path, ...]) -> tuple[Any, Any, Any]:
+    """The FSA and, with a map, its plan preview (the same planning for compile and check) and the map;
+    warnings echoed."""
     from missionctl.compiler import compile_file, plan_preview
 
     floor_map = _load_map(map_path) if map_path is not None else None
@@ -122,18 +123,36 @@ def _compiled(mission: Path, map_path: Path | None, libs: tuple[Path, ...]) -> t
     preview = plan_preview(fsa, floor_map) if floor_map is not None else None
     for w in (*fsa.warnings, *(preview.warnings if preview is not None else ())):
         click.echo(w.render(), err=True)
-    return fsa, preview
+    return fsa, preview, floor_map
 
 
 @main.command("check")
 @click.argument("mission", type=click.Path(dir_okay=False, path_type=Path))
 @_map_option
 @_lib_option
+@click.option("--timeline", is_flag=True,
+              help="Also say when each motivated condition can become true in its state (docs/timeline.md).")
+@click.option("--json", "as_json", is_flag=True, help="With --timeline: print the timeline as JSON.")
 @_reports_errors
-def check_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...]) -> None:
-    """Report the errors and warnings of MISSION, nothing else."""
-    fsa, preview = _compiled(mission, map_path, libs)
+def check_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...], timeline: bool, as_json: bool) -> None:
+    """Report the errors and warnings of MISSION, nothing else (with --timeline, its motivational timeline)."""
+    fsa, preview, floor_map = _compiled(mission, map_path, libs)
     n = len(fsa.warnings) + (len(preview.warnings) if preview is not None else 0)
+    if timeline:
+        import json
+
+        from missionctl.compiler.timeline import render, timeline as analyse
+
+        heading = None  # runs and scenarios start at `home` unless told otherwise
+        if floor_map is not None and "home" in floor_map.places:
+            heading = floor_map.places["home"].pose[2]
+        result = analyse(fsa, preview.legs if preview is not None else None, heading)
+        click.echo(json.dumps(result.json(), indent=2) if as_json else render(result))
+        for w in result.warnings:
+            click.echo(w.render(), err=True)
+        n += len(result.warnings)
+    elif as_json:
+        raise click.UsageError("--json goes with --timeline")
     click.echo(f"{mission}: ok" + (f", {n} warning{'s' if n > 1 else ''}" if n else ""), err=True)
 
 

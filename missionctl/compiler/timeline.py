@@ -1,0 +1,712 @@
+"""The motivational timeline: when each motivated condition can become true, from the compiled FSA alone.
+
+A mission's motivations are piecewise constant: they change only when a
+process fires (on the mission-time grid t = P, 2P, ...), when a state's
+``every`` action fires (at k x its period after entering), and in jumps when
+a transition, a trigger or an exception is taken or a state is entered or
+left. So the values in a state follow from the values on entering it and the
+writers that run there, and a condition ``m > c`` (or ``<=``, a conjunction,
+...) becomes true at one of the writers' firings. This module follows that
+from the start state along every simple path of the FSA (no state twice:
+loops, ``previous`` and a state's transition to itself are not unrolled) and
+says, for each transition and exception whose condition reads a motivation,
+the earliest and the latest time after entering its state at which the
+condition becomes true, or that it already holds on entry, or that it never
+can.
+
+What it assumes, in the order it matters (docs/timeline.md says it for users):
+
+- Time spent in earlier states is an interval, and so is the mission time at
+  which a state is entered; a process's first firing after entering is then
+  anywhere in (0, P] unless the entry time is known exactly (the start state
+  at 0, and states entered by a motivated condition from such a state).
+- Motivations are intervals of exact fixed-point values (``motivation.vector``),
+  one interval each (no relation between two is kept). Where firings of
+  opposite sign may come in either order, the bounds take the worst order,
+  so an interval is never narrower than the truth.
+- Writes by transitions, triggers, exceptions and state entry and exit are
+  jumps at the moment they are taken. A reaction may fire at any time (its
+  condition reads percepts), so a motivation it raises may be at its top from
+  the moment a state is entered, and one it lowers at its bottom. An effect
+  that is not a constant (a circadian rhythm) may be any value in the range
+  once it may have run.
+- Conditions are read atom by atom: ``m OP constant`` (exact, in fixed point),
+  ``time_in_state OP duration``, and, with a map, ``AtGoal`` of the state's own
+  planned goal, which holds after the state's travel time (``TravelModel``).
+  Any other atom (percepts, operator events, a motivation against another)
+  may hold at any time and is never sure to.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Any, Iterable
+
+from missionctl.compiler.analysis import const_value
+from missionctl.compiler.fsa import FSA, ExceptionRule, State, Transition
+from missionctl.diagnostics import Diagnostic, Span
+from missionctl.language import ast
+from missionctl.language.printer import format_expr
+from missionctl.motivation.vector import decimal, fixed
+
+INF = math.inf
+_EPS = 1e-6
+#: simple paths explored before the analysis stops (a warning says so)
+MAX_PATHS = 5000
+#: the farthest the analysis looks into one state (s of time in it)
+HORIZON = 24 * 3600.0
+#: firings of all writers of one state followed before the analysis stops looking further
+MAX_EVENTS = 4000
+
+Box = dict[str, tuple[int, int]]
+
+
+# ---------------------------------------------------------------- conditions
+@dataclass(frozen=True)
+class _Conj:
+    """One disjunct of a condition: per-motivation bounds (fixed point, inclusive), time bounds, other atoms."""
+
+    bounds: tuple[tuple[str, int, int], ...] = ()
+    in_state: tuple[float, float] = (0.0, INF)  # time_in_state between these
+    travel: bool = False  # holds once the state's travel is over
+    percept: bool = False  # an atom the text cannot decide
+
+
+def _dnf(e: ast.Expr, motivations: frozenset[str], goal: ast.Expr | None, negate: bool = False) -> list[_Conj]:
+    """``e`` (negated when ``negate``) as a list of conjunctions, of which any one makes it true."""
+    if isinstance(e, ast.Unary) and e.op == "not":
+        return _dnf(e.operand, motivations, goal, not negate)
+    if isinstance(e, ast.Binary) and e.op in ("and", "or"):
+        left, right = _dnf(e.left, motivations, goal, negate), _dnf(e.right, motivations, goal, negate)
+        if (e.op == "or") != negate:
+            return left + right
+        return [_meet(a, b) for a in left for b in right][:256]
+    if isinstance(e, ast.Bool):
+        return [_Conj()] if e.value != negate else []
+    if isinstance(e, ast.Binary) and e.op in _FLIP:
+        for side, other, op in ((e.left, e.right, e.op), (e.right, e.left, _FLIP[e.op])):
+            if negate:
+                op = _NEGATE[op]
+            c = const_value(other)
+            if not isinstance(c, (int, float)) or isinstance(c, bool):
+                continue
+            if isinstance(side, ast.Name) and side.id in motivations:
+                return [_Conj(bounds=((side.id, lo, hi),)) for lo, hi in _int_ranges(op, fixed(c))]
+            if isinstance(side, ast.Name) and side.id == "time_in_state":
+                return [_Conj(in_state=r) for r in _time_ranges(op, float(c))]
+    if (goal is not None and isinstance(e, ast.Call) and e.func == "at_goal" and e.args and e.args[0] == goal
+            and not negate):
+        return [_Conj(travel=True)]
+    return [_Conj(percept=True)]
+
+
+_FLIP = {"<": ">", ">": "<", "<=": ">=", ">=": "<=", "==": "==", "!=": "!="}
+_NEGATE = {"<": ">=", ">=": "<", ">": "<=", "<=": ">", "==": "!=", "!=": "=="}
+
+
+def _int_ranges(op: str, c: int) -> list[tuple[int, int]]:
+    big = 1 << 80
+    return {">": [(c + 1, big)], ">=": [(c, big)], "<": [(-big, c - 1)], "<=": [(-big, c)], "==": [(c, c)],
+            "!=": [(-big, c - 1), (c + 1, big)]}[op]
+
+
+def _time_ranges(op: str, c: float) -> list[tuple[float, float]]:
+    """Time in state for ``time_in_state OP c``: from the first tick past ``c`` (within a tick)."""
+    return {">": [(c, INF)], ">=": [(c, INF)], "<": [(0.0, c)], "<=": [(0.0, c)], "==": [(c, c)],
+            "!=": [(0.0, INF)]}[op]
+
+
+def _meet(a: _Conj, b: _Conj) -> _Conj:
+    bounds: dict[str, tuple[int, int]] = {}
+    for name, lo, hi in (*a.bounds, *b.bounds):
+        was = bounds.get(name, (lo, hi))
+        bounds[name] = (max(was[0], lo), min(was[1], hi))
+    return _Conj(tuple((n, lo, hi) for n, (lo, hi) in bounds.items()),
+                 (max(a.in_state[0], b.in_state[0]), min(a.in_state[1], b.in_state[1])),
+                 a.travel or b.travel, a.percept or b.percept)
+
+
+def _can(dnf: list[_Conj], box: Box, tau: float, travel: tuple[float, float]) -> bool:
+    """Whether some run with values in ``box`` at ``tau`` in the state makes the condition true."""
+    return any(all(box[n][0] <= hi and lo <= box[n][1] for n, lo, hi in c.bounds)
+               and c.in_state[0] - _EPS <= tau <= c.in_state[1] + _EPS
+               and (not c.travel or tau >= travel[0] - _EPS) for c in dnf)
+
+
+def _must(dnf: list[_Conj], box: Box, tau: float, travel: tuple[float, float]) -> bool:
+    """Whether every run with values in ``box`` at ``tau`` makes the condition true."""
+    return any(not c.percept and all(lo <= box[n][0] and box[n][1] <= hi for n, lo, hi in c.bounds)
+               and c.in_state[0] - _EPS <= tau <= c.in_state[1] + _EPS
+               and (not c.travel or tau >= travel[1] - _EPS) for c in dnf)
+
+
+# ---------------------------------------------------------------- writers
+@dataclass(frozen=True)
+class _Writer:
+    """A motivation effect that runs while in a state: a process (on the mission-time grid) or an ``every``."""
+
+    target: str
+    op: str
+    value: int | None  # the constant operand in fixed point; None when it is not a constant
+    period: float
+    grid: bool  # True: fires at t = P, 2P, ... of mission time; False: at k x P after entering
+    rank: int  # the executive's order within one tick
+
+
+@dataclass(frozen=True)
+class _Event:
+    """One firing of a writer, somewhere in [start, end] of time in the state."""
+
+    start: float
+    end: float
+    writer: _Writer
+
+    @property
+    def exact(self) -> bool:
+        return self.end - self.start < _EPS
+
+
+def _writers(fsa: FSA, state: State, motivations: frozenset[str]) -> list[_Writer]:
+    out: list[_Writer] = []
+    for p in fsa.processes:
+        if not p.during or state.name in p.during:
+            out += [_Writer(a.target, a.op, _constant(a.value), p.period, True, len(out) + i)
+                    for i, a in enumerate(_assigns(p.effects))]
+    for period, actions in state.every:
+        out += [_Writer(a.target, a.op, _constant(a.value), period, False, len(out) + i)
+                for i, a in enumerate(_assigns(actions))]
+    return out
+
+
+def _reaction_writes(fsa: FSA, state: State) -> list[ast.Assign]:
+    """Effects of reactions that may run in ``state``: at times the text does not say."""
+    return [a for r in (*fsa.reactions, *state.reactions) for a in _assigns(r.actions)]
+
+
+def _assigns(actions: Iterable[ast.Action]) -> list[ast.Assign]:
+    return [a for a in actions if isinstance(a, ast.Assign)]
+
+
+def _constant(e: ast.Expr) -> int | None:
+    v = const_value(e)
+    return None if v is None or isinstance(v, bool) else fixed(v)
+
+
+def _first_firing(t: tuple[float, float], period: float) -> tuple[float, float]:
+    """When, in the state, a process of ``period`` first fires after an entry at mission time in ``t``."""
+    a, b = t
+    if math.isinf(b) or b - a >= period - _EPS:
+        return (0.0, period)
+    ja, jb = math.floor((a + _EPS) / period), math.floor((b + _EPS) / period)
+    if ja != jb:
+        return (0.0, period)
+    return ((jb + 1) * period - b, (ja + 1) * period - a)
+
+
+def _events(writers: list[_Writer], t: tuple[float, float], until: float) -> list[_Event]:
+    out: list[_Event] = []
+    for w in writers:
+        lo, hi = _first_firing(t, w.period) if w.grid else (w.period, w.period)
+        k = 0
+        while lo + k * w.period <= until + _EPS and len(out) < MAX_EVENTS:
+            out.append(_Event(lo + k * w.period, hi + k * w.period, w))
+            k += 1
+    return out
+
+
+def _step(x: int, w: _Writer, lo: int, hi: int) -> int:
+    v = x + w.value if w.op == "+=" else x - w.value if w.op == "-=" else w.value
+    return lo if v < lo else hi if v > hi else v
+
+
+def _rises(w: _Writer) -> bool:
+    return (w.op == "+=" and w.value > 0) or (w.op == "-=" and w.value < 0)
+
+
+def _bound(x: int, events: list[_Event], tau: float, lo: int, hi: int, upper: bool) -> int:
+    """The highest (``upper``) or lowest value from ``x`` after the firings that can have run by ``tau``.
+
+    For the highest, a firing that raises runs as late as it can (never clamped
+    at the top before a lowering one) if it can have run at all, and one that
+    lowers runs as early as it can, only if it must have run; the other way
+    round for the lowest. Firings known to the tick keep the executive's order.
+    An assignment or a non-constant effect whose time is not known makes any
+    value in the range possible from its earliest time on.
+    """
+    scheduled = []
+    unknown_from = INF
+    for e in events:
+        w = e.writer
+        if w.value is None or (w.op == "=" and not e.exact):
+            if e.start <= tau + _EPS:
+                unknown_from = min(unknown_from, e.start)
+            continue
+        if e.exact:
+            if e.end <= tau + _EPS:
+                scheduled.append((e.end, w.rank, w))
+            continue
+        helps = _rises(w) == upper  # moves the value the way this bound goes
+        if helps and e.start <= tau + _EPS:
+            scheduled.append((min(e.end, tau), math.inf, w))
+        elif not helps and e.end <= tau + _EPS:
+            scheduled.append((e.start, -math.inf, w))
+    if unknown_from <= tau + _EPS:
+        return hi if upper else lo
+    for _, _, w in sorted(scheduled, key=lambda s: (s[0], s[1])):
+        x = _step(x, w, lo, hi)
+    return x
+
+
+# ---------------------------------------------------------------- entries
+@dataclass(frozen=True)
+class Entry:
+    """How a state can be entered along one path: mission time and each motivation, as intervals."""
+
+    t: tuple[float, float]
+    box: Box
+    lattice: dict[str, tuple[int, frozenset[int]]]  # values are r (mod g) for r in the set; g = 0: just those
+
+    def hull(self, other: "Entry") -> "Entry":
+        box = {m: (min(self.box[m][0], other.box[m][0]), max(self.box[m][1], other.box[m][1])) for m in self.box}
+        return Entry((min(self.t[0], other.t[0]), max(self.t[1], other.t[1])), box,
+                     {m: _join(self.lattice[m], other.lattice[m]) for m in self.lattice})
+
+
+def _join(a: tuple[int, frozenset[int]], b: tuple[int, frozenset[int]]) -> tuple[int, frozenset[int]]:
+    g = math.gcd(a[0], b[0])
+    residues = frozenset(r % g if g else r for r in (*a[1], *b[1]))
+    return (g, residues) if len(residues) <= 64 else (1, frozenset({0}))
+
+
+def _shift(lat: tuple[int, frozenset[int]], steps: Iterable[int], extra: Iterable[int] = ()) -> tuple[int, frozenset[int]]:
+    g = lat[0]
+    for d in steps:
+        g = math.gcd(g, abs(d))
+    return _join((g, lat[1]), (g, frozenset(extra)))
+
+
+# ---------------------------------------------------------------- results
+@dataclass
+class Prediction:
+    """When one condition can become true in its state, over every path that reaches the state."""
+
+    at: str
+    text: str
+    state: str
+    earliest: float | None  # s after entering; None: never
+    latest: float | None  # s after entering by which it surely holds; None: not sure to
+    on_entry: bool
+    never: bool
+    entry: Box
+    exact: list[str] = field(default_factory=list)  # thresholds the motivation can meet exactly
+    span: Span | None = None
+
+    def json(self) -> dict[str, Any]:
+        return {"at": self.at, "text": self.text, "state": self.state, "earliest": _r(self.earliest),
+                "latest": _r(self.latest), "on_entry": self.on_entry, "never": self.never,
+                "entry": {m: [decimal(lo), decimal(hi)] for m, (lo, hi) in self.entry.items()},
+                "met_exactly": self.exact}
+
+
+@dataclass
+class Timeline:
+    """The analysis of one mission: the entry of each reachable state, the predictions, the warnings."""
+
+    entries: dict[str, Entry]
+    conditions: list[Prediction]
+    warnings: list[Diagnostic]
+
+    def json(self) -> dict[str, Any]:
+        return {
+            "states": {s: {"t": [_r(e.t[0]), _r(e.t[1])],
+                           "motivations": {m: [decimal(lo), decimal(hi)] for m, (lo, hi) in e.box.items()}}
+                       for s, e in self.entries.items()},
+            "conditions": [c.json() for c in self.conditions],
+            "warnings": [{"at": w.span.short if w.span else None, "message": w.message} for w in self.warnings],
+        }
+
+
+def _r(x: float | None) -> float | None:
+    return None if x is None or math.isinf(x) else round(x, 3)
+
+
+# ---------------------------------------------------------------- the analysis
+@dataclass(frozen=True)
+class TravelModel:
+    """How long a planned state takes to reach its goal, from its planned path.
+
+    Nominally the path's length at the speed the executive drives MoveToGoal
+    (``speed``, the executive's BASE_SPEED), plus ``turn_cost`` seconds for each
+    degree the path turns (the synchro drive slows while it turns its wheels).
+    The interval is from ``length / fastest`` (the executive's speed limit: a
+    bound) to ``nominal x slow + margin``. ``turn_cost``, ``slow`` and ``margin``
+    are calibration: bench/travel_model.py fits and checks them on GoTo runs in
+    generated offices (measured / nominal was 0.76-1.44 there), not on the fax
+    mission.
+    """
+
+    fastest: float = 0.5  # m/s: the executive's MAX_SPEED
+    speed: float = 0.45  # m/s: the executive's BASE_SPEED
+    turn_cost: float = 0.05  # s per degree of turning: calibration
+    slow: float = 1.45  # calibration
+    margin: float = 10.0  # s: calibration
+
+    def time(self, length: float, turning: float) -> tuple[float, float, float]:
+        """(shortest, nominal, longest) time in s for a path of ``length`` m turning ``turning`` degrees."""
+        nominal = length / self.speed + self.turn_cost * turning
+        return (length / self.fastest, nominal, nominal * self.slow + self.margin)
+
+    @staticmethod
+    def geometry(points: list[tuple[float, float]], heading: float | None) -> tuple[float, float, float]:
+        """(length m, turning degrees, final heading rad) of a path from a robot facing ``heading``.
+
+        With ``heading`` None the robot is taken to face its first leg already.
+        """
+        length = turning = 0.0
+        for a, b in zip(points, points[1:]):
+            d = math.atan2(b[1] - a[1], b[0] - a[0])
+            length += math.dist(a, b)
+            if heading is not None:
+                turning += abs(math.degrees(math.remainder(d - heading, 2 * math.pi)))
+            heading = d
+        return length, turning, heading if heading is not None else 0.0
+
+
+def timeline(fsa: FSA, legs: dict[str, list[tuple[float, float]]] | None = None, heading: float | None = None,
+             travel: TravelModel = TravelModel(), start: tuple[str, Entry] | None = None) -> Timeline:
+    """The motivational timeline of a compiled mission.
+
+    ``legs`` (``planned_legs``) time its planned states, the first from a robot
+    facing ``heading`` (the start place's); ``start`` begins the analysis in a
+    given state entered as given (what a run has shown), not at the start state.
+    """
+    return _Analysis(fsa, legs or {}, heading, travel).run(start)
+
+
+def travel_times(legs: dict[str, list[tuple[float, float]]], heading: float | None,
+                 travel: TravelModel) -> dict[str, tuple[float, float]]:
+    """Each planned state's (shortest, longest) time to its goal; a path that starts where another ends
+    starts facing the way that one arrived."""
+    arriving: dict[tuple[float, float], float] = {}
+    for points in legs.values():
+        arriving[tuple(points[-1])] = TravelModel.geometry(points, None)[2]
+    out = {}
+    for state, points in legs.items():
+        facing = arriving.get(tuple(points[0]), heading)
+        length, turning, _ = TravelModel.geometry(points, facing)
+        lo, _, hi = travel.time(length, turning)
+        out[state] = (lo, hi)
+    return out
+
+
+class _Analysis:
+    def __init__(self, fsa: FSA, legs: dict[str, list[tuple[float, float]]], heading: float | None,
+                 travel: TravelModel):
+        self.fsa = fsa
+        self.names = frozenset(m.name for m in fsa.motivations)
+        self.ranges = {m.name: (fixed(m.lo), fixed(m.hi)) for m in fsa.motivations}
+        self.travel = travel_times(legs, heading, travel)
+        self.entries: dict[str, Entry] = {}
+        self.found: dict[tuple[str, int], list[tuple[float | None, float | None, bool, bool, Box, list[str]]]] = {}
+        self.paths = 0
+        self.stopped = False
+        self.exits = {s.name: self._exits(s) for s in fsa.states}
+
+    # the exits of a state, in the executive's order: exceptions first, then transitions in file order
+    def _exits(self, s: State) -> list[tuple[Transition | ExceptionRule, list[_Conj], str | None]]:
+        out: list[tuple[Transition | ExceptionRule, list[_Conj], str | None]] = []
+        goal = s.behavior.planned_goal if s.name in self.travel else None
+        if not s.terminal:
+            for x in self.fsa.exceptions:
+                if (s.name in x.during or not x.during) and x.strategy == "state" and x.target != s.name:
+                    out.append((x, _dnf(x.condition, self.names, goal), x.target))
+            for t in self.fsa.transitions_from(s.name):
+                out.append((t, _dnf(t.condition, self.names, goal), t.target))
+        return out
+
+    def run(self, given: tuple[str, Entry] | None) -> Timeline:
+        if given is not None:
+            self.visit(self.fsa.state(given[0]), given[1], [given[0]])
+        else:
+            start = self.fsa.start
+            entry = Entry((0.0, 0.0), {m.name: (fixed(m.initial),) * 2 for m in self.fsa.motivations},
+                          {m.name: (0, frozenset({fixed(m.initial)})) for m in self.fsa.motivations})
+            self.visit(start, self._jump(entry, start.on_enter), [start.name])
+        return Timeline(self.entries, *self._predictions())
+
+    def visit(self, state: State, entry: Entry, path: list[str]) -> None:
+        self.paths += 1
+        if self.paths > MAX_PATHS:
+            self.stopped = True
+            return
+        self.entries[state.name] = entry.hull(self.entries[state.name]) if state.name in self.entries else entry
+        exits = self.exits[state.name]
+        travel = self.travel.get(state.name, (INF, INF))
+        writers = _writers(self.fsa, state, self.names)
+        reacting = _reaction_writes(self.fsa, state)
+        lat = self._lattice(entry, writers, reacting)
+        times = [self._first(dnf, entry, writers, reacting, travel) for _, dnf, _ in exits]
+        leave = min((latest for _, latest, _ in times if latest is not None), default=INF)
+        for i, ((rule, dnf, target), (earliest, latest, trace)) in enumerate(zip(exits, times)):
+            if _reads(rule.condition, self.names):
+                exact = self._met_exactly(rule.condition, trace, lat)
+                self.found.setdefault((state.name, i), []).append(
+                    (earliest, latest, latest is not None and latest <= _EPS, earliest is None,
+                     {m: entry.box[m] for m in _names_in(rule.condition, self.names)}, exact))
+            if earliest is None or earliest > leave + _EPS or target is None or target in path:
+                continue
+            nxt = self.fsa.state(target) if target != "previous" else None
+            if nxt is None:
+                continue
+            box = self._hull(entry, writers, reacting, earliest, leave)
+            if len(dnf) == 1:
+                box = _refine(box, dnf[0])
+            t = (entry.t[0] + earliest, entry.t[1] + leave)
+            jumps = self._jumps(state, rule, nxt)
+            self.visit(nxt, self._jump(Entry(t, box, lat), jumps), [*path, target])
+
+    def _jumps(self, state: State, rule: Transition | ExceptionRule, nxt: State) -> list[ast.Action]:
+        if isinstance(rule, ExceptionRule):
+            return [*(a for _, a in rule.effects), *state.on_exit, *nxt.on_enter]
+        return [*state.on_exit, *rule.all_actions, *nxt.on_enter]
+
+    def _jump(self, entry: Entry, actions: Iterable[ast.Action]) -> Entry:
+        box, lat = dict(entry.box), dict(entry.lattice)
+        for a in _assigns(actions):
+            lo_r, hi_r = self.ranges[a.target]
+            v = _constant(a.value)
+            lo, hi = box[a.target]
+            if v is None:
+                box[a.target], lat[a.target] = (lo_r, hi_r), (1, frozenset({0}))
+                continue
+            w = _Writer(a.target, a.op, v, 0.0, False, 0)
+            box[a.target] = (_step(lo, w, lo_r, hi_r), _step(hi, w, lo_r, hi_r))
+            if a.op == "=":
+                lat[a.target] = (0, frozenset({v}))
+            else:
+                g, rs = lat[a.target]
+                d = v if a.op == "+=" else -v
+                clamped = [x for x in (lo_r, hi_r) if box[a.target][0] <= x <= box[a.target][1]]
+                lat[a.target] = _join((g, frozenset(r + d for r in rs)), (g, frozenset(clamped)))
+        return Entry(entry.t, box, lat)
+
+    # ---- the values in a state over time
+    def _box(self, entry: Entry, events: list[_Event], reacting: list[ast.Assign], tau: float) -> Box:
+        box: Box = {}
+        for m, (lo, hi) in entry.box.items():
+            lo_r, hi_r = self.ranges[m]
+            mine = [e for e in events if e.writer.target == m]
+            box[m] = (_bound(lo, mine, tau, lo_r, hi_r, False), _bound(hi, mine, tau, lo_r, hi_r, True))
+        if tau > _EPS:
+            for a in reacting:  # a reaction may have run any number of times by now
+                lo, hi = box[a.target]
+                lo_r, hi_r = self.ranges[a.target]
+                v = _constant(a.value)
+                if v is None or a.op == "=":
+                    box[a.target] = (min(lo, v if v is not None else lo_r), max(hi, v if v is not None else hi_r))
+                elif (a.op == "+=") == (v > 0):
+                    box[a.target] = (lo, hi_r)
+                elif v != 0:
+                    box[a.target] = (lo_r, hi)
+        return box
+
+    def _times(self, entry: Entry, writers: list[_Writer], dnf: list[_Conj] | None, travel: tuple[float, float],
+               until: float) -> tuple[list[float], list[_Event]]:
+        """The times in the state at which something can change, up to ``until``, and the firings by then."""
+        events = _events(writers, entry.t, until)
+        times = {0.0}
+        for e in events:
+            times.update((e.start, e.end))
+        for c in dnf or ():
+            times.update(x for x in c.in_state if not math.isinf(x))
+            if c.travel:
+                times.update(x for x in travel if not math.isinf(x))
+        return sorted(x for x in times if x <= until + _EPS), events
+
+    def _settled(self, writers: list[_Writer]) -> float:
+        """A time in the state after which nothing new happens: every motivation has reached its end or its cycle."""
+        if not writers:
+            return 0.0
+        cycle = _lcm([w.period for w in writers])
+        slowest = 0.0
+        for m, (lo_r, hi_r) in self.ranges.items():
+            rate = sum((w.value if w.op == "+=" else -w.value) / w.period for w in writers
+                       if w.target == m and w.value is not None and w.op != "=")
+            if rate:
+                slowest = max(slowest, (hi_r - lo_r) / abs(rate))
+        return min(HORIZON, slowest + 2 * cycle + max(w.period for w in writers))
+
+    def _first(self, dnf: list[_Conj], entry: Entry, writers: list[_Writer], reacting: list[ast.Assign],
+               travel: tuple[float, float]) -> tuple[float | None, float | None, list[Box]]:
+        """(earliest, latest, the boxes looked at) of a condition in a state entered as ``entry``."""
+        until = self._settled(writers) + max((x for c in dnf for x in (*c.in_state, *(travel if c.travel else ()))
+                                              if not math.isinf(x)), default=0.0)
+        times, events = self._times(entry, writers, dnf, travel, until)
+        earliest = latest = None
+        trace: list[Box] = []
+        for tau in times:
+            box = self._box(entry, events, reacting, tau)
+            trace.append(box)
+            if earliest is None and _can(dnf, box, tau, travel):
+                earliest = tau
+            if _must(dnf, box, tau, travel):
+                latest = tau
+                break
+        return earliest, latest, trace
+
+    def _hull(self, entry: Entry, writers: list[_Writer], reacting: list[ast.Assign], frm: float, to: float) -> Box:
+        """Each motivation's interval over ``frm`` .. ``to`` s in the state (to may be unbounded)."""
+        until = min(to, frm + self._settled(writers)) if not math.isinf(to) else frm + self._settled(writers)
+        times, events = self._times(entry, writers, None, (INF, INF), until)
+        boxes = [self._box(entry, events, reacting, tau) for tau in [frm, *(x for x in times if x > frm), until]]
+        hull = {m: (min(b[m][0] for b in boxes), max(b[m][1] for b in boxes)) for m in entry.box}
+        if math.isinf(to):  # drifting on for ever: the end of the range it drifts to
+            for m, (lo, hi) in hull.items():
+                lo_r, hi_r = self.ranges[m]
+                rate = sum((w.value if w.op == "+=" else -w.value) / w.period for w in writers
+                           if w.target == m and w.value is not None and w.op != "=")
+                hull[m] = (lo_r if rate < 0 else lo, hi_r if rate > 0 else hi)
+        return hull
+
+    def _lattice(self, entry: Entry, writers: list[_Writer], reacting: list[ast.Assign]) -> dict[str, tuple[int, frozenset[int]]]:
+        """The values each motivation can take in the state, as residues: entry's, moved by the writers' steps."""
+        lat = dict(entry.lattice)
+        for m in lat:
+            lo_r, hi_r = self.ranges[m]
+            mine = [w for w in writers if w.target == m]
+            if any(w.value is None for w in mine) or any(a.target == m and _constant(a.value) is None for a in reacting):
+                lat[m] = (1, frozenset({0}))
+                continue
+            steps = [w.value for w in mine if w.op != "="] + [v for a in reacting if a.target == m and a.op != "="
+                                                               for v in [_constant(a.value)] if v]
+            values = [w.value for w in mine if w.op == "="] + [_constant(a.value) for a in reacting
+                                                                if a.target == m and a.op == "="]
+            lat[m] = _shift(lat[m], steps, [*values, *((lo_r, hi_r) if steps else ())])
+        return lat
+
+    def _met_exactly(self, cond: ast.Expr, trace: list[Box], lat: dict[str, tuple[int, frozenset[int]]]) -> list[str]:
+        """The comparisons of ``cond`` whose threshold the motivation can equal, where ``>`` and ``>=`` differ."""
+        out = []
+        for m, op, c in _comparisons(cond, self.names):
+            if op in ("==", "!="):
+                continue
+            g, residues = lat[m]
+            on_lattice = (c % g in {r % g for r in residues}) if g else c in residues
+            if on_lattice and any(b[m][0] <= c <= b[m][1] for b in trace):
+                out.append(f"{m} {op} {_num(decimal(c))}")
+        return out
+
+    # ---- merging the paths
+    def _predictions(self) -> tuple[list[Prediction], list[Diagnostic]]:
+        conditions: list[Prediction] = []
+        warnings: list[Diagnostic] = []
+        for (state, i), runs in self.found.items():
+            rule = self.exits[state][i][0]
+            earliest = min((r[0] for r in runs if r[0] is not None), default=None)
+            latest = None if any(r[1] is None for r in runs) else max(r[1] for r in runs)
+            entry = {m: (min(r[4][m][0] for r in runs), max(r[4][m][1] for r in runs)) for m in runs[0][4]}
+            exact = sorted({x for r in runs for x in r[5]})
+            text = format_expr(rule.condition)
+            p = Prediction(rule.span.short if rule.span else "", text, state, earliest, latest,
+                           all(r[2] for r in runs), all(r[3] for r in runs), entry, exact, rule.span)
+            conditions.append(p)
+            values = ", ".join(f"{m} {_num(decimal(lo))}" + (f" .. {_num(decimal(hi))}" if hi != lo else "")
+                               for m, (lo, hi) in entry.items())
+            if p.on_entry:
+                warnings.append(Diagnostic(f"'{text}' already holds on entering {state} ({values}): it is taken "
+                                           f"at once", rule.span, "warning"))
+            elif p.never:
+                warnings.append(Diagnostic(f"'{text}' can never hold in {state} ({values} on entry)", rule.span,
+                                           "warning"))
+            for x in exact:
+                warnings.append(Diagnostic(f"'{text}' in {state} is decided by a threshold met exactly: {x.split()[0]} "
+                                           f"can equal {x.split()[-1]}, so `{x.split()[1]}` and its non-strict form "
+                                           f"fire at different times", rule.span, "warning"))
+        if self.stopped:
+            warnings.append(Diagnostic(f"the timeline stopped after {MAX_PATHS} paths: later states may be missing",
+                                       self.fsa.start.span, "warning"))
+        conditions.sort(key=lambda p: (p.span.path, p.span.line, p.span.col) if p.span else ("", 0, 0))
+        return conditions, warnings
+
+
+def _refine(box: Box, conj: _Conj) -> Box:
+    """``box`` as the condition leaves it when it is taken: within its bounds (where they overlap)."""
+    out = dict(box)
+    for n, lo, hi in conj.bounds:
+        a, b = max(box[n][0], lo), min(box[n][1], hi)
+        if a <= b:
+            out[n] = (a, b)
+    return out
+
+
+def _comparisons(e: ast.Expr, names: frozenset[str]) -> list[tuple[str, str, int]]:
+    out = []
+    if isinstance(e, ast.Binary) and e.op in _FLIP:
+        for side, other, op in ((e.left, e.right, e.op), (e.right, e.left, _FLIP[e.op])):
+            c = const_value(other)
+            if isinstance(side, ast.Name) and side.id in names and isinstance(c, (int, float)) \
+                    and not isinstance(c, bool):
+                out.append((side.id, op, fixed(c)))
+    for child in (e.left, e.right) if isinstance(e, ast.Binary) else (e.operand,) if isinstance(e, ast.Unary) else ():
+        out += _comparisons(child, names)
+    return out
+
+
+def _reads(e: ast.Expr, names: frozenset[str]) -> bool:
+    return bool(_names_in(e, names))
+
+
+def _names_in(e: ast.Expr, names: frozenset[str]) -> list[str]:
+    from missionctl.compiler.analysis import children
+
+    found: dict[str, None] = {}
+    stack = [e]
+    while stack:
+        x = stack.pop()
+        if isinstance(x, ast.Name) and x.id in names:
+            found[x.id] = None
+        stack.extend(reversed(list(children(x))))
+    return list(found)
+
+
+def _lcm(periods: list[float]) -> float:
+    """The least common multiple of the periods (as fractions of a millisecond), at most ``HORIZON``."""
+    out: Fraction | None = None
+    for p in periods:
+        f = Fraction(p).limit_denominator(1000)
+        out = f if out is None else Fraction(math.lcm(out.numerator, f.numerator),
+                                              math.gcd(out.denominator, f.denominator))
+    return min(float(out), HORIZON) if out else 0.0
+
+
+def _num(v: float) -> str:
+    return format(v, ".9g")
+
+
+def render(tl: Timeline) -> str:
+    """The timeline as text: each reachable state's entry, then its conditions."""
+    lines = []
+    by_state: dict[str, list[Prediction]] = {}
+    for c in tl.conditions:
+        by_state.setdefault(c.state, []).append(c)
+    for state, entry in tl.entries.items():
+        t0, t1 = entry.t
+        when = f"at {t0:g} s" if t1 - t0 < _EPS else f"at {t0:g}-{t1:g} s" if not math.isinf(t1) else f"from {t0:g} s"
+        values = ", ".join(f"{m} {_num(decimal(lo))}" + (f"..{_num(decimal(hi))}" if hi != lo else "")
+                           for m, (lo, hi) in entry.box.items())
+        lines.append(f"{state}: entered {when}; {values}")
+        for c in by_state.get(state, []):
+            if c.never:
+                says = "never holds"
+            elif c.on_entry:
+                says = "already holds on entry"
+            else:
+                first = f"{c.earliest:g} s"
+                says = (f"becomes true {first}" if c.latest is not None and abs(c.latest - c.earliest) < _EPS
+                        else f"becomes true {first} to {c.latest:g} s" if c.latest is not None
+                        else f"can become true from {first}")
+                says += " after entering"
+            lines.append(f"  {c.at}  {c.text}: {says}")
+    return "\n".join(lines)

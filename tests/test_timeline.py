@@ -1,0 +1,199 @@
+"""The motivational timeline (`check --timeline`): predictions from the text, checked against simulated runs."""
+
+from __future__ import annotations
+
+import json
+import re
+import tempfile
+from pathlib import Path
+
+import pytest
+import yaml
+from click.testing import CliRunner
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from missionctl.cli import main
+from missionctl.compiler import compile_file, compile_source, planned_legs
+from missionctl.compiler.timeline import Entry, TravelModel, timeline
+from missionctl.deliberative.maps import load_map
+from missionctl.executive.events import Event
+from missionctl.executive.runner import prepare, simulate
+from missionctl.motivation.vector import fixed
+from missionctl.resources import data_dir
+
+DATA = Path(__file__).parent / "data"
+FAX = data_dir("missions") / "fax_delivery.cdl"
+OFFICE = data_dir("maps") / "office.yaml"
+TICK = 0.1
+
+
+def fax_timeline(path: Path = FAX):
+    office = load_map(OFFICE)
+    fsa = compile_file(path, floor_map=office)
+    return fsa, timeline(fsa, planned_legs(fsa, office), office.places["home"].pose[2])
+
+
+def condition(tl, state: str, text: str):
+    return next(c for c in tl.conditions if c.state == state and c.text == text)
+
+
+@pytest.fixture(scope="module")
+def no_helpers() -> list[Event]:
+    events: list[Event] = []
+    simulate(prepare("no_helpers"), None, [events.append])
+    return events
+
+
+def entered(events: list[Event], state: str) -> float:
+    return next(e.t for e in events if e.type == "transition" and e.data["to"] == state)
+
+
+def test_the_give_up_is_predicted_in_a_window_that_holds_the_simulated_one(no_helpers):
+    """From the text and the map alone: homesickness > 0.76 in WaitInCorridor, 0-60 s after entering.
+
+    The window is wide because the text does not say how long the trips take (the
+    travel model's interval) nor when the request comes (which sets how long the
+    robot asks for help before it is frustrated); the simulated give-up lies in it.
+    """
+    _, tl = fax_timeline()
+    give_up = condition(tl, "WaitInCorridor", "homesickness > 0.76")
+    waited = entered(no_helpers, "GiveUp") - entered(no_helpers, "WaitInCorridor")
+    assert give_up.earliest <= waited <= give_up.latest
+    assert not give_up.on_entry and not give_up.never
+    frustrated = condition(tl, "AskForHelp", "frustration > 0.75")
+    asked = entered(no_helpers, "GoToCorridor") - entered(no_helpers, "AskForHelp")
+    assert (frustrated.earliest, frustrated.latest) == (30.0, 45.0)  # every 15 s: the 2nd or 3rd request
+    assert frustrated.earliest <= asked <= frustrated.latest
+
+
+def test_from_where_the_run_entered_the_corridor_the_give_up_is_predicted_to_the_tick(no_helpers):
+    """Given the entry the simulation had (time and motivations), the prediction is exact, well within a period."""
+    fsa, _ = fax_timeline()
+    t0 = entered(no_helpers, "WaitInCorridor")
+    values = [e for e in no_helpers if e.type == "sample" and e.t <= t0][-1].data["motivations"]
+    box = {m: (fixed(v), fixed(v)) for m, v in values.items()}
+    entry = Entry((t0, t0), box, {m: (0, frozenset({lo})) for m, (lo, _) in box.items()})
+    give_up = condition(timeline(fsa, start=("WaitInCorridor", entry)), "WaitInCorridor", "homesickness > 0.76")
+    waited = entered(no_helpers, "GiveUp") - t0
+    assert give_up.earliest == give_up.latest
+    assert abs(give_up.earliest - waited) <= TICK + 1e-9
+
+
+def test_without_the_reset_on_accepting_the_request_the_give_up_already_holds_on_entry(tmp_path):
+    """Appendix B's homesickness alone (0.5, +0.04 every 10 s) is past 0.76 before the robot reaches the corridor."""
+    text = FAX.read_text()
+    edited = text.replace("Idle -> GoToFaxRoom when request(fax_delivery) { homesickness = 0; }",
+                          "Idle -> GoToFaxRoom when request(fax_delivery);")
+    assert edited != text
+    mission = tmp_path / "fax_appendix_b.cdl"
+    mission.write_text(edited)
+    result = CliRunner().invoke(main, ["check", "--timeline", str(mission), "--map", "office",
+                                       "--lib", str(data_dir("behaviors")), "--json"])
+    assert result.exit_code == 0, result.output
+    doc = json.loads(result.stdout)
+    give_up = next(c for c in doc["conditions"] if c["state"] == "WaitInCorridor")
+    line = next(i for i, s in enumerate(edited.splitlines(), 1) if "WaitInCorridor -> GiveUp" in s)
+    assert give_up["on_entry"] and give_up["at"] == f"fax_appendix_b.cdl:{line}:5"
+    assert any(w["at"] == give_up["at"] and "already holds on entering WaitInCorridor" in w["message"]
+               for w in doc["warnings"])
+    assert f"fax_appendix_b.cdl:{line}:5: warning: 'homesickness > 0.76' already holds" in result.stderr
+
+
+def test_the_fax_missions_give_up_is_flagged_as_decided_by_a_threshold_met_exactly():
+    """From 0 at +0.04 steps homesickness equals 0.76 on the way up: `>` waits one more step than `>=` would."""
+    _, tl = fax_timeline()
+    give_up = condition(tl, "WaitInCorridor", "homesickness > 0.76")
+    assert give_up.exact == ["homesickness > 0.76"]
+    assert any("threshold met exactly" in w.message and w.span.line == 74 for w in tl.warnings)
+    assert not condition(tl, "AskForHelp", "frustration > 0.75").exact  # 0.5 - k x 0.035 + j x 0.35: never 0.75
+
+
+def test_a_condition_that_can_never_hold_is_a_warning_with_its_place():
+    fsa = compile_source("motivation m = 0.5;\nprocess Down every 10 s { m -= 0.1; }\n"
+                         "mission M {\n  start state A;\n  terminal state B;\n  A -> B when m > 0.6;\n}\n", "never.cdl")
+    tl = timeline(fsa)
+    [c] = tl.conditions
+    assert c.never and c.earliest is None and c.latest is None
+    [w] = tl.warnings
+    assert "can never hold in A" in w.message and w.span.short == "never.cdl:6:3"
+
+
+def test_check_timeline_json_has_the_documented_shape():
+    result = CliRunner().invoke(main, ["check", "--timeline", str(FAX), "--map", "office", "--json"])
+    assert result.exit_code == 0, result.output
+    doc = json.loads(result.stdout)
+    assert set(doc) >= {"conditions", "warnings"}
+    for c in doc["conditions"]:
+        assert set(c) >= {"at", "text", "state", "earliest", "latest", "on_entry", "never"}
+        assert re.fullmatch(r"[\w.]+\.cdl:\d+:\d+", c["at"])
+    assert {c["state"] for c in doc["conditions"]} >= {"AskForHelp", "WaitInCorridor"}
+    sound = next(c for c in doc["conditions"] if c["state"] == "GoToFaxRoom")
+    assert sound["latest"] is None  # a percept decides it: never sure to hold
+    for w in doc["warnings"]:
+        assert set(w) == {"at", "message"}
+
+
+def test_the_travel_model_times_a_path_from_its_length_and_turns():
+    model = TravelModel()
+    length, turning, heading = TravelModel.geometry([(0, 0), (4, 0), (4, 3)], 3.14159265)
+    assert (length, round(turning)) == (7.0, 270) and round(heading, 6) == round(1.5707963, 6)
+    lo, nominal, hi = model.time(length, turning)
+    assert lo == 7.0 / 0.5 and lo < nominal < hi
+    from missionctl.executive.executive import BASE_SPEED, MAX_SPEED
+
+    assert (model.speed, model.fastest) == (BASE_SPEED, MAX_SPEED)  # the executive's own speeds
+
+
+# ---- generated missions: only processes write, so the prediction is exact
+@st.composite
+def process_missions(draw) -> tuple[str, int]:
+    """Text of a chain of states S0 -> S1 -> ... whose motivated transitions only processes' writes decide."""
+    names = ["a", "b", "c"][:draw(st.integers(1, 3))]
+    n = draw(st.integers(2, 4))
+    states = [f"S{i}" for i in range(n)]
+    lines = [f"motivation {m} = {draw(st.integers(0, 100)) / 100:g};" for m in names]
+    for i in range(draw(st.integers(1, 4))):
+        during = draw(st.lists(st.sampled_from(states[:-1]), max_size=2, unique=True))
+        lines.append(f"process P{i} every {draw(st.sampled_from([1, 2, 3, 5, 10]))} s"
+                     + (f" during {', '.join(during)}" if during else "")
+                     + f" {{ {draw(st.sampled_from(names))} {draw(st.sampled_from(['+=', '-=']))} "
+                       f"{draw(st.integers(1, 25)) / 100:g}; }}")
+    lines.append("mission Gen {")
+    lines += [f"    {'start ' if i == 0 else 'terminal ' if i == n - 1 else ''}state {s};" for i, s in enumerate(states)]
+    for a, b in zip(states, states[1:]):
+        atoms = [f"{draw(st.sampled_from(names))} {draw(st.sampled_from(['>', '>=', '<', '<=']))} "
+                 f"{draw(st.integers(0, 100)) / 100:g}" for _ in range(draw(st.integers(1, 2)))]
+        lines.append(f"    {a} -> {b} when {' and '.join(atoms)};")
+    lines.append("}")
+    return "\n".join(lines) + "\n", n
+
+
+_FOLDER = Path(tempfile.mkdtemp(prefix="timeline-"))
+DURATION = 150.0
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(process_missions())
+def test_with_only_processes_writing_the_predicted_earliest_time_is_the_simulated_crossing(generated):
+    text, n = generated
+    (_FOLDER / "gen.cdl").write_text(text)
+    (_FOLDER / "gen.yaml").write_text(yaml.safe_dump({
+        "name": "gen", "map": str(DATA / "sim_room.yaml"), "mission": "gen.cdl", "seed": 1, "tick": f"{TICK} s",
+        "duration": f"{DURATION:g} s", "clock": "09:00", "robot": {"start": "home"}}))
+    prepared = prepare(str(_FOLDER / "gen.yaml"))
+    events: list[Event] = []
+    simulate(prepared, None, [events.append])
+    taken = {e.data["from"]: e.t for e in events if e.type == "transition"}
+    tl = timeline(prepared.mission)
+    t_in = 0.0
+    for i in range(n - 1):
+        state = f"S{i}"
+        c = next(c for c in tl.conditions if c.state == state)
+        assert c.earliest == c.latest or c.earliest is None  # exact entries: no window
+        if c.earliest is None or t_in + c.earliest > DURATION - 1:
+            assert state not in taken or c.earliest is not None, text
+            break
+        assert state in taken, text
+        assert abs(taken[state] - t_in - c.earliest) <= TICK + 1e-6, text
+        t_in = taken[state]
