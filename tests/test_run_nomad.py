@@ -144,3 +144,45 @@ def test_dropped_and_corrupted_frames_are_logged_as_faults_and_the_mission_goes_
     assert faults, "injected faults must show in the log"
     assert {f["kind"] for f in faults} & {"timeout", "checksum", "framing", "stray", "late"}
     assert [x["name"] for x in lines if x["type"] == "outcome"] == ["arrived"]
+
+
+BORED = """
+import "standard.cdl";
+motivation boredom = 0;
+process Bored every 2 s { boredom += 0.1; }
+mission Errand {
+    start state Go: GoTo(east);
+    terminal state There: Stop() { on enter { outcome arrived; } }
+    Go -> There when AtGoal(east);
+    any -> There when boredom >= 0.5 { outcome bored; }
+}
+"""
+
+
+def test_a_run_on_the_wire_logs_its_writes_and_its_log_is_explained_and_plotted(tmp_path):
+    """The same executive on a Nomad: write events, `why` and `plot` work on its log as on a simulated one."""
+    sim, port = nomad_sim("--empty", "--speed", "5")
+    (tmp_path / "errand.cdl").write_text(BORED)
+    log = tmp_path / "run.jsonl"
+    try:
+        run = subprocess.run(
+            [*MISSIONCTL, "run", "--robot", "nomad", "--port", port, "--map", str(DATA / "two_rooms.yaml"),
+             "--speed", "5", "--quiet", "--log", str(log), str(tmp_path / "errand.cdl")],
+            stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=60, cwd=ROOT)
+    finally:
+        stop(sim)
+    assert run.returncode == 0, run.stderr[-2000:]
+    lines = [json.loads(x) for x in log.read_text().splitlines()]
+    writes = [x for x in lines if x["type"] == "write"]
+    assert writes and all(w["by"] == "process Bored" and w["source"] == "errand.cdl:4:27" for w in writes)
+    why = subprocess.run([*MISSIONCTL, "why", str(log), "--at", str(lines[-1]["t"]), "--json"],
+                         capture_output=True, text=True, cwd=ROOT)
+    explained = json.loads(why.stdout)
+    assert explained["event"] == "transition Go -> There" and explained["condition"] == "boredom >= 0.5"
+    assert [(w["by"], w["count"]) for w in explained["writes"]] == [("initial value", 0), ("process Bored", 5)]
+    figures = subprocess.run([*MISSIONCTL, "plot", str(log), "--fig7", str(tmp_path / "fig7.png"),
+                              "--trajectory", str(tmp_path / "fig3.png"), "--map", str(DATA / "two_rooms.yaml")],
+                             capture_output=True, text=True, cwd=ROOT)
+    assert figures.returncode == 0, figures.stderr
+    for png in ("fig7.png", "fig3.png"):
+        assert (tmp_path / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
