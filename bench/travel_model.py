@@ -4,9 +4,9 @@
 (``compiler.timeline.TravelModel``): ``length / BASE_SPEED`` (the speed the
 executive drives MoveToGoal at) plus a cost per degree the path turns, and an
 interval around it. This script is where those numbers come from. It drives
-GoTo missions between random places of generated offices (not the shipped
-office, whose fax runs the model is then judged on), with the scenarios'
-odometry noise, fits the turning cost by least squares, and prints how the
+GoTo missions between random places of generated offices, as bench/navigation.py
+does (not the shipped office, whose fax runs the model is then judged on),
+fits the turning cost by least squares, and prints how the
 measured times sit against the model: the ratio measured / nominal, whose
 extremes set the interval. Then it prints the same for the fax mission's
 planned states in the shipped office, over several seeds, as the
@@ -16,54 +16,45 @@ out-of-sample check.
 from __future__ import annotations
 
 import math
-import random
-import tempfile
-from pathlib import Path
 
 import numpy as np
-import yaml
 
 from missionctl.compiler.timeline import TravelModel
-from missionctl.deliberative.generate import office_data
+from missionctl.deliberative.generate import office
+from missionctl.deliberative.planner import PlanningError, planner_for
 from missionctl.executive.executive import BASE_SPEED
 from missionctl.executive.runner import prepare, simulate
 from missionctl.resources import data_dir
+from navigation import MAPS, one  # the same GoTo runs on generated offices as bench/navigation.py
 
-MAPS = 8
-RUNS_PER_MAP = 12
-ODOMETRY = {"distance_sigma": 0.01, "heading_sigma_deg": 0.5, "drift_deg_per_m": 0.0}
-
-
-def path_of(events, state: str | None = None) -> tuple[float, float, float]:
-    """(length m, turning deg, heading after) of the first plan (of ``state``), from the robot's heading then."""
-    plan = next(e for e in events if e.type == "plan" and (state is None or e.data["state"] == state))
-    pose = [e for e in events if e.type == "sample" and e.t <= plan.t][-1].data["pose"]
-    points = [plan.data["start"], *plan.data["waypoints"]]
-    return TravelModel.geometry(points, pose[2])
+PAIRS = 40
+ROOMS = 20
+#: the offices without pillars, like the shipped one: a corridor narrowed by pillars is slower (up to 2.7 x the
+#: nominal time measured there), and the model does not claim it
+KINDS = [(name, kw) for name, kw in MAPS if not kw.get("pillars")]
 
 
-def generated_runs(folder: Path) -> list[tuple[float, float, float]]:
-    """(length, turning, measured time) of GoTo runs between random places of generated offices."""
-    rng = random.Random(2026)
+def generated_runs() -> list[tuple[float, float, float]]:
+    """(length, turning, measured time) of standard GoTo runs between random places of generated offices."""
     rows = []
-    for m in range(MAPS):
-        data = office_data(rng.choice([6, 10, 14, 20, 30]), seed=100 + m)
-        (folder / f"map{m}.yaml").write_text(yaml.safe_dump(data))
-        places = list(data["places"])
-        for k in range(RUNS_PER_MAP):
-            a, b = rng.sample(places, 2)
-            (folder / "go.cdl").write_text(f'import "standard.cdl";\nmission Go {{ start state Go: GoTo({b}); '
-                                           f"terminal state There; Go -> There when AtGoal({b}); }}\n")
-            (folder / "run.yaml").write_text(yaml.safe_dump({
-                "name": "travel", "map": f"map{m}.yaml", "mission": "go.cdl", "seed": k, "tick": "0.1 s",
-                "duration": "600 s", "clock": "09:00", "robot": {"start": a, "odometry": ODOMETRY},
-                "localization": "none"}))
-            events: list = []
-            summary = simulate(prepare(str(folder / "run.yaml")), None, [events.append])
-            if summary["outcome"] == "timeout":
+    for k, (_, kw) in enumerate(KINDS):
+        fm = office(ROOMS, seed=200 + k, doors=(0.8, 1.2), **kw)
+        planner = planner_for(fm)
+        names = sorted(fm.places)
+        rng = np.random.default_rng(k)
+        chosen = 0
+        while chosen < PAIRS:
+            a, b = (fm.places[names[i]] for i in rng.choice(len(names), 2, replace=False))
+            try:
+                plan = planner.plan((a.x, a.y), (b.x, b.y))
+            except PlanningError:
                 continue
-            length, turning, _ = path_of(events)
-            rows.append((length, turning, summary["sim_time"]))
+            chosen += 1
+            heading = float(rng.uniform(-math.pi, math.pi))
+            arrived, _, _, ratio, _ = one(fm, (a.x, a.y, heading), (b.x, b.y), plan.length, "", seed=1000 * k + chosen)
+            if arrived:
+                length, turning, _ = TravelModel.geometry([tuple(w) for w in plan.waypoints], heading)
+                rows.append((length, turning, ratio * plan.length / BASE_SPEED))
     return rows
 
 
@@ -88,15 +79,14 @@ def fax_runs(seeds: int = 8) -> list[tuple[str, float, float, float]]:
 
 
 def main() -> None:
-    with tempfile.TemporaryDirectory() as tmp:
-        rows = np.array(generated_runs(Path(tmp)))
+    rows = np.array(generated_runs())
     length, turning, measured = rows.T
     extra = measured - length / BASE_SPEED
     cost = float(np.linalg.lstsq(turning[:, None], extra, rcond=None)[0][0])
     model = TravelModel()
     nominal = length / BASE_SPEED + cost * turning
     ratio = measured / nominal
-    print(f"{len(rows)} GoTo runs on {MAPS} generated offices: measured = length / {BASE_SPEED} m/s + "
+    print(f"{len(rows)} GoTo runs on {len(KINDS)} generated offices of {ROOMS} rooms ({', '.join(n for n, _ in KINDS)}): measured = length / {BASE_SPEED} m/s + "
           f"{cost:.4f} s/deg of turning (TravelModel has {model.turn_cost})")
     print(f"  residual sd {np.std(measured - nominal):.1f} s; measured / nominal from {ratio.min():.2f} to "
           f"{ratio.max():.2f} (5-95 %: {np.percentile(ratio, 5):.2f}-{np.percentile(ratio, 95):.2f})")

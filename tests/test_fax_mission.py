@@ -60,11 +60,15 @@ def test_frustration_and_anger_jump_at_the_fax_room_and_homesickness_rises_faste
     assert value("frustration", jump) - value("frustration", ask0) > 0.4
     assert value("frustration", jump) > 0.75
     assert value("anger", jump) - value("anger", ask0) > 0.3
-    w0, w1 = state_span("WaitInCorridor")
-    go0, go1 = state_span("GoToFaxRoom")
-    rate_waiting = (value("homesickness", w1) - value("homesickness", w0)) / (w1 - w0)
-    rate_going = (value("homesickness", go1) - value("homesickness", go0)) / (go1 - go0)
-    assert rate_waiting > 1.5 * rate_going
+    def rate(state):  # homesickness gained per second in a stay, from the writes made during it
+        moves = [e for e in events if e.type == "transition"]
+        t0 = next(e.t for e in moves if e.data["to"] == state)
+        t1 = next(e.t for e in moves if e.data["from"] == state)
+        gained = sum(e.data["after"] - e.data["before"] for e in events if e.type == "write"
+                     and e.data["name"] == "homesickness" and t0 < e.t <= t1 and e.data["op"] != "=")
+        return gained / (t1 - t0)
+
+    assert rate("WaitInCorridor") > 1.5 * rate("GoToFaxRoom")
     assert all(0.0 <= v <= 1.0 for e in samples for v in e.data["motivations"].values())
 
 

@@ -127,19 +127,24 @@ mission GoEast {
 """
 
 
-def test_dropped_and_corrupted_frames_are_logged_as_faults_and_the_mission_goes_on(tmp_path):
-    sim, port = nomad_sim("--empty", "--speed", "5", "--drop", "0.05", "--corrupt", "0.05", "--seed", "3")
-    (tmp_path / "go.cdl").write_text(GO_EAST)
+def run_two_rooms(tmp_path: Path, mission: str, *sim_args: str, timeout: float = 120) -> list[dict]:
+    """Run ``mission`` on the two-room map against an empty nomad-sim at 5x; the log's records."""
+    sim, port = nomad_sim("--empty", "--speed", "5", *sim_args)
+    (tmp_path / "mission.cdl").write_text(mission)
     log = tmp_path / "run.jsonl"
     try:
         run = subprocess.run(
             [*MISSIONCTL, "run", "--robot", "nomad", "--port", port, "--map", str(DATA / "two_rooms.yaml"),
-             "--speed", "5", "--log", str(log), str(tmp_path / "go.cdl")],
-            stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=120, cwd=ROOT)
+             "--speed", "5", "--quiet", "--log", str(log), str(tmp_path / "mission.cdl")],
+            stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=timeout, cwd=ROOT)
     finally:
         stop(sim)
     assert run.returncode == 0, run.stderr[-2000:]
-    lines = [json.loads(x) for x in log.read_text().splitlines()]
+    return [json.loads(x) for x in log.read_text().splitlines()]
+
+
+def test_dropped_and_corrupted_frames_are_logged_as_faults_and_the_mission_goes_on(tmp_path):
+    lines = run_two_rooms(tmp_path, GO_EAST, "--drop", "0.05", "--corrupt", "0.05", "--seed", "3")
     faults = [x for x in lines if x["type"] == "fault"]
     assert faults, "injected faults must show in the log"
     assert {f["kind"] for f in faults} & {"timeout", "checksum", "framing", "stray", "late"}
@@ -161,20 +166,10 @@ mission Errand {
 
 def test_a_run_on_the_wire_logs_its_writes_and_its_log_is_explained_and_plotted(tmp_path):
     """The same executive on a Nomad: write events, `why` and `plot` work on its log as on a simulated one."""
-    sim, port = nomad_sim("--empty", "--speed", "5")
-    (tmp_path / "errand.cdl").write_text(BORED)
+    lines = run_two_rooms(tmp_path, BORED, timeout=60)
     log = tmp_path / "run.jsonl"
-    try:
-        run = subprocess.run(
-            [*MISSIONCTL, "run", "--robot", "nomad", "--port", port, "--map", str(DATA / "two_rooms.yaml"),
-             "--speed", "5", "--quiet", "--log", str(log), str(tmp_path / "errand.cdl")],
-            stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=60, cwd=ROOT)
-    finally:
-        stop(sim)
-    assert run.returncode == 0, run.stderr[-2000:]
-    lines = [json.loads(x) for x in log.read_text().splitlines()]
     writes = [x for x in lines if x["type"] == "write"]
-    assert writes and all(w["by"] == "process Bored" and w["source"] == "errand.cdl:4:27" for w in writes)
+    assert writes and all(w["by"] == "process Bored" and w["source"] == "mission.cdl:4:27" for w in writes)
     why = subprocess.run([*MISSIONCTL, "why", str(log), "--at", str(lines[-1]["t"]), "--json"],
                          capture_output=True, text=True, cwd=ROOT)
     explained = json.loads(why.stdout)

@@ -168,7 +168,7 @@ class _Event:
         return self.end - self.start < _EPS
 
 
-def _writers(fsa: FSA, state: State, motivations: frozenset[str]) -> list[_Writer]:
+def _writers(fsa: FSA, state: State) -> list[_Writer]:
     out: list[_Writer] = []
     for p in fsa.processes:
         if not p.during or state.name in p.during:
@@ -223,6 +223,12 @@ def _step(x: int, w: _Writer, lo: int, hi: int) -> int:
 
 def _rises(w: _Writer) -> bool:
     return (w.op == "+=" and w.value > 0) or (w.op == "-=" and w.value < 0)
+
+
+def _drift(writers: list[_Writer], m: str) -> float:
+    """How fast the constant ``+=`` / ``-=`` writers move ``m`` on average, fixed-point units a second."""
+    return sum((w.value if w.op == "+=" else -w.value) / w.period for w in writers
+               if w.target == m and w.value is not None and w.op != "=")
 
 
 def _bound(x: int, events: list[_Event], tau: float, lo: int, hi: int, upper: bool) -> int:
@@ -288,6 +294,24 @@ def _shift(lat: tuple[int, frozenset[int]], steps: Iterable[int], extra: Iterabl
 
 
 # ---------------------------------------------------------------- results
+@dataclass(frozen=True)
+class _Seen:
+    """A condition in its state, on one path."""
+
+    earliest: float | None
+    latest: float | None
+    entry: Box
+    exact: list[tuple[str, str, int]]
+
+    @property
+    def on_entry(self) -> bool:
+        return self.latest is not None and self.latest <= _EPS
+
+    @property
+    def never(self) -> bool:
+        return self.earliest is None
+
+
 @dataclass
 class Prediction:
     """When one condition can become true in its state, over every path that reaches the state."""
@@ -343,13 +367,13 @@ class TravelModel:
     The interval is from ``length / fastest`` (the executive's speed limit: a
     bound) to ``nominal x slow + margin``. ``turn_cost``, ``slow`` and ``margin``
     are calibration: bench/travel_model.py fits and checks them on GoTo runs in
-    generated offices (measured / nominal was 0.76-1.44 there), not on the fax
+    generated offices (96 % of them inside it), not on the fax
     mission.
     """
 
     fastest: float = 0.5  # m/s: the executive's MAX_SPEED
     speed: float = 0.45  # m/s: the executive's BASE_SPEED
-    turn_cost: float = 0.05  # s per degree of turning: calibration
+    turn_cost: float = 0.08  # s per degree of turning: calibration
     slow: float = 1.45  # calibration
     margin: float = 10.0  # s: calibration
 
@@ -366,6 +390,8 @@ class TravelModel:
         """
         length = turning = 0.0
         for a, b in zip(points, points[1:]):
+            if math.dist(a, b) < 1e-9:
+                continue
             d = math.atan2(b[1] - a[1], b[0] - a[0])
             length += math.dist(a, b)
             if heading is not None:
@@ -409,7 +435,7 @@ class _Analysis:
         self.ranges = {m.name: (fixed(m.lo), fixed(m.hi)) for m in fsa.motivations}
         self.travel = travel_times(legs, heading, travel)
         self.entries: dict[str, Entry] = {}
-        self.found: dict[tuple[str, int], list[tuple[float | None, float | None, bool, bool, Box, list[str]]]] = {}
+        self.found: dict[tuple[str, int], list[_Seen]] = {}
         self.paths = 0
         self.stopped = False
         self.exits = {s.name: self._exits(s) for s in fsa.states}
@@ -420,8 +446,11 @@ class _Analysis:
         goal = s.behavior.planned_goal if s.name in self.travel else None
         if not s.terminal:
             for x in self.fsa.exceptions:
-                if (s.name in x.during or not x.during) and x.strategy == "state" and x.target != s.name:
-                    out.append((x, _dnf(x.condition, self.names, goal), x.target))
+                if s.name not in self.fsa.guarded(x):
+                    continue
+                for target in dict.fromkeys(st.target for st in x.strategies if st.kind == "state"):
+                    if target != s.name:  # each state its chain may send the robot to
+                        out.append((x, _dnf(x.condition, self.names, goal), target))
             for t in self.fsa.transitions_from(s.name):
                 out.append((t, _dnf(t.condition, self.names, goal), t.target))
         return out
@@ -444,7 +473,7 @@ class _Analysis:
         self.entries[state.name] = entry.hull(self.entries[state.name]) if state.name in self.entries else entry
         exits = self.exits[state.name]
         travel = self.travel.get(state.name, (INF, INF))
-        writers = _writers(self.fsa, state, self.names)
+        writers = _writers(self.fsa, state)
         reacting = _reaction_writes(self.fsa, state)
         lat = self._lattice(entry, writers, reacting)
         times = [self._first(dnf, entry, writers, reacting, travel) for _, dnf, _ in exits]
@@ -453,8 +482,7 @@ class _Analysis:
             if _reads(rule.condition, self.names):
                 exact = self._met_exactly(rule.condition, trace, lat)
                 self.found.setdefault((state.name, i), []).append(
-                    (earliest, latest, latest is not None and latest <= _EPS, earliest is None,
-                     {m: entry.box[m] for m in _names_in(rule.condition, self.names)}, exact))
+                    _Seen(earliest, latest, {m: entry.box[m] for m in _names_in(rule.condition, self.names)}, exact))
             if earliest is None or earliest > leave + _EPS or target is None or target in path:
                 continue
             nxt = self.fsa.state(target) if target != "previous" else None
@@ -532,8 +560,7 @@ class _Analysis:
         cycle = _lcm([w.period for w in writers])
         slowest = 0.0
         for m, (lo_r, hi_r) in self.ranges.items():
-            rate = sum((w.value if w.op == "+=" else -w.value) / w.period for w in writers
-                       if w.target == m and w.value is not None and w.op != "=")
+            rate = _drift(writers, m)
             if rate:
                 slowest = max(slowest, (hi_r - lo_r) / abs(rate))
         return min(HORIZON, slowest + 2 * cycle + max(w.period for w in writers))
@@ -565,8 +592,7 @@ class _Analysis:
         if math.isinf(to):  # drifting on for ever: the end of the range it drifts to
             for m, (lo, hi) in hull.items():
                 lo_r, hi_r = self.ranges[m]
-                rate = sum((w.value if w.op == "+=" else -w.value) / w.period for w in writers
-                           if w.target == m and w.value is not None and w.op != "=")
+                rate = _drift(writers, m)
                 hull[m] = (lo_r if rate < 0 else lo, hi_r if rate > 0 else hi)
         return hull
 
@@ -579,14 +605,14 @@ class _Analysis:
             if any(w.value is None for w in mine) or any(a.target == m and _constant(a.value) is None for a in reacting):
                 lat[m] = (1, frozenset({0}))
                 continue
-            steps = [w.value for w in mine if w.op != "="] + [v for a in reacting if a.target == m and a.op != "="
-                                                               for v in [_constant(a.value)] if v]
-            values = [w.value for w in mine if w.op == "="] + [_constant(a.value) for a in reacting
-                                                                if a.target == m and a.op == "="]
+            theirs = [(a.op, _constant(a.value)) for a in reacting if a.target == m]
+            steps = [v for op, v in [*((w.op, w.value) for w in mine), *theirs] if op != "=" and v]
+            values = [v for op, v in [*((w.op, w.value) for w in mine), *theirs] if op == "="]
             lat[m] = _shift(lat[m], steps, [*values, *((lo_r, hi_r) if steps else ())])
         return lat
 
-    def _met_exactly(self, cond: ast.Expr, trace: list[Box], lat: dict[str, tuple[int, frozenset[int]]]) -> list[str]:
+    def _met_exactly(self, cond: ast.Expr, trace: list[Box],
+                     lat: dict[str, tuple[int, frozenset[int]]]) -> list[tuple[str, str, int]]:
         """The comparisons of ``cond`` whose threshold the motivation can equal, where ``>`` and ``>=`` differ."""
         out = []
         for m, op, c in _comparisons(cond, self.names):
@@ -595,7 +621,7 @@ class _Analysis:
             g, residues = lat[m]
             on_lattice = (c % g in {r % g for r in residues}) if g else c in residues
             if on_lattice and any(b[m][0] <= c <= b[m][1] for b in trace):
-                out.append(f"{m} {op} {_num(decimal(c))}")
+                out.append((m, op, c))
         return out
 
     # ---- merging the paths
@@ -604,13 +630,14 @@ class _Analysis:
         warnings: list[Diagnostic] = []
         for (state, i), runs in self.found.items():
             rule = self.exits[state][i][0]
-            earliest = min((r[0] for r in runs if r[0] is not None), default=None)
-            latest = None if any(r[1] is None for r in runs) else max(r[1] for r in runs)
-            entry = {m: (min(r[4][m][0] for r in runs), max(r[4][m][1] for r in runs)) for m in runs[0][4]}
-            exact = sorted({x for r in runs for x in r[5]})
+            earliest = min((r.earliest for r in runs if r.earliest is not None), default=None)
+            latest = None if any(r.latest is None for r in runs) else max(r.latest for r in runs)
+            entry = {m: (min(r.entry[m][0] for r in runs), max(r.entry[m][1] for r in runs)) for m in runs[0].entry}
+            exact = sorted({x for r in runs for x in r.exact})
             text = format_expr(rule.condition)
             p = Prediction(rule.span.short if rule.span else "", text, state, earliest, latest,
-                           all(r[2] for r in runs), all(r[3] for r in runs), entry, exact, rule.span)
+                           all(r.on_entry for r in runs), all(r.never for r in runs), entry,
+                           [f"{m} {op} {_num(decimal(c))}" for m, op, c in exact], rule.span)
             conditions.append(p)
             values = ", ".join(f"{m} {_num(decimal(lo))}" + (f" .. {_num(decimal(hi))}" if hi != lo else "")
                                for m, (lo, hi) in entry.items())
@@ -620,10 +647,11 @@ class _Analysis:
             elif p.never:
                 warnings.append(Diagnostic(f"'{text}' can never hold in {state} ({values} on entry)", rule.span,
                                            "warning"))
-            for x in exact:
-                warnings.append(Diagnostic(f"'{text}' in {state} is decided by a threshold met exactly: {x.split()[0]} "
-                                           f"can equal {x.split()[-1]}, so `{x.split()[1]}` and its non-strict form "
-                                           f"fire at different times", rule.span, "warning"))
+            for m, op, c in exact:
+                other = {">": ">=", ">=": ">", "<": "<=", "<=": "<"}[op]
+                warnings.append(Diagnostic(f"'{text}' in {state} is decided by a threshold met exactly: {m} can "
+                                           f"equal {_num(decimal(c))}, where `{op}` and `{other}` fire at different "
+                                           f"times", rule.span, "warning"))
         if self.stopped:
             warnings.append(Diagnostic(f"the timeline stopped after {MAX_PATHS} paths: later states may be missing",
                                        self.fsa.start.span, "warning"))
