@@ -22,8 +22,9 @@ $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
 
 demo: $(VENV)/.installed
 	mkdir -p $(OUT)
-	$(BIN)/missionctl sim --scenario no_helpers --plot $(OUT)/no_helpers.png --trajectory $(OUT)/no_helpers_path.png
-	@echo "plots: $(OUT)/no_helpers.png $(OUT)/no_helpers_path.png"
+	$(BIN)/missionctl sim --scenario no_helpers --log $(OUT)/no_helpers.jsonl --plot $(OUT)/no_helpers.png \
+		--trajectory $(OUT)/no_helpers_path.png
+	@echo "plots: $(OUT)/no_helpers.png $(OUT)/no_helpers_path.png (missionctl plot $(OUT)/no_helpers.jsonl redraws them)"
 
 # The console's tests drive Debian's chromium (Playwright never downloads a browser here). Installed with
 # apt when missing and possible; if it cannot be had, those tests skip and say why.
