@@ -36,7 +36,6 @@ def parse_address(text: str) -> tuple[str, int]:
 def describe(mission: Any, floor_map: Any, controls: Controls) -> dict[str, Any]:
     """``GET /api/mission``: what the page draws once (map, FSA, motivations) and the controls it offers."""
     from missionctl.console.diagram import layout
-    from missionctl.report.plots import thresholds
 
     def ring(coords: Any) -> list[list[float]]:
         return [[round(x, 3), round(y, 3)] for x, y in coords]
@@ -44,7 +43,7 @@ def describe(mission: Any, floor_map: Any, controls: Controls) -> dict[str, Any]
     def rings(polygon: Any) -> list[list[list[float]]]:  # the outline, then its holes (the outer wall has one)
         return [ring(polygon.exterior.coords), *(ring(r.coords) for r in polygon.interiors)]
 
-    marks = thresholds(mission)
+    marks = mission.thresholds()
     return {
         "mission": mission.name,
         "simulated": controls.simulated,

@@ -27,7 +27,7 @@ from missionctl.language import ast
 from missionctl.language.printer import format_expr
 from missionctl.motivation.processes import ProcessScheduler
 from missionctl.motivation.reactions import EdgeDetector
-from missionctl.motivation.vector import MotivationalVector, decimal
+from missionctl.motivation.vector import MotivationalVector, decimal, fixed
 from missionctl.reactive.assemblage import Assemblage
 from missionctl.reactive.schemas import Obstacle
 from missionctl.robots.base import OperatorEvent, Percepts, Robot
@@ -246,15 +246,16 @@ class Executive:
     def _write(self, a: ast.Assign, by: str) -> Callable[[], None]:
         """A motivation effect that reports itself: a ``write`` event with before, after, writer and statement."""
         f = compile_effect(a.value, self._names)
-        C, M, emit, name, op = self.C, self.M, self.stream.emit, a.target, a.op
+        C, M, name, op = self.C, self.M, a.target, a.op
         source = a.span.short if a.span else None
+        return lambda: self._record(name, op, f(C, M, C.percepts), by, source)
 
-        def write() -> None:
-            before = M[name]
-            after = M.write(name, op, f(C, M, C.percepts))
-            emit(C.t, "write", name=name, op=op, before=decimal(before), after=decimal(after), by=by, source=source)
-
-        return write
+    def _record(self, name: str, op: str, value: int, by: str, source: str | None) -> None:
+        """Write ``name op value`` (fixed point) to the motivational vector, and say so on the stream."""
+        before = self.M[name]
+        after = self.M.write(name, op, value)
+        self.stream.emit(self.C.t, "write", name=name, op=op, before=decimal(before), after=decimal(after), by=by,
+                         source=source)
 
     def _steps(self, actions: list[tuple[ast.Action, str]]) -> Callable[[], None]:
         steps: list[Callable[[], None]] = []
@@ -374,7 +375,7 @@ class Executive:
         for e in p.events:
             self.stream.emit(p.t, "operator", **e.record())
             if e.kind == "set" and e.name in self.M and e.value is not None:
-                self.M.write(e.name, "=", e.value)
+                self._record(e.name, "=", fixed(e.value), "operator", None)
 
     # --------------------------------------------------------- the FSA
     def _handle_exception(self, p: Percepts) -> bool:
