@@ -86,7 +86,9 @@ def main() -> None:
     model = TravelModel()
     nominal = length / BASE_SPEED + cost * turning
     ratio = measured / nominal
-    print(f"{len(rows)} GoTo runs on {len(KINDS)} generated offices of {ROOMS} rooms ({', '.join(n for n, _ in KINDS)}): measured = length / {BASE_SPEED} m/s + "
+    kinds = ", ".join(n for n, _ in KINDS)
+    print(f"{len(rows)} GoTo runs on {len(KINDS)} generated offices of {ROOMS} rooms ({kinds}): "
+          f"measured = length / {BASE_SPEED} m/s + "
           f"{cost:.4f} s/deg of turning (TravelModel has {model.turn_cost})")
     print(f"  residual sd {np.std(measured - nominal):.1f} s; measured / nominal from {ratio.min():.2f} to "
           f"{ratio.max():.2f} (5-95 %: {np.percentile(ratio, 5):.2f}-{np.percentile(ratio, 95):.2f})")

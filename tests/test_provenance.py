@@ -132,7 +132,7 @@ def test_without_a_trigger_keeps_its_condition_and_drops_its_effects():
 
 
 def test_plot_redraws_the_demos_figures_from_its_log(runs):
-    """`sim --plot --trajectory` and `plot LOG --fig7 --trajectory` draw the same pixels: both draw the log's records."""
+    """`sim --plot --trajectory` and `plot LOG --fig7 --trajectory` draw the same pixels, both from log records."""
     path, _ = runs["plain"]
     tmp, _ = runs["tmp"]
     result = RUNNER.invoke(main, ["plot", str(path), "--fig7", str(tmp / "log7.png"),

@@ -160,7 +160,8 @@ def process_missions(draw) -> tuple[str, int]:
                      + f" {{ {draw(st.sampled_from(names))} {draw(st.sampled_from(['+=', '-=']))} "
                        f"{draw(st.integers(1, 25)) / 100:g}; }}")
     lines.append("mission Gen {")
-    lines += [f"    {'start ' if i == 0 else 'terminal ' if i == n - 1 else ''}state {s};" for i, s in enumerate(states)]
+    kinds = ["start "] + [""] * (n - 2) + ["terminal "]
+    lines += [f"    {kind}state {s};" for kind, s in zip(kinds, states)]
     for a, b in zip(states, states[1:]):
         atoms = [f"{draw(st.sampled_from(names))} {draw(st.sampled_from(['>', '>=', '<', '<=']))} "
                  f"{draw(st.integers(0, 100)) / 100:g}" for _ in range(draw(st.integers(1, 2)))]

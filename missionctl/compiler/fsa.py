@@ -3,8 +3,9 @@
 This is the contract between the compiler and the executive. Everything a
 user wrote by name has been resolved: trigger calls are inlined into the
 conditions that use them (their effects collected on the transitions they
-guard, each still naming its trigger and where it was written), assemblages are flattened into weighted primitive motor schemas with
-their arguments substituted, ``any`` is expanded, durations are seconds.
+guard, each still naming its trigger and where it was written), assemblages
+are flattened into weighted primitive motor schemas with their arguments
+substituted, ``any`` is expanded, durations are seconds.
 Expressions are the language's own AST nodes (``missionctl.language.ast``);
 the names left in them are motivations, built-in percepts (``sound_level``,
 ``t``, ...), map places, and bare symbols inside ``button()`` / ``request()``.

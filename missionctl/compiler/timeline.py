@@ -61,6 +61,8 @@ HORIZON = 24 * 3600.0
 MAX_EVENTS = 4000
 
 Box = dict[str, tuple[int, int]]
+#: the values a motivation can take: r (mod g) for r in the set; g = 0: just those values
+Lattice = tuple[int, frozenset[int]]
 
 
 # ---------------------------------------------------------------- conditions
@@ -272,7 +274,7 @@ class Entry:
 
     t: tuple[float, float]
     box: Box
-    lattice: dict[str, tuple[int, frozenset[int]]]  # values are r (mod g) for r in the set; g = 0: just those
+    lattice: dict[str, Lattice]
 
     def hull(self, other: "Entry") -> "Entry":
         box = {m: (min(self.box[m][0], other.box[m][0]), max(self.box[m][1], other.box[m][1])) for m in self.box}
@@ -280,13 +282,13 @@ class Entry:
                      {m: _join(self.lattice[m], other.lattice[m]) for m in self.lattice})
 
 
-def _join(a: tuple[int, frozenset[int]], b: tuple[int, frozenset[int]]) -> tuple[int, frozenset[int]]:
+def _join(a: Lattice, b: Lattice) -> Lattice:
     g = math.gcd(a[0], b[0])
     residues = frozenset(r % g if g else r for r in (*a[1], *b[1]))
     return (g, residues) if len(residues) <= 64 else (1, frozenset({0}))
 
 
-def _shift(lat: tuple[int, frozenset[int]], steps: Iterable[int], extra: Iterable[int] = ()) -> tuple[int, frozenset[int]]:
+def _shift(lat: Lattice, steps: Iterable[int], extra: Iterable[int] = ()) -> Lattice:
     g = lat[0]
     for d in steps:
         g = math.gcd(g, abs(d))
@@ -596,13 +598,14 @@ class _Analysis:
                 hull[m] = (lo_r if rate < 0 else lo, hi_r if rate > 0 else hi)
         return hull
 
-    def _lattice(self, entry: Entry, writers: list[_Writer], reacting: list[ast.Assign]) -> dict[str, tuple[int, frozenset[int]]]:
+    def _lattice(self, entry: Entry, writers: list[_Writer], reacting: list[ast.Assign]) -> dict[str, Lattice]:
         """The values each motivation can take in the state, as residues: entry's, moved by the writers' steps."""
         lat = dict(entry.lattice)
         for m in lat:
             lo_r, hi_r = self.ranges[m]
             mine = [w for w in writers if w.target == m]
-            if any(w.value is None for w in mine) or any(a.target == m and _constant(a.value) is None for a in reacting):
+            if any(w.value is None for w in mine) or any(a.target == m and _constant(a.value) is None
+                                                         for a in reacting):
                 lat[m] = (1, frozenset({0}))
                 continue
             theirs = [(a.op, _constant(a.value)) for a in reacting if a.target == m]
@@ -612,7 +615,7 @@ class _Analysis:
         return lat
 
     def _met_exactly(self, cond: ast.Expr, trace: list[Box],
-                     lat: dict[str, tuple[int, frozenset[int]]]) -> list[tuple[str, str, int]]:
+                     lat: dict[str, Lattice]) -> list[tuple[str, str, int]]:
         """The comparisons of ``cond`` whose threshold the motivation can equal, where ``>`` and ``>=`` differ."""
         out = []
         for m, op, c in _comparisons(cond, self.names):

@@ -22,7 +22,8 @@ def removable(fsa: FSA) -> dict[str, str]:
     names: dict[str, str] = {p.name: "process" for p in fsa.processes}
     for r in (*fsa.reactions, *(r for s in fsa.states for r in s.reactions)):
         names[r.label] = "reaction"
-    for trigger, _ in (*(e for t in fsa.transitions for e in t.effects), *(e for x in fsa.exceptions for e in x.effects)):
+    for trigger, _ in (*(e for t in fsa.transitions for e in t.effects),
+                       *(e for x in fsa.exceptions for e in x.effects)):
         names.setdefault(trigger, "trigger effect")
     for x in fsa.exceptions:
         names.setdefault(x.name, "exception")

@@ -302,7 +302,7 @@ class Executive:
         return run
 
     def _reads(self, condition: ast.Expr) -> Callable[[], dict[str, Any]]:
-        """The values a condition reads now (for the ``trigger`` and ``exception`` events), compiled when first asked."""
+        """What a condition reads now (for the ``trigger`` and ``exception`` events), compiled when first asked."""
         compiled: list[Callable[[Any, Any, Any], dict[str, Any]]] = []
 
         def reads() -> dict[str, Any]:

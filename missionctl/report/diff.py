@@ -33,7 +33,8 @@ def compare(a: list[dict[str, Any]], b: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 def _transitions(log: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    return [{"t": r["t"], "from": r["from"], "to": r["to"], "cause": r["cause"]} for r in log if r["type"] == "transition"]
+    return [{"t": r["t"], "from": r["from"], "to": r["to"], "cause": r["cause"]}
+            for r in log if r["type"] == "transition"]
 
 
 def describe(r: dict[str, Any] | None) -> str:

@@ -21,7 +21,10 @@ _EPS = 1e-6
 
 
 def explain(records: list[dict[str, Any]], at: float) -> dict[str, Any]:
-    """The decision at or last before ``at`` s: ``{"t", "event", "state", "condition", "source", "values", "writes"}``."""
+    """The decision at or last before ``at`` s.
+
+    ``{"t", "event", "state", "condition", "source", "values", "writes"}`` (docs/timeline.md).
+    """
     index = _decision(records, at)
     d = records[index]
     start = next((r for r in records if r["type"] == "start"), {})
