@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import re
-import tempfile
 from pathlib import Path
 
 import pytest
@@ -170,19 +169,23 @@ def process_missions(draw) -> tuple[str, int]:
     return "\n".join(lines) + "\n", n
 
 
-_FOLDER = Path(tempfile.mkdtemp(prefix="timeline-"))
 DURATION = 150.0
 
 
+@pytest.fixture(scope="module")
+def folder(tmp_path_factory) -> Path:
+    return tmp_path_factory.mktemp("generated")
+
+
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(process_missions())
-def test_with_only_processes_writing_the_predicted_earliest_time_is_the_simulated_crossing(generated):
+@given(generated=process_missions())
+def test_with_only_processes_writing_the_predicted_earliest_time_is_the_simulated_crossing(folder, generated):
     text, n = generated
-    (_FOLDER / "gen.cdl").write_text(text)
-    (_FOLDER / "gen.yaml").write_text(yaml.safe_dump({
+    (folder / "gen.cdl").write_text(text)
+    (folder / "gen.yaml").write_text(yaml.safe_dump({
         "name": "gen", "map": str(DATA / "sim_room.yaml"), "mission": "gen.cdl", "seed": 1, "tick": f"{TICK} s",
         "duration": f"{DURATION:g} s", "clock": "09:00", "robot": {"start": "home"}}))
-    prepared = prepare(str(_FOLDER / "gen.yaml"))
+    prepared = prepare(str(folder / "gen.yaml"))
     events: list[Event] = []
     simulate(prepared, None, [events.append])
     taken = {e.data["from"]: e.t for e in events if e.type == "transition"}
