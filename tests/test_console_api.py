@@ -113,8 +113,8 @@ def test_an_unknown_button_is_400_and_never_reaches_the_mission(running):
         json.dumps({"type": "operator", "kind": "set", "name": "curiosity", "value": 0.25})}
     assert any(x["kind"] == "set" for x in told)
     # the operator's set is a write like any other, exact in the vector
-    assert any(x["type"] == "write" and (x["name"], x["op"], x["after"], x["by"]) == ("curiosity", "=", 0.25, "operator")
-               for x in log_lines(running.log))
+    writes = [(x["name"], x["op"], x["after"], x["by"]) for x in log_lines(running.log) if x["type"] == "write"]
+    assert ("curiosity", "=", 0.25, "operator") in writes
 
 
 def test_the_state_has_the_documented_fields(running):
