@@ -177,8 +177,9 @@ def test_a_sound_made_on_the_map_is_attended_while_curious(page, tmp_path):
     (sound,) = [x for x in lines if x["type"] == "operator" and x["kind"] == "sound"]
     attended = next(x for x in lines if x["type"] == "transition" and x["to"] == "AttendSound")
     assert sound["value"] == 5 and attended["cause"] == "DetectSoundMotivated" and attended["t"] == sound["t"]
-    pose = next(x for x in lines if x["type"] == "sample" and x["t"] >= sound["t"])["pose"]
-    assert math.dist(sound["place"], pose[:2]) < 1.0
+    # the clap was beside the robot: the last sample before it (at most 1 s, 0.5 m of driving, earlier)
+    pose = [x for x in lines if x["type"] == "sample" and x["t"] <= sound["t"]][-1]["pose"]
+    assert math.dist(sound["place"], pose[:2]) < 1.5
 
 
 def test_the_same_page_runs_a_nomad_against_nomad_sim(page, tmp_path):
