@@ -124,6 +124,9 @@ class FloorMap:
     site: str | None = None
     scenario: str | None = None
     warnings: tuple[Diagnostic, ...] = ()
+    #: the round obstacles as (x, y, radius): planning and collisions use their polygon (``obstacles``), the
+    #: sonar the circle itself (a cylinder reflects back toward a transducer from any side)
+    cylinders: tuple[tuple[float, float, float], ...] = ()
 
     @cached_property
     def solid(self) -> shapely.Geometry:
@@ -331,6 +334,7 @@ class _Reader:
         self.errors: list[Diagnostic] = []
         self.scale = 1.0
         self.unit = "m"
+        self.cylinders: list[tuple[float, float, float]] = []  # the circles among the obstacles, as read
 
     def at(self, x: float, y: float) -> str:
         """A point (m) as the file wrote it, in the file's units."""
@@ -447,7 +451,8 @@ class _Reader:
         fm = FloorMap(name=name or default_name, path=self.path, walls=[w for w, _ in walls],
                       obstacles=[o.polygon for o, _ in obstacles],
                       rooms={n: r for n, (r, _) in rooms.items()}, places={n: p for n, (p, _) in places.items()},
-                      objects=[o for o, _ in obstacles if o.cls], area=area, site=site, scenario=scenario)
+                      objects=[o for o, _ in obstacles if o.cls], area=area, site=site, scenario=scenario,
+                      cylinders=tuple(self.cylinders))
         self.geometry(fm, walls, [(o.polygon, sp) for o, sp in obstacles], rooms, places)
         if "aliases" in top:
             self.aliases(fm, top["aliases"][1])
@@ -537,7 +542,7 @@ class _Reader:
                 continue
             cls = self.text(fields["class"][1], f"the class of {what}") if "class" in fields else ""
             name = self.text(fields["name"][1], f"the name of {what}") if "name" in fields else None
-            poly = None
+            poly, circle = None, None
             if "polygon" in fields and "circle" not in fields:
                 if "radius" in fields:
                     self.error(f"{what}: 'radius' belongs to a circle, not a polygon", fields["radius"][0])
@@ -551,9 +556,12 @@ class _Reader:
                 radius = self.length(fields["radius"][1], f"the radius of {what}")
                 if centre is not None and radius is not None:
                     poly = _circle(centre[0], centre[1], radius)
+                    circle = (centre[0], centre[1], radius)
             else:
                 self.error(f"{what} must have exactly one of 'polygon' or 'circle'", item.span)
             if poly is not None and cls is not None:
+                if circle is not None:
+                    self.cylinders.append(circle)
                 yield MapObject(cls, poly, name), item.span
 
     def rooms(self, v: _Value) -> dict[str, tuple[Room, Span | None]]:

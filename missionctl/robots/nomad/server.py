@@ -56,6 +56,9 @@ class Body(Protocol):
     def sonar(self) -> Sequence[float]:
         """16 ranges from the transducers, m; inf for no echo."""
 
+    def infrared(self) -> Sequence[float]:
+        """16 infrared ranges from the rim, m, at the sonars' bearings; inf for no return (beyond 14 in)."""
+
     def bumpers(self) -> int:
         """Bit i set while bumper i is in contact."""
 
@@ -86,6 +89,9 @@ class KinematicBody:
     def sonar(self) -> Sequence[float]:
         return (math.inf,) * 16
 
+    def infrared(self) -> Sequence[float]:
+        return (math.inf,) * 16
+
     def bumpers(self) -> int:
         return 0
 
@@ -100,7 +106,7 @@ class KinematicBody:
 
 
 class WorldBody:
-    """The simulator's world as the body: its walls, people, sonar model and odometry noise."""
+    """The simulator's world as the body: its walls, people, sonar and infrared models and odometry noise."""
 
     def __init__(self, world: Any):
         self.world = world
@@ -114,6 +120,9 @@ class WorldBody:
 
     def sonar(self) -> Sequence[float]:
         return tuple(self.world.sonar())
+
+    def infrared(self) -> Sequence[float]:
+        return tuple(self.world.infrared())
 
     def bumpers(self) -> int:
         return sum(1 << i for i, touching in enumerate(self.world.bumpers()) if touching)
@@ -211,7 +220,8 @@ class NomadServer:
         steer = to_tenth_deg(th) % 3600
         sonar = {i: SONAR_NO_ECHO if not math.isfinite(r) else min(SONAR_NO_ECHO - 1, round(r / INCH))
                  for i, r in enumerate(self.body.sonar())}
-        infrared = {i: min(IR_NO_RETURN, s) for i, s in sonar.items()}
+        infrared = {i: IR_NO_RETURN if not math.isfinite(r) else min(IR_NO_RETURN, round(r / INCH))
+                    for i, r in enumerate(self.body.infrared())}
         motors = (self.velocity[0] != 0) | (self.velocity[1] != 0) << 1 | (self.velocity[2] != 0) << 2
         if now < self._zeroing_until:
             motors |= 0b110

@@ -45,7 +45,8 @@ class SimRobot(Robot):
     def sense(self) -> Percepts:
         """The percepts of this tick: sonar and truth from the true pose, the belief from odometry.
 
-        The sonar readings come with the believed pose of the instant the ring fired (``sonar_pose``).
+        The sonar readings, with the infrared's merged in below 15 in as on the robot, come with the believed
+        pose of the instant the ring fired (``sonar_pose``).
         """
         w = self.world
         told = self.operator.poll(w.t) if self.operator is not None else []
@@ -60,7 +61,7 @@ class SimRobot(Robot):
             level, bearing = heard.level, heard.bearing
             source = (bx + heard.distance * math.cos(bth + bearing), by + heard.distance * math.sin(bth + bearing))
         return Percepts(
-            t=w.t, clock=(self._clock + w.t) % _DAY, pose=(bx, by, bth), sonar=w.sonar(), sonar_pose=w.sonar_pose,
+            t=w.t, clock=(self._clock + w.t) % _DAY, pose=(bx, by, bth), sonar=w.ranges(), sonar_pose=w.sonar_pose,
             bumped=w.bumped(), sound_level=level, sound_bearing=bearing, sound_source=source,
             nearest_person=w.nearest_person(), events=w.pop_events() + told, localizing=w.localizing,
             true_pose=w.true_pose)

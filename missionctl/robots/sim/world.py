@@ -28,6 +28,8 @@ from missionctl.robots.localization import MapLocalizer, field_for, odometry_del
 from missionctl.robots.sim import sounds as sound_law
 from missionctl.robots.sim.body import BUMPER_TRAVEL, BUMPERS, SynchroBody
 from missionctl.robots.sim.grid import SegmentGrid, grid_for, nearest
+from missionctl.robots.sim.infrared import RANGE as INFRARED_RANGE
+from missionctl.robots.sim.infrared import InfraredRing
 from missionctl.robots.sim.noise import Normals
 from missionctl.robots.sim.odometry import Odometry, OdometryModel
 from missionctl.robots.sim.people import Person, Walker
@@ -100,6 +102,7 @@ class World:
         self.body = SynchroBody(*start)
         self.odometry = Odometry(odometry, start, Normals(odometry_rng) if noise else None)
         self.ring = SonarRing(self.grid, Normals(sonar_rng) if noise else None, radius=self.body.radius)
+        self.infrared_ring = InfraredRing(self.grid, radius=self.body.radius)
         drawn = presence_rng.random(len(people))
         #: the people who turned up (each scenario person is there with probability ``present``)
         self.people = [Walker(p) for p, u in zip(people, drawn) if u < p.present]
@@ -131,7 +134,7 @@ class World:
         self._next_fire = sonar_period
         #: the believed pose at the instant the ring last fired: where its readings were measured from
         self.sonar_pose: Pose = self.odometry.pose
-        self.ring.fire(*start, self._people_circles())
+        self._fire()
 
     # -- what the world looks like ----------------------------------------------------------------
 
@@ -150,7 +153,15 @@ class World:
 
     def sonar(self) -> tuple[float, ...]:
         """The 16 latest sonar ranges (m from the transducer face; inf = no echo), sonar i at i * 22.5 deg."""
-        return tuple(self.ring.ranges.tolist())
+        return self._sonar
+
+    def infrared(self) -> tuple[float, ...]:
+        """The 16 latest infrared ranges (m from the rim, whole inches; inf = none within 14 in), sonars' bearings."""
+        return self._infrared
+
+    def ranges(self) -> tuple[float, ...]:
+        """The sonar ranges with the infrared's merged in where nearer, as the Nomad driver merges them."""
+        return self._ranges
 
     def bumped(self) -> bool:
         """Whether any bumper is pressed (the cheap question, asked every tick)."""
@@ -234,8 +245,7 @@ class World:
             if w.asked_at is not None and t >= w.asked_at + w.spec.response:
                 self._answer(w)
         if t >= self._next_fire:
-            self.ring.fire(x, y, th, self._people_circles())
-            self.sonar_pose = self.odometry.pose
+            self._fire()
             if self._map is not None:
                 self._map_track()
             if self._sonar_period == 0.0:
@@ -300,6 +310,21 @@ class World:
             if g < gap:
                 gap = g
         return gap
+
+    def _fire(self) -> None:
+        """The sonar ring fires, and the infrared ring is read, from the true pose; the belief is noted."""
+        x, y, th = self.body.pose
+        people = self._people_circles()
+        self.ring.fire(x, y, th, people)
+        walls = self._known_clear - math.hypot(x - self._known_x, y - self._known_y)
+        if walls < self.body.radius + INFRARED_RANGE:  # a lower bound only: is a wall really that near?
+            walls = self.grid.clearance(x, y)
+            self._known_x, self._known_y, self._known_clear = x, y, walls
+        self.infrared_ring.sense(x, y, th, walls, people)
+        self.sonar_pose = self.odometry.pose
+        self._sonar = tuple(self.ring.ranges.tolist())
+        self._infrared = tuple(self.infrared_ring.ranges.tolist())
+        self._ranges = tuple(np.minimum(self.ring.ranges, self.infrared_ring.ranges).tolist())
 
     def _people_circles(self) -> list[tuple[float, float, float]]:
         return [(w.x, w.y, w.spec.radius) for w in self.people]
