@@ -13,7 +13,9 @@ walls of a few points on that arc (looked up in a precomputed distance grid),
 mixed with a uniform share for readings the map does not explain (people,
 missed echoes). One update is a few (particles x 16 x arc points) array
 operations and no geometry, which is what makes it cheap enough to run on
-every sonar firing.
+every sonar firing. The arc holds for a specular ring too (the simulator's):
+a wall's foot, a corner, an edge or a cylinder's nearest point, every echo
+comes from within the beam at the range read; no echo says nothing.
 
 The filter knows the map's segments and nothing about who moves the robot:
 it takes the believed pose, the odometry deltas, the ranges and their
@@ -50,7 +52,7 @@ MIN_USED_RANGE = 0.16  # the 0.15 m blind-zone clip says "something is close", n
 #: the cone's half width and how many points of its arc a reading is tried at
 HALF_BEAM = math.radians(12.5)
 ARC_POINTS = 3
-#: the ring's readings are correlated (one wall fills several cones): temper their product
+#: the ring's readings are correlated (a wall heard by two transducers, a corner by several): temper them
 TEMPER = 0.5
 PARTICLES = 200
 

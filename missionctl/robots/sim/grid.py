@@ -119,6 +119,7 @@ class Echoes:
         self.radius = np.concatenate([np.zeros(k + kv), cylinders[:, 2]])
         self.short = np.concatenate([np.zeros(k + kv), np.full(kc, CIRCLE_TOLERANCE + 1e-3)])
 
+
 class SegmentGrid:
     """A uniform grid over a map: per cell, the front-facing edges within ``reach``, and what the sonar hears."""
 

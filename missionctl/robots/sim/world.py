@@ -57,8 +57,8 @@ LOCALIZATION_MODES = ("none", "operator", "map")
 MAP_UPDATE_MOVE = 0.25
 MAP_UPDATE_TURN = math.radians(5.0)
 #: ``recover localize`` with the map: the believed position is doubted this much (m) and the robot scans this
-#: long (s). Not the heading: standing still, a 25 deg sonar cone cannot tell it to better than its width (the
-#: cone's nearest point stays in the cone); the filter recovers it from the track once the robot moves.
+#: long (s). Not the heading: standing still, the sonar cannot tell it to better than its 25 deg beam (a wall
+#: square to a transducer reads the same across it); the filter recovers it from the track once the robot moves.
 MAP_DOUBT_SIGMA = 0.5
 MAP_LOCALIZE_TIME = 2.0
 #: the filter's estimate replaces the belief only when its particles agree within this (m, rms)
