@@ -22,7 +22,7 @@ from conftest import ROOT, console_run
 expect = pytest.importorskip("playwright.sync_api", reason="the playwright package is missing: "
                              "pip install -e '.[test]'").expect
 
-FAX_ROOM = (24.75, 8.2)
+FAX_ROOM_AREA = (23.0, 6.0, 26.5, 10.0)  # maps/office.yaml's fax_room polygon: x0, y0, x1, y1
 OFFICE_12 = (8.75, 7.6)
 
 
@@ -75,7 +75,8 @@ def test_the_no_helpers_robot_reaches_the_fax_room_and_fax_loaded_sends_it_to_de
         expect(page.get_by_test_id("clock-state")).to_have_text("paused")
         assert text(page, "state") == "AskForHelp"
         x, y = robot_at(page, "robot-pose")
-        assert math.dist((x, y), FAX_ROOM) < 1.0  # the true pose on the map is at the fax room
+        x0, y0, x1, y1 = FAX_ROOM_AREA
+        assert x0 < x < x1 and y0 < y < y1  # the true pose on the map is in the fax room
         assert page.locator('#fsa .node.current').get_attribute("data-state") == "AskForHelp"
         expect(page.get_by_test_id("say-log")).to_contain_text("Could somebody please put the fax on my tray?")
         page.get_by_test_id("press-fax_loaded").click()
