@@ -79,7 +79,7 @@ def main() -> None:
         grid = grid_for(fm)
         brute = SegmentGrid(fm.segments(), fm.solid, cell=1e4, reach=1e4, cylinders=fm.cylinders)
         fast, driven = patrol(fm, grid, STEPS)
-        slow, _ = patrol(fm, brute, STEPS // 10)
+        slow, _ = patrol(fm, brute, STEPS // 100)  # slow: every edge, vertex and path test on every cast
         print(f"{label:<28}{len(fm.segments()):>7}{fast:>12,.0f}{slow:>15,.0f}{driven:>12,.0f}")
 
 

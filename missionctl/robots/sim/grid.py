@@ -232,7 +232,8 @@ class SegmentGrid:
                 col, row = cid % self.cols, cid // self.cols
                 x0, y0 = self.x0 + col * self.cell - RIM, self.y0 + row * self.cell - RIM
                 x1, y1 = x0 + self.cell + 2 * RIM, y0 + self.cell + 2 * RIM
-                region = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
+                # a cell as large as the reach (one cell for the whole map: the brute force) hides nothing
+                region = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]]) if self.cell < self.reach else None
                 found = Echoes(CellSegments(self._segs[k]), self._specular[k], self._vertices[v], self._cylinders[c],
                                region)
             if len(self._echoes) >= _CACHE_CELLS:
