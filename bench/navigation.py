@@ -8,7 +8,7 @@ each pair and each parameter set, one run of
 
     mission P2P { start state Go: GoTo(GOAL, ...); terminal state There; Go -> There when AtGoal(GOAL); }
 
-in the simulator (default odometry noise, the pair's seed), until it arrives
+in the simulator (exact odometry, sonar noise of the pair's seed), until it arrives
 or 3 x its optimal time + 60 s pass. Figures per set:
 
 - arrivals: the share of pairs where the robot reached the goal; "passable"
@@ -44,9 +44,12 @@ from missionctl.executive.events import EventStream
 from missionctl.executive.executive import BASE_SPEED, Executive
 from missionctl.report.summary import Summary
 from missionctl.robots.sim.robot import SimRobot
+from missionctl.robots.sim.odometry import OdometryModel
 from missionctl.robots.sim.world import World
 
 ROBOT_RADIUS = 0.23
+#: navigation alone: the robot knows where it is (dead reckoning's drift is the trials' subject, docs/trials.md)
+EXACT = OdometryModel(0.0, 0.0, 0.0)
 
 #: (label, GoTo keyword arguments, centre-measured safety margin)
 SETS = [
@@ -114,7 +117,7 @@ def passable(fm, margin: float | None, a, b) -> bool:
 
 def one(fm, start, goal, optimal: float, kwargs: str, seed: int) -> tuple[bool, int, float, float, float]:
     fsa = compile_source(mission(goal, kwargs))
-    robot = Tracked(World(fm, start, seed=seed))
+    robot = Tracked(World(fm, start, seed=seed, odometry=EXACT))
     summary = Summary("bench", seed)
     places = {n: (p.x, p.y) for n, p in fm.places.items()}
     limit = 3 * optimal / BASE_SPEED + 60

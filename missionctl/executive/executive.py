@@ -29,6 +29,7 @@ from missionctl.motivation.processes import ProcessScheduler
 from missionctl.motivation.reactions import EdgeDetector
 from missionctl.motivation.vector import MotivationalVector, decimal, fixed
 from missionctl.reactive.assemblage import Assemblage
+from missionctl.reactive.perception import objects, sensed_points
 from missionctl.reactive.schemas import Obstacle
 from missionctl.robots.base import OperatorEvent, Percepts, Robot
 
@@ -137,24 +138,17 @@ class Context:
 
     @property
     def obstacles(self) -> list[Obstacle]:
-        """The sonar echoes as obstacle points, worked out only when a schema asks (once a tick).
+        """The sensed objects, each at its nearest point, worked out only when a schema asks (once a tick).
 
-        Each echo is placed in the world from the believed pose the ring fired from (``Percepts.sonar_pose``),
-        then given relative to where the robot believes it is now: between two firings the robot moves and
-        turns, and a point placed with this tick's heading would turn with it.
+        Each echo is placed from the believed pose the ring fired from (``Percepts.sonar_pose``): between
+        two firings the robot moves and turns. Echoes less than the robot's width apart are one object
+        (reactive/perception.py).
         """
         if self._obstacles is None:
-            p, radius = self.percepts, self._radius
-            sx, sy, sth = p.sonar_pose if p.sonar_pose is not None else p.pose
-            c0, s0 = math.cos(sth), math.sin(sth)
-            ox, oy = sx - self.x, sy - self.y
-            out = []
-            for r, (cb, sb) in zip(p.sonar, _unit_vectors(self._bearings)):
-                if r < SONAR_MAX:
-                    d = radius + r
-                    dx, dy = ox + d * (c0 * cb - s0 * sb), oy + d * (s0 * cb + c0 * sb)
-                    out.append(Obstacle(dx, dy, math.hypot(dx, dy)))
-            self._obstacles = out
+            p = self.percepts
+            points = sensed_points(p.sonar, _unit_vectors(self._bearings), p.sonar_pose or p.pose, (self.x, self.y),
+                                   self._radius, SONAR_MAX)
+            self._obstacles = objects(points, 2 * self._radius)
         return self._obstacles
 
 

@@ -125,20 +125,13 @@ def _state_bands(ax: Any, rec: Recorder) -> None:
 def plot_trajectory(rec: Recorder, floor_map: Any, path: Path | str) -> None:
     """The paper's Fig. 3: walls and furniture, planned paths, true and believed trajectories."""
     plt = _pyplot()
-    from shapely.geometry import MultiPolygon, Polygon
+    from missionctl.deliberative.plot import _fill
 
     minx, miny, maxx, maxy = floor_map.bounds()
     w = 11.0
     h = max(3.0, w * (maxy - miny) / max(maxx - minx, 1e-6) + 1.0)
     fig, ax = plt.subplots(figsize=(w, h), dpi=110)
-    geoms = floor_map.solid.geoms if isinstance(floor_map.solid, MultiPolygon) else [floor_map.solid]
-    for g in geoms:
-        if isinstance(g, Polygon):
-            x, y = g.exterior.xy
-            ax.fill(x, y, color="0.25", lw=0)
-            for hole in g.interiors:
-                hx, hy = hole.xy
-                ax.fill(hx, hy, color="white", lw=0)
+    _fill(ax, floor_map.solid, color="0.25")  # every wall and obstacle, holes left open
     for name, p in floor_map.places.items():
         ax.plot(p.x, p.y, marker=".", color="0.5", ms=3)
         ax.annotate(name, (p.x, p.y), fontsize=5, color="0.4", xytext=(2, 2), textcoords="offset points")

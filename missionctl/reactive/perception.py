@@ -1,0 +1,69 @@
+"""Obstacle perception for the motor schemas: range readings placed in the world and grouped into objects.
+
+A ring of range sensors reports, per transducer, the distance of the first
+echo. Each reading is placed from the believed pose the ring fired from (the
+robot moves and turns between firings) and given relative to where the robot
+believes it is now. Readings of neighbouring transducers that lie less than
+the robot's width apart come from one object as far as the robot is
+concerned (it cannot pass between them), so they are grouped, and each
+object counts once, at its nearest point: MissionLab's AVOID_OBJECTS sums
+over objects, taking each one's closest point. Without the grouping an
+object's push would grow with the number of transducers that happen to hear
+it (a door's two jambs, heard by six readings, would hold the robot back
+three times as hard as by two).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+from missionctl.reactive.schemas import Obstacle
+
+Pose = tuple[float, float, float]
+
+
+def sensed_points(ranges: Sequence[float], bearings: Sequence[tuple[float, float]], fired_from: Pose,
+                  now: tuple[float, float], radius: float, reach: float) -> list[Obstacle | None]:
+    """Each reading as a point relative to ``now`` (world axes), in ring order; None where there is no echo.
+
+    ``bearings`` are the transducers' unit vectors in the robot frame; a reading
+    is the distance from the transducer on the rim, so the point is ``radius +
+    range`` out along it from the pose the ring fired from.
+    """
+    sx, sy, sth = fired_from
+    c0, s0 = math.cos(sth), math.sin(sth)
+    ox, oy = sx - now[0], sy - now[1]
+    out: list[Obstacle | None] = []
+    for r, (cb, sb) in zip(ranges, bearings):
+        if r < reach:
+            d = radius + r
+            dx, dy = ox + d * (c0 * cb - s0 * sb), oy + d * (s0 * cb + c0 * sb)
+            out.append(Obstacle(dx, dy, math.hypot(dx, dy)))
+        else:
+            out.append(None)
+    return out
+
+
+def objects(points: Sequence[Obstacle | None], gap: float) -> list[Obstacle]:
+    """The nearest point of each object: runs of neighbouring readings (round the ring) less than ``gap`` apart."""
+    n = len(points)
+    if not n:
+        return []
+    joined = [a is not None and b is not None and math.hypot(a.dx - b.dx, a.dy - b.dy) < gap
+              for a, b in zip(points, [*points[1:], points[0]])]  # joined[i]: reading i and i + 1 are one object
+    if all(joined):
+        return [min((p for p in points if p is not None), key=lambda p: p.distance)]
+    start = joined.index(False) + 1  # begin just after a break, so no object is split by the wrap-around
+    out: list[Obstacle] = []
+    best: Obstacle | None = None
+    for k in range(n):
+        i = (start + k) % n
+        p = points[i]
+        if p is not None and (best is None or p.distance < best.distance):
+            best = p
+        if not joined[i]:
+            if best is not None:
+                out.append(best)
+            best = None
+    return out
