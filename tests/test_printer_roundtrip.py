@@ -96,7 +96,8 @@ def exceptions(draw: st.DrawFn) -> ast.ExceptionDecl:
 
 
 missions = st.builds(ast.MissionDecl, names, st.lists(
-    st.one_of(states(), transitions(), exceptions(), st.builds(ast.Reaction, exprs, action_lists)),
+    st.one_of(states(), transitions(), exceptions(), st.builds(ast.Reaction, exprs, action_lists),
+              st.builds(ast.Setting, names, exprs)),
     max_size=5).map(tuple))
 items = st.one_of(
     st.builds(ast.Import, st.text(st.characters(blacklist_categories=("Cs",)), max_size=10)),

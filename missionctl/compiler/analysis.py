@@ -22,7 +22,7 @@ from typing import Any, Iterator
 
 from missionctl.compiler import types as ty
 from missionctl.compiler.fsa import guarded
-from missionctl.compiler.builtins import BUILTINS, ROOM, SAME, SCHEMAS, SYMBOL, TRIG, Builtin
+from missionctl.compiler.builtins import BUILTINS, CLASS, ROOM, SAME, SCHEMAS, SETTINGS, SYMBOL, TRIG, Builtin
 from missionctl.compiler.types import BOOL, DURATION, NUMBER, POINT, STRING, UNKNOWN, LENGTH, Type
 from missionctl.diagnostics import Diagnostic, Span, did_you_mean
 from missionctl.language import ast
@@ -39,6 +39,7 @@ class ParamInfo:
 
     param: ast.Param
     type: Type = UNKNOWN
+    symbol: str | None = None  # SYMBOL, ROOM or CLASS when the body passes it on as a bare name
 
 
 @dataclass
@@ -386,8 +387,7 @@ class _Checker:
                 return None
             params = self.a.params.get(name, {})
             bound = self.arguments(call, list(params), {p: i.param.default is not None for p, i in params.items()})
-            for pname, arg in bound.items():
-                self.expect(arg, params[pname].type, scope, f"{name}'s parameter '{pname}'")
+            self.bound_arguments(name, bound, params, scope)
             planned = next((p for p, i in params.items() if i.param.planned), None)
             return bound.get(planned) if planned else None
         if name in SCHEMAS:
@@ -495,8 +495,35 @@ class _Checker:
             self.exception(x)
         for r in m.reactions:
             self.reaction(r, None)
+        self.settings(m.settings)
         if starts and not any(d.is_error for d in self.a.diagnostics):
             self.graph_warnings(m, starts[0])
+
+    def settings(self, settings: tuple[ast.Setting, ...]) -> None:
+        """Drive settings: known names, once each, speeds; a constant one positive (and within the Nomad's reach)."""
+        from missionctl.robots.synchro import MAX_SPEED
+
+        seen: dict[str, ast.Setting] = {}
+        for st in settings:
+            where = st.span_of("name")
+            spec = SETTINGS.get(st.name)
+            if spec is None:
+                hint = did_you_mean(st.name, SETTINGS) or f"settings: {', '.join(SETTINGS)}"
+                if st.name in self.a.motivations:
+                    hint = f"a motivation is written in an action (on enter {{ {st.name} = ...; }}); {hint}"
+                self.error(f"unknown setting '{st.name}'", where, hint)
+                continue
+            if st.name in seen:
+                self.error(f"'{st.name}' is set twice (first at {seen[st.name].span})", where)
+            seen[st.name] = st
+            self.expect(st.value, spec.type, None, f"the setting '{st.name}'")
+            v = const_value(st.value)
+            if isinstance(v, (int, float)) and not isinstance(v, bool):
+                if v <= 0:
+                    self.error(f"'{st.name}' must be faster than 0 m/s", st.value.span)
+                elif st.name != "base_speed" and v > MAX_SPEED + 1e-9:
+                    self.warn(f"'{st.name}' {v:g} m/s is beyond the Nomad 200's {MAX_SPEED:g} m/s: it drives at "
+                              f"{MAX_SPEED:g} m/s at most", st.value.span)
 
     def transition(self, t: ast.Transition) -> None:
         if t.sources != ("any",):
@@ -756,8 +783,7 @@ class _Checker:
                 return BOOL
             params = self.a.params.get(n, {})
             bound = self.arguments(c, list(params), {p: i.param.default is not None for p, i in params.items()})
-            for pname, arg in bound.items():
-                self.expect(arg, params[pname].type, scope, f"{n}'s parameter '{pname}'")
+            self.bound_arguments(n, bound, params, scope)
             return BOOL
         b = BUILTINS.get(n)
         if b is not None and b.kind != "schema" and b.callable:
@@ -775,6 +801,37 @@ class _Checker:
             self.expr(arg, scope, UNKNOWN)
         return UNKNOWN
 
+    def symbol_arg(self, arg: ast.Expr, kind: str, func: str, scope: dict[str, ParamInfo] | None) -> None:
+        """An argument that is a bare name (SYMBOL, ROOM, CLASS), not a value; rooms and classes checked with --map.
+
+        A trigger's or assemblage's own parameter passed on so is marked, and checked where it is called.
+        """
+        if not isinstance(arg, ast.Name):
+            example = {SYMBOL: "fax_loaded", ROOM: "fax_room", CLASS: "Purple"}[kind]
+            self.error(f"{func}() takes a bare name, such as {func}({example})", arg.span)
+            return
+        fm = self.a.floor_map
+        if scope is not None and arg.id in scope:
+            scope[arg.id].symbol = kind
+        elif kind == ROOM and fm is not None and arg.id not in fm.rooms:
+            self.error(f"unknown room '{arg.id}' (not in map {fm.name})", arg.span, did_you_mean(arg.id, fm.rooms))
+        elif kind == CLASS and fm is not None:
+            classes = sorted({o.cls for o in fm.objects})
+            if arg.id not in classes:
+                self.warn(f"no object of class '{arg.id}' in map {fm.name}: {func}({arg.id}) never sees one",
+                          arg.span, did_you_mean(arg.id, classes) or (
+                              f"object classes: {', '.join(classes)}" if classes else "the map has no objects"))
+
+    def bound_arguments(self, func: str, bound: dict[str, ast.Expr], params: dict[str, ParamInfo],
+                        scope: dict[str, ParamInfo] | None) -> None:
+        """Check a trigger's or assemblage's arguments against what its body made of each parameter."""
+        for pname, arg in bound.items():
+            info = params[pname]
+            if info.symbol is not None:
+                self.symbol_arg(arg, info.symbol, func, scope)
+            else:
+                self.expect(arg, info.type, scope, f"{func}'s parameter '{pname}'")
+
     def builtin_call(self, c: ast.Call, b: Builtin, scope: dict[str, ParamInfo] | None) -> Type:
         params = list(b.params or ())
         names = [p.name for p in params]
@@ -788,13 +845,8 @@ class _Checker:
             if arg is None:
                 continue
             what = f"{b.name}()'s argument '{param.name}'"
-            if param.type in (SYMBOL, ROOM):
-                if not isinstance(arg, ast.Name):
-                    self.error(f"{b.name}() takes a bare name, such as {b.name}("
-                               f"{'fax_loaded' if param.type == SYMBOL else 'fax_room'})", arg.span)
-                elif param.type == ROOM and self.a.floor_map is not None and arg.id not in self.a.floor_map.rooms:
-                    self.error(f"unknown room '{arg.id}' (not in map {self.a.floor_map.name})", arg.span,
-                               did_you_mean(arg.id, self.a.floor_map.rooms))
+            if param.type in (SYMBOL, ROOM, CLASS):
+                self.symbol_arg(arg, str(param.type), b.name, scope)
             elif param.type == TRIG:
                 t = self.expr(arg, scope, None)
                 if t not in (NUMBER, ty.ANGLE) and not t.is_unknown:

@@ -9,13 +9,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from missionctl.compiler.types import ANGLE, BOOL, DURATION, LENGTH, NUMBER, POINT, Type
+from missionctl.compiler.types import ANGLE, BOOL, DURATION, LENGTH, NUMBER, POINT, SPEED, Type
 from missionctl.language.ast import Expr, Number
 
 #: type of a parameter that takes a bare name (``button(fax_loaded)``), not looked up
 SYMBOL = "symbol"
 #: type of a parameter that takes a bare room name (``door(fax_room)``), checked against --map
 ROOM = "room"
+#: type of a parameter that takes a bare object class (``detected(Purple)``), checked against --map's objects
+CLASS = "object class"
 #: parameter type of ``abs min max clamp``: any quantity, the same for every argument and the result
 SAME = "same quantity"
 #: parameter type of ``sin cos``: a number or an angle
@@ -59,6 +61,8 @@ _TABLE = (
     Builtin("requester", "percept", POINT, doc="the place given with the last consumed request"),
     Builtin("bumped", "percept", BOOL, doc="a bumper is in contact"),
     Builtin("time_in_state", "percept", DURATION, doc="time since the current state was entered"),
+    Builtin("moved_distance", "percept", LENGTH,
+            doc="how far the robot moved since the current state was entered (MissionLab's MOVED_DISTANCE)"),
     Builtin("t", "percept", DURATION, doc="mission time"),
     Builtin("clock", "percept", DURATION, doc="time of day"),
     Builtin("pi", "constant", NUMBER, doc="3.14159..."),
@@ -73,6 +77,11 @@ _TABLE = (
     Builtin("no_progress", "percept", BOOL,
             (_p("window", DURATION, Number(30, "s")), _p("distance", LENGTH, Number(0.2, "m"))),
             doc="the planned goal got less than distance closer during the last window"),
+    Builtin("detected", "percept", BOOL, (_p("cls", CLASS),),
+            doc="an object of class cls is in sight (within the camera's range, not behind a wall)"),
+    Builtin("object_distance", "percept", LENGTH, (_p("cls", CLASS),),
+            doc="from the robot's centre to the nearest point of the nearest object of class cls in sight; "
+                "infinite when none is"),
     Builtin("door", "percept", POINT, (_p("room", ROOM),), doc="the middle of a room's door"),
     Builtin("outside", "percept", POINT, (_p("room", ROOM), _p("offset", LENGTH, Number(1, "m"))),
             doc="the free point offset beyond a room's door, in the adjacent corridor"),
@@ -91,10 +100,39 @@ _TABLE = (
             doc="away from sensed obstacles, falling off linearly over sphere; distances from the robot's centre"),
     Builtin("Noise", "schema", None, (_p("persistence", NUMBER, Number(10)),),
             doc="a random unit direction held for persistence ticks"),
+    Builtin("MoveToObject", "schema", None, (_p("cls", CLASS),),
+            doc="unit vector toward the nearest point of the nearest object of class cls in sight; zero if none"),
+    Builtin("AvoidObjects", "schema", None,
+            (_p("cls", CLASS), _p("sphere", LENGTH, Number(1.0, "m")), _p("safety_margin", LENGTH, Number(0.5, "m"))),
+            doc="AvoidStaticObstacles' repulsion from the objects of class cls in sight (their nearest points)"),
+    Builtin("MoveToFreeSpace", "schema", None, (_p("horizon", LENGTH, Number(2.0, "m")),),
+            doc="toward the open 30 deg sector nearest the heading (no obstacle within horizon); weaker the "
+                "further it turns, zero if all are closed"),
     Builtin("Stop", "schema", None, (), doc="no motion"),
     Builtin("Localize", "schema", None, (),
             doc="no motion; entering a state whose behavior contains it asks the robot to localize"),
+    Builtin("SetPose", "schema", None, (_p("location", POINT), _p("heading", ANGLE, Number(0, "deg"))),
+            doc="no motion; entering a state whose behavior contains it makes the believed pose this one "
+                "(MissionLab's SETXYTHETA)"),
 )
 
 BUILTINS: dict[str, Builtin] = {b.name: b for b in _TABLE}
 SCHEMAS: dict[str, Builtin] = {b.name: b for b in _TABLE if b.kind == "schema"}
+
+
+@dataclass(frozen=True)
+class Setting:
+    """A drive setting a mission may give (``max_speed = 0.2 m/s;``); the executive's drive applies it."""
+
+    name: str
+    type: Type
+    doc: str
+
+
+#: the drive settings of a mission, MissionLab's DRIVE actuator's (base_vel, max_vel, cautious_vel)
+SETTINGS: dict[str, Setting] = {s.name: s for s in (
+    Setting("base_speed", SPEED, "the speed a unit motor vector is driven at (MissionLab's base_vel)"),
+    Setting("max_speed", SPEED, "the top speed: faster vectors are clipped to it (max_vel)"),
+    Setting("cautious_speed", SPEED, "the top speed while inside an avoidance's safety margin (cautious_vel with "
+                                     "cautious_mode); absent: max_speed there too"),
+)}

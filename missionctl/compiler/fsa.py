@@ -155,6 +155,7 @@ class FSA:
     exceptions: tuple[ExceptionRule, ...]
     places: tuple[str, ...] = ()  # map places the mission refers to
     outcomes: tuple[str, ...] = ()
+    settings: tuple[tuple[str, Expr], ...] = ()  # drive settings (``max_speed``...), file order
     warnings: tuple[Diagnostic, ...] = field(default=(), compare=False)
 
     @property

@@ -14,7 +14,7 @@ from dataclasses import replace
 
 from missionctl.compiler import fsa
 from missionctl.compiler.analysis import Analysis, bind, children, const_value, expanded_transitions
-from missionctl.compiler.builtins import BUILTINS, SCHEMAS
+from missionctl.compiler.builtins import BUILTINS, CLASS, SCHEMAS
 from missionctl.language import ast
 from missionctl.language.printer import format_expr
 
@@ -53,6 +53,7 @@ class _Lowering:
             exceptions=tuple(self.exception(x) for x in m.exceptions),
             places=tuple(a.places),
             outcomes=tuple(outcomes),
+            settings=tuple((st.name, self.inline(st.value, {}, None)) for st in m.settings),
             warnings=tuple(a.warnings),
         )
 
@@ -112,8 +113,9 @@ class _Lowering:
         decl = self.a.assemblages.get(call.func) if call.func != inside else None
         if decl is None:
             spec = SCHEMAS[call.func]
-            return [fsa.Schema(call.func, tuple(zip((p.name for p in spec.params or ()),
-                                                    self.builtin_args(call, subst, None).args)), weight)]
+            args = self.builtin_args(call, subst, None).args
+            return [fsa.Schema(call.func, tuple((p.name, _named(a) if p.type == CLASS else a)
+                                                for p, a in zip(spec.params or (), args)), weight)]
         inner = self.user_args(call, decl.params, subst)
         for p in decl.params:
             if p.planned:
@@ -180,6 +182,11 @@ class _Lowering:
             x, y = self.inline(e.x, subst, effects), self.inline(e.y, subst, effects)
             return e if x is e.x and y is e.y else ast.PointLit(x, y, span=e.span)
         return e
+
+
+def _named(e: ast.Expr) -> ast.Expr:
+    """A bare name a motor schema takes (an object class) as the string the executive passes it."""
+    return ast.String(e.id, span=e.span) if isinstance(e, ast.Name) else e
 
 
 def _times(a: ast.Expr, b: ast.Expr) -> ast.Expr:

@@ -49,6 +49,7 @@ def to_dict(fsa: FSA, legs: Legs | None = None) -> dict[str, Any]:
                        for x in fsa.exceptions],
         "places": list(fsa.places),
         "outcomes": list(fsa.outcomes),
+        "settings": {name: format_expr(value) for name, value in fsa.settings},
         "warnings": [{"message": w.message, "line": w.span.line if w.span else None,
                       "col": w.span.col if w.span else None} for w in fsa.warnings],
     }
@@ -163,6 +164,8 @@ def to_text(fsa: FSA, legs: Legs | None = None) -> str:
     buf = io.StringIO()
     console = Console(file=buf, width=120, color_system=None, highlight=False)
     console.print(f"mission {fsa.name}  ({fsa.source})", style="bold")
+    if fsa.settings:
+        console.print("drive: " + ", ".join(f"{name} = {format_expr(value)}" for name, value in fsa.settings))
     if fsa.motivations:
         t = Table(title="motivations", title_justify="left")
         for col in ("name", "initial", "range"):

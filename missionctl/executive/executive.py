@@ -19,6 +19,8 @@ from typing import Any, Callable
 from missionctl.compiler import fsa as F
 from missionctl.deliberative.exception_manager import ExceptionManager, Passage, Repair, Route
 from missionctl.diagnostics import BadInput, Diagnostic
+from missionctl.executive import drive
+from missionctl.executive.drive import BASE_SPEED, MAX_SPEED
 from missionctl.executive.events import EventStream
 from missionctl.executive.expressions import Evaluator, compile_effect, compile_expr, compile_reads
 from missionctl.executive.legs import Legs
@@ -29,14 +31,11 @@ from missionctl.motivation.processes import ProcessScheduler
 from missionctl.motivation.reactions import EdgeDetector
 from missionctl.motivation.vector import MotivationalVector, decimal, fixed
 from missionctl.reactive.assemblage import Assemblage
-from missionctl.reactive.schemas import Obstacle
+from missionctl.reactive.schemas import Obstacle, SeenObject
 from missionctl.robots.base import OperatorEvent, Percepts, Robot
 
 Point = tuple[float, float]
 
-#: the speed the unit vector of MoveToGoal is driven at (m/s); the vector sum is clipped to the robot's maximum
-BASE_SPEED = 0.45
-MAX_SPEED = 0.5
 #: how often a ``sample`` event records the whole state of the run (s of mission time)
 SAMPLE_PERIOD = 1.0
 #: sonar echoes beyond this are no obstacle (the Nomad's sonar reaches 6.5 m)
@@ -66,6 +65,9 @@ class Context:
         self.clock = 0.0
         self.x = self.y = self.theta = 0.0
         self._obstacles: list[Obstacle] | None = []
+        self._objects: list[SeenObject] | None = []
+        self._moved = (0.0, 0.0)  # MissionLab's MOVED_DISTANCE: |dx| and |dy| summed since the state began
+        self._last: tuple[float, float] | None = None  # the believed position the last tick, None after a jump
         self._radius, self._bearings = 0.0, ()
         self.percepts: Percepts | None = None
         self.time_in_state = 0.0
@@ -113,6 +115,28 @@ class Context:
     def no_progress(self, window: float, distance: float) -> bool:
         return self.monitor.no_progress(self.t, window, distance)
 
+    def detected(self, cls: str) -> bool:
+        return any(o.cls == cls for o in self.objects)
+
+    def object_distance(self, cls: str) -> float:
+        return min((o.distance for o in self.objects if o.cls == cls), default=math.inf)
+
+    @property
+    def moved_distance(self) -> float:
+        """How far the robot moved since the state began, as MissionLab's MOVED_DISTANCE measures it:
+        the hypotenuse of the summed |dx| and summed |dy| of the believed position (between the displacement
+        and the path's length; a straight run gives its length)."""
+        return math.hypot(*self._moved)
+
+    def state_entered(self) -> None:
+        """A state begins: time in state and moved distance start again from 0."""
+        self.time_in_state = 0.0
+        self._moved = (0.0, 0.0)
+
+    def belief_jumped(self) -> None:
+        """The belief was set (SetPose): the jump is no motion."""
+        self._last = None
+
     # --- bookkeeping
     def consume(self, kind: str, name: str) -> None:
         """A taken transition that tested ``button(name)`` / ``request(name)`` consumes one press."""
@@ -127,6 +151,9 @@ class Context:
         self.percepts = p
         self.t, self.clock = p.t, p.clock
         self.x, self.y, self.theta = p.pose
+        if self._last is not None and not p.localizing:
+            self._moved = (self._moved[0] + abs(self.x - self._last[0]), self._moved[1] + abs(self.y - self._last[1]))
+        self._last = None if p.localizing else (self.x, self.y)  # an operator's correction is no motion either
         for e in p.events:
             if e.kind in ("request", "button"):
                 self.pending.setdefault((e.kind, e.name), []).append(e)
@@ -134,6 +161,17 @@ class Context:
             self.sound_source = p.sound_source
         self._radius, self._bearings = radius, bearings
         self._obstacles = None
+        self._objects = None
+
+    @property
+    def objects(self) -> list[SeenObject]:
+        """The objects in sight, their nearest points in robot-centred coordinates along the believed axes."""
+        if self._objects is None:
+            th = self.theta
+            self._objects = [SeenObject(o.cls, o.distance * math.cos(th + o.bearing),
+                                        o.distance * math.sin(th + o.bearing), o.distance)
+                             for o in self.percepts.objects] if self.percepts is not None else []
+        return self._objects
 
     @property
     def obstacles(self) -> list[Obstacle]:
@@ -207,7 +245,8 @@ class Executive:
         self.about = dict(about or {})
         self.robot = robot
         self.stream = stream
-        self.base_speed, self.max_speed = base_speed, min(max_speed, MAX_SPEED)
+        self.base_speed, self.max_speed = base_speed, max_speed  # unless the mission's drive settings say
+        self._settings = {name: self._expr(value) for name, value in mission.settings}
         self.M = MotivationalVector(mission.motivations)
         self.monitor = ProcessMonitor()
         self.C = Context(dict(places or {}), planner, self.monitor)
@@ -474,7 +513,7 @@ class Executive:
         self.current = run
         self.deliberative.enter(run.state.name)
         self._entered_at = p.t
-        self.C.time_in_state = 0.0
+        self.C.state_entered()
         self._every_due = [period for period, _ in run.every]
         self._localizing = False
         self.legs = None
@@ -485,6 +524,12 @@ class Executive:
                 self.monitor.reset(p.t)
             else:
                 self._plan(p)
+        if run.assemblage.sets_pose is not None:
+            location, heading = (f(self.C, self.M, p) for f in run.assemblage.sets_pose)
+            pose = (float(location[0]), float(location[1]), float(heading))
+            self.robot.set_pose(pose)
+            self.C.belief_jumped()
+            self.stream.emit(p.t, "localized", state=run.state.name, belief=_pose(pose), by="SetPose")
         if run.assemblage.localizes:
             self.robot.stop()
             self.robot.localize()
@@ -530,12 +575,16 @@ class Executive:
         if self._localizing:
             self.robot.drive(0.0, 0.0)
             return
-        vx, vy = self.current.assemblage.velocity(C, self.M, p)
-        vx, vy = vx * self.base_speed, vy * self.base_speed
-        speed = math.hypot(vx, vy)
-        if speed > self.max_speed:
-            vx, vy = vx * self.max_speed / speed, vy * self.max_speed / speed
-        self.robot.drive(vx, vy)
+        assemblage = self.current.assemblage
+        speeds = self._speeds(p)
+        inside = speeds.cautious is not None and assemblage.within_margin(C, self.M, p)
+        self.robot.drive(*drive.velocity(assemblage.velocity(C, self.M, p), speeds, inside))
+
+    def _speeds(self, p: Percepts) -> drive.Speeds:
+        """This tick's drive: the mission's settings (re-evaluated, as weights are), else the defaults."""
+        got = {name: float(f(self.C, self.M, p)) for name, f in self._settings.items()}
+        return drive.speeds(got.get("base_speed", self.base_speed), got.get("max_speed", self.max_speed),
+                            got.get("cautious_speed"), self.robot.max_speed)
 
     def _say(self, text: str) -> None:
         self.robot.say(text)

@@ -26,11 +26,11 @@ Evaluator = Callable[[Any, dict[str, float], Any], Any]
 #: built-in names read straight from the Percepts record
 _PERCEPT_ATTRS = {"sound_level", "sound_bearing", "bumped"}
 #: built-in names the executive context answers
-_CONTEXT_ATTRS = {"t", "clock", "time_in_state", "requester", "sound_source"}
+_CONTEXT_ATTRS = {"t", "clock", "time_in_state", "moved_distance", "requester", "sound_source"}
 _MATH = {"sin": "_m.sin", "cos": "_m.cos", "exp": "_m.exp", "abs": "abs", "min": "min", "max": "max",
          "clamp": "_clamp"}
 #: percept functions whose first argument is a bare symbol, not a value
-_SYMBOLIC = {"button", "request", "door", "outside"}
+_SYMBOLIC = {"button", "request", "door", "outside", "detected", "object_distance"}
 _OPS = {"and": "and", "or": "or", "==": "==", "!=": "!=", "<": "<", "<=": "<=", ">": ">", ">=": ">=",
         "+": "+", "-": "-", "*": "*", "/": "/"}
 

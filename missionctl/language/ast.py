@@ -259,7 +259,15 @@ class ExceptionDecl(Node):
     strategies: tuple[Strategy, ...] = (Strategy("replan"),)
 
 
-MissionItem = StateDecl | Transition | ExceptionDecl | Reaction
+@dataclass(frozen=True)
+class Setting(Node):
+    """``max_speed = 0.2 m/s;`` in a mission: how its robot drives (the names: ``compiler.builtins.SETTINGS``)."""
+
+    name: str
+    value: Expr
+
+
+MissionItem = StateDecl | Transition | ExceptionDecl | Reaction | Setting
 
 
 @dataclass(frozen=True)
@@ -282,6 +290,10 @@ class MissionDecl(Node):
     @property
     def reactions(self) -> tuple[Reaction, ...]:
         return tuple(i for i in self.items if isinstance(i, Reaction))
+
+    @property
+    def settings(self) -> tuple[Setting, ...]:
+        return tuple(i for i in self.items if isinstance(i, Setting))
 
 
 Item = Import | MotivationDecl | ProcessDecl | Reaction | TriggerDecl | AssemblageDecl | MissionDecl

@@ -285,6 +285,11 @@ class _AstBuilder(Transformer[Token, tuple[ast.Item, ...]]):
                               has_body=_has(c, "block"), span=_span(c),
                               parts={"sources": sources.spans, "target": _tok_span(target)})
 
+    def setting(self, c: list[Any]) -> ast.Setting:
+        name = _token(c, "NAME")
+        (value,) = _exprs(c)
+        return ast.Setting(str(name), value, span=_span(c), parts={"name": _tok_span(name)})
+
     def sources(self, c: list[Any]) -> _Seq:
         names = _meaning(c)
         return _seq("sources", [str(n) for n in names], [_tok_span(n) for n in names], c)

@@ -167,6 +167,8 @@ def _mission_item(item: ast.MissionItem) -> list[str]:
         return [f"exception {item.name} when {_expr(item.condition, 0)}{during} -> {chain};"]
     if isinstance(item, ast.Reaction):
         return _block(f"on {_expr(item.condition, 0)}", item.actions)
+    if isinstance(item, ast.Setting):
+        return [f"{item.name} = {_expr(item.value, 0)};"]
     raise TypeError(f"not a mission item: {item!r}")
 
 

@@ -19,7 +19,13 @@ _PRIMITIVES: dict[str, Callable[[random.Random], Callable[..., schemas.Vector]]]
     "Noise": lambda rng: schemas.Noise(rng),
     "Stop": lambda rng: schemas.stop,
     "Localize": lambda rng: schemas.stop,  # the exception manager does the localizing
+    "SetPose": lambda rng: schemas.stop,  # the executive sets the belief when the state is entered
+    "MoveToObject": lambda rng: schemas.move_to_object,
+    "AvoidObjects": lambda rng: schemas.avoid_objects,
+    "MoveToFreeSpace": lambda rng: schemas.move_to_free_space,
 }
+#: the avoidance schemas and the index of their safety margin among their arguments
+_MARGINS = {"AvoidStaticObstacles": 1, "AvoidObjects": 2}
 
 
 class Assemblage:
@@ -34,6 +40,11 @@ class Assemblage:
         self.localizes = any(s.name == "Localize" for s in behavior.schemas)
         self._avoiding = [(tuple(compile_expr(e) for _, e in s.args), compile_expr(s.weight))
                           for s in behavior.schemas if s.name == "AvoidStaticObstacles"]
+        self._margins = [(s.name, tuple(compile_expr(e) for _, e in s.args), compile_expr(s.weight))
+                         for s in behavior.schemas if s.name in _MARGINS]
+        poses = [s for s in behavior.schemas if s.name == "SetPose"]
+        #: (location, heading) of the pose the state declares on entry (MissionLab's Localize), if any
+        self.sets_pose = (tuple(compile_expr(e) for _, e in poses[0].args)) if poses else None
 
     def avoidance(self, C: Any, M: dict[str, float], P: Any) -> tuple[float, float] | None:
         """(sphere, safety_margin) of the avoidance this tick (the widest margin if several), None if none.
@@ -43,6 +54,18 @@ class Assemblage:
         found = [(float(sphere(C, M, P)), float(margin(C, M, P))) for (sphere, margin), weight in self._avoiding
                  if weight(C, M, P) != 0]
         return max(found, key=lambda f: f[1]) if found else None
+
+    def within_margin(self, C: Any, M: dict[str, float], P: Any) -> bool:
+        """Whether a sensed point is inside the safety margin of one of its (weighted) avoidance schemas."""
+        for name, args, weight in self._margins:
+            if weight(C, M, P) == 0:
+                continue
+            margin = float(args[_MARGINS[name]](C, M, P))
+            points = C.obstacles if name == "AvoidStaticObstacles" else [
+                o for o in C.objects if o.cls == args[0](C, M, P)]
+            if schemas.inside_margin(points, margin):
+                return True
+        return False
 
     def velocity(self, C: Any, M: dict[str, float], P: Any) -> schemas.Vector:
         """The weighted sum of the members' vectors for this tick."""

@@ -17,6 +17,8 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
+from missionctl.robots.synchro import MAX_SPEED
+
 Pose = tuple[float, float, float]
 Point = tuple[float, float]
 
@@ -53,6 +55,16 @@ class OperatorInput(Protocol):
         """The events that arrived by mission time ``t`` and were not returned before."""
 
 
+@dataclass(frozen=True)
+class Sighting:
+    """An object the robot sees (a map object, by its class): the nearest point of it, as distance from the
+    robot's centre (m) and bearing in the robot frame (rad)."""
+
+    cls: str
+    distance: float
+    bearing: float
+
+
 @dataclass
 class Percepts:
     """What the robot knows at the start of one tick."""
@@ -69,6 +81,7 @@ class Percepts:
     sound_bearing: float = 0.0  # its bearing, robot frame, rad
     sound_source: Point | None = None  # its estimated world position
     nearest_person: float = float("inf")  # distance to the nearest detected person, m
+    objects: tuple[Sighting, ...] = ()  # the map's objects in sight (the simulator's camera; none on the Nomad)
     events: list[OperatorEvent] = field(default_factory=list)  # arrived this tick
     localizing: bool = False  # a localization is under way (the belief will jump)
     true_pose: Pose | None = None  # ground truth, where the robot knows it (simulation)
@@ -81,6 +94,8 @@ class Robot(ABC):
     tick: float = 0.1
     #: robot radius in metres (the Nomad 200's is 0.23 m)
     radius: float = 0.23
+    #: the fastest the robot can translate, m/s (the Nomad 200's, as its drivers set it: robots/synchro.py)
+    max_speed: float = MAX_SPEED
     #: sonar bearings in the robot frame, rad
     sonar_bearings: tuple[float, ...] = ()
 
@@ -108,6 +123,13 @@ class Robot(ABC):
     @abstractmethod
     def advance(self) -> float:
         """Let one tick pass (simulated or wall-clock); return the mission time."""
+
+    def set_pose(self, pose: Pose) -> None:
+        """Make ``pose`` the believed pose from now on (MissionLab's SETXYTHETA): the robot is told where it is.
+
+        Only the belief changes; the robot does not move.
+        """
+        raise NotImplementedError(f"{type(self).__name__} cannot be told its pose")
 
     def localize(self) -> None:
         """Ask for the believed pose to be corrected (operator or map, if any).

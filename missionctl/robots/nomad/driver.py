@@ -74,6 +74,7 @@ class NomadRobot(Robot):
                  operator: OperatorInput | None = None, clock: float | None = None):
         self.link = link
         self.config = config or NomadConfig()
+        self.max_speed = self.config.max_speed
         self.mask = self.config.mask()
         self.operator = operator
         self.start_pose = start_pose
@@ -158,6 +159,15 @@ class NomadRobot(Robot):
             chunk = f"{chunk} {w}" if chunk else w[:_SPEECH_CHUNK]
         if chunk:
             self._exchange(Op.TK, chunk)
+
+    def set_pose(self, pose: Pose) -> None:
+        """Re-anchor the odometry at ``pose`` in software: the x, y, steer registers are left as they are."""
+        if self._odometry is not None and self.state is not None:
+            here = registers_pose(self.state.x or 0, self.state.y or 0, self.state.steer or 0)
+            self._odometry = OdometryFrame(pose, here)
+        else:
+            self.start_pose = pose
+        self.pose = pose
 
     def stop(self) -> None:
         self._moving = False

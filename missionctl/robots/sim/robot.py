@@ -36,6 +36,7 @@ class SimRobot(Robot):
         self.world = world
         self.tick = tick
         self.radius = world.body.radius
+        self.max_speed = world.body.max_speed
         self.operator = operator
         self.on_tick = on_tick
         self._clock = clock
@@ -63,7 +64,8 @@ class SimRobot(Robot):
         return Percepts(
             t=w.t, clock=(self._clock + w.t) % _DAY, pose=(bx, by, bth), sonar=w.ranges(), sonar_pose=w.sonar_pose,
             bumped=w.bumped(), sound_level=level, sound_bearing=bearing, sound_source=source,
-            nearest_person=w.nearest_person(), events=w.pop_events() + told, localizing=w.localizing,
+            nearest_person=w.nearest_person(), objects=w.objects_in_sight(), events=w.pop_events() + told,
+            localizing=w.localizing,
             true_pose=w.true_pose)
 
     def drive(self, vx: float, vy: float) -> None:
@@ -82,6 +84,9 @@ class SimRobot(Robot):
         if self.on_tick is not None:
             self.on_tick(self.world)
         return self.world.t
+
+    def set_pose(self, pose: tuple[float, float, float]) -> None:
+        self.world.set_pose(pose)
 
     def localize(self) -> None:
         self.world.localize()

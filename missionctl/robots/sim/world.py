@@ -23,10 +23,11 @@ from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
-from missionctl.robots.base import OperatorEvent
+from missionctl.robots.base import OperatorEvent, Sighting
 from missionctl.robots.localization import MapLocalizer, field_for, odometry_delta
 from missionctl.robots.sim import sounds as sound_law
 from missionctl.robots.sim.body import BUMPER_TRAVEL, BUMPERS, SynchroBody
+from missionctl.robots.sim.camera import CAMERA_RANGE, Camera
 from missionctl.robots.sim.grid import SegmentGrid, grid_for, nearest
 from missionctl.robots.sim.infrared import RANGE as INFRARED_RANGE
 from missionctl.robots.sim.infrared import InfraredRing
@@ -45,7 +46,7 @@ Point = tuple[float, float]
 #: the sonar ring fires every 0.4 s (see docs/simulator.md for why)
 SONAR_PERIOD = 0.4
 #: how far (m) the robot notices a person it has a line of sight to (its camera's useful range)
-PERSON_SENSING = 5.0
+PERSON_SENSING = CAMERA_RANGE
 #: how far (m, robot and person together) either may move before their line of sight is checked again
 SIGHT_RECHECK = 0.2
 #: the operator's delay and error when telling the robot where it is (``localization: operator``)
@@ -103,6 +104,7 @@ class World:
         self.odometry = Odometry(odometry, start, Normals(odometry_rng) if noise else None)
         self.ring = SonarRing(self.grid, Normals(sonar_rng) if noise else None, radius=self.body.radius)
         self.infrared_ring = InfraredRing(self.grid, radius=self.body.radius)
+        self.camera = Camera(floor_map.objects, self.grid)
         drawn = presence_rng.random(len(people))
         #: the people who turned up (each scenario person is there with probability ``present``)
         self.people = [Walker(p) for p, u in zip(people, drawn) if u < p.present]
@@ -202,6 +204,10 @@ class World:
                 return d
         return math.inf
 
+    def objects_in_sight(self) -> tuple[Sighting, ...]:
+        """The map's objects the camera sees now (camera.py), nearest first."""
+        return self.camera.sightings(*self.body.pose)
+
     def hearing(self) -> Hearing | None:
         """The loudest sound at the robot right now, or None in silence."""
         x, y, th = self.body.pose
@@ -294,6 +300,13 @@ class World:
             self._map.relocalize(self.odometry.pose, MAP_DOUBT_SIGMA, 0.0)
             self._map_ref = self.odometry.pose
             self._localize_due = self.t + MAP_LOCALIZE_TIME
+
+    def set_pose(self, pose: Pose) -> None:
+        """The robot is told where it is (MissionLab's SETXYTHETA): the belief becomes ``pose``, the body stays."""
+        self._believe(pose)
+        if self._map is not None:  # the filter starts again from what it was told
+            self._map.relocalize(pose, 0.0, 0.0)
+            self._map_ref = pose
 
     # -- inside -----------------------------------------------------------------------------------
 
