@@ -79,6 +79,8 @@ _TABLE = (
             doc="the planned goal got less than distance closer during the last window"),
     Builtin("detected", "percept", BOOL, (_p("cls", CLASS),),
             doc="an object of class cls is in sight (within the camera's range, not behind a wall)"),
+    Builtin("object_count", "percept", NUMBER, (_p("cls", CLASS),),
+            doc="how many objects of class cls are in sight (MissionLab's COUNT_OBJECTS)"),
     Builtin("object_distance", "percept", LENGTH, (_p("cls", CLASS),),
             doc="from the robot's centre to the nearest point of the nearest object of class cls in sight; "
                 "infinite when none is"),

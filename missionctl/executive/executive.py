@@ -118,6 +118,9 @@ class Context:
     def detected(self, cls: str) -> bool:
         return any(o.cls == cls for o in self.objects)
 
+    def object_count(self, cls: str) -> int:
+        return sum(1 for o in self.objects if o.cls == cls)
+
     def object_distance(self, cls: str) -> float:
         return min((o.distance for o in self.objects if o.cls == cls), default=math.inf)
 

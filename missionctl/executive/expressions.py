@@ -30,7 +30,7 @@ _CONTEXT_ATTRS = {"t", "clock", "time_in_state", "moved_distance", "requester", 
 _MATH = {"sin": "_m.sin", "cos": "_m.cos", "exp": "_m.exp", "abs": "abs", "min": "min", "max": "max",
          "clamp": "_clamp"}
 #: percept functions whose first argument is a bare symbol, not a value
-_SYMBOLIC = {"button", "request", "door", "outside", "detected", "object_distance"}
+_SYMBOLIC = {"button", "request", "door", "outside", "detected", "object_count", "object_distance"}
 _OPS = {"and": "and", "or": "or", "==": "==", "!=": "!=", "<": "<", "<=": "<=", ">": ">", ">=": ">=",
         "+": "+", "-": "-", "*": "*", "/": "/"}
 
