@@ -249,12 +249,12 @@ class Executive:
         self.robot = robot
         self.stream = stream
         self.base_speed, self.max_speed = base_speed, max_speed  # unless the mission's drive settings say
-        self._settings = {name: self._expr(value) for name, value in mission.settings}
         self.M = MotivationalVector(mission.motivations)
         self.monitor = ProcessMonitor()
         self.C = Context(dict(places or {}), planner, self.monitor)
         self.deliberative = ExceptionManager(planner, {x.name: mission.guarded(x) for x in mission.exceptions})
         self._names = frozenset(self.M)
+        self._settings = {name: self._expr(value) for name, value in mission.settings}
         self._edges = EdgeDetector()
         self._rng = random.Random(seed)
         self._processes = ProcessScheduler(mission.processes, lambda p: self._actions(p.effects, f"process {p.name}"))

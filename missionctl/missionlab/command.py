@@ -11,10 +11,10 @@ scenario; its mission is
 - else its COMMAND LIST, when that drives it (MOVETO, OCCUPY), written as a
   mission of ours (one state a step);
 - else the cfgedit CDL the robot was built from (``<MISSION NAME>.cdl`` beside
-  the command file), through the CDL importer once there is one.
+  the command file), through the CDL importer (``cdl.py``).
 
-What has no equivalent here (formations, teleoperation, random obstacles, a
-robot's speed) is an error at its line; display settings are warnings.
+What has no equivalent here (formations, teleoperation, random obstacles) is
+an error at its line; display settings are warnings.
 """
 
 from __future__ import annotations
@@ -53,6 +53,8 @@ GOTO_PARAMETERS = {
 }
 #: robot parameters that set the generated AtGoal's tolerance (the first given is used)
 TOLERANCE_PARAMETERS = ("move_to_goal_success_radius", "navigation_success_radius")
+#: robot parameters that set the generated mission's drive (m/s): MissionLab's base and top speeds
+SPEED_PARAMETERS = {"base_velocity": "base_speed", "max_velocity": "max_speed"}
 #: robot parameters whose only right value here is 0: there are no other robots and no formations
 ZERO_PARAMETERS = ("navigation_avoid_robot_gain", "navigation_formation_gain")
 #: display settings (SET ...) of MissionLab's console
@@ -323,13 +325,14 @@ def scenarios(cf: CommandFile, out_dir: Path, mission: Path | None = None,
         else:
             cdl = _robot_cdl(cf, robot)
             if cdl is None or import_cdl is None:
-                where = f" ({cdl.name})" if cdl is not None else ""
+                looked = sorted({f"{n}.cdl" for n in _cdl_names(cf, robot)})
                 errors.append(Diagnostic(
-                    f"robot '{robot.name}' runs the cfgedit mission it was built from{where}: importing cfgedit "
-                    "missions is not there yet", robot.span, hint="give a mission of ours with --mission FILE"))
+                    f"robot '{robot.name}' runs the cfgedit mission it was built from, and it is not beside the "
+                    f"command file (looked for {' and '.join(looked)})", robot.span,
+                    hint="put the cfgedit mission there, or give a mission of ours with --mission FILE"))
                 continue
             made = import_cdl(cdl, robot.name, out_dir)
-            outputs += made
+            outputs += [o for o in made if all(o.name != done.name for done in outputs)]
             mission_file, source = made[0].name, f"its cfgedit mission {cdl.name}"
         _robot_parameters(robot, bool(drives) and mission is None, errors, warnings)
         outputs.append(Output(f"{stem}.yaml", _scenario_yaml(cf, robot, start, overlay_path, out_dir,
@@ -341,12 +344,15 @@ def scenarios(cf: CommandFile, out_dir: Path, mission: Path | None = None,
 
 def _robot_cdl(cf: CommandFile, robot: Robot) -> Path | None:
     """The cfgedit CDL a robot executable was built from: ``<MISSION NAME>.cdl`` or ``<executable>`` less RobotN."""
-    names = [cf.mission_name or "", re.sub(r"Robot\d*$", "", robot.executable)]
-    for n in names:
+    for n in _cdl_names(cf, robot):
         p = cf.path.parent / f"{n}.cdl"
-        if n and p.is_file():
+        if p.is_file():
             return p
     return None
+
+
+def _cdl_names(cf: CommandFile, robot: Robot) -> list[str]:
+    return [n for n in (cf.mission_name or "", re.sub(r"Robot\d*$", "", robot.executable)) if n]
 
 
 def _robot_parameters(robot: Robot, generated: bool, errors: list[Diagnostic], warnings: list[Diagnostic]) -> None:
@@ -367,12 +373,16 @@ def _robot_parameters(robot: Robot, generated: bool, errors: list[Diagnostic], w
             if value.upper() != "SIMULATION":
                 warnings.append(Diagnostic(f"run_type {value}: the scenario is a simulation; run the mission on "
                                            "the robot with `missionctl run`", at, "warning"))
-        elif key in ("base_velocity", "max_velocity"):
-            errors.append(Diagnostic(f"robot parameter '{key}' = {value} has no equivalent: missionctl drives at "
-                                     "its own base speed (0.45 m/s, at most 0.5 m/s)", at))
+        elif key in SPEED_PARAMETERS:
+            if _number(value) is None or _number(value) <= 0:  # type: ignore[operator]
+                errors.append(Diagnostic(f"robot parameter '{key}' must be a speed in m/s above 0, got {value}", at))
+            elif not generated:
+                warnings.append(Diagnostic(f"robot parameter '{key}' is not used: the robot's mission comes from "
+                                           "elsewhere and sets its own drive (base_speed, max_speed)", at, "warning"))
         else:
             errors.append(Diagnostic(f"robot parameter '{key}' has no equivalent in missionctl", at,
-                                     hint=did_you_mean(key, [*GOTO_PARAMETERS, *TOLERANCE_PARAMETERS])))
+                                     hint=did_you_mean(key, [*GOTO_PARAMETERS, *TOLERANCE_PARAMETERS,
+                                                             *SPEED_PARAMETERS])))
 
 
 def _number(text: str) -> float | None:
@@ -397,8 +407,12 @@ def _steps_mission(cf: CommandFile, robot: Robot, start: Command, steps: list[Co
     at_goal = (lambda place: f"AtGoal({place}, {tolerance} m)") if tolerance else (lambda place: f"AtGoal({place})")
     lines = [f"// {robot.name}: the COMMAND LIST of the MissionLab command file {cf.path.name}, as a mission.",
              "// Imported by `missionctl import`: one state a step, each done when its goal is reached;",
-             "// the robot's NEW-ROBOT parameters are the GoTo's and AtGoal's arguments.",
+             "// the robot's NEW-ROBOT parameters are the GoTo's and AtGoal's arguments and its drive.",
              'import "standard.cdl";', "", f"mission {_identifier(robot.name)} {{"]
+    for key, setting in SPEED_PARAMETERS.items():
+        if key in robot.parameters and (_number(robot.parameters[key][0]) or 0) > 0:
+            value, at = robot.parameters[key]
+            lines.append(f"    {setting} = {value} m/s;  // NEW-ROBOT {key} (line {at.line})")
     names: set[str] = set()
 
     def state_name(c: Command) -> str:

@@ -93,23 +93,36 @@ def import_command_file(path: Path, text: str, out_dir: Path, mission: Path | No
     """A command file as one scenario per robot (and the missions its COMMAND LIST gives them)."""
     cf = command.read_command_file(path, text)
     cdl = IMPORTERS.get("cdl")
+    cdl_warnings: list[Diagnostic] = []
 
     def import_cdl(cdl_path: Path, robot: str, out: Path) -> list[Output]:
         """The robot's mission first: the CDL importer writes one ``<robot>.cdl`` per robot (file_stem)."""
         assert cdl is not None
         outputs, warnings = cdl(cdl_path, _read(cdl_path), out, None)
-        cf.warnings.extend(warnings)
+        cdl_warnings.extend(w for w in warnings if w not in cdl_warnings)  # two robots of one file: once
         mine = f"{command.file_stem(robot)}.cdl"
+        if len(outputs) > 1 and all(o.name != mine for o in outputs):
+            raise BadInput.at(f"the cfgedit mission {cdl_path.name} has no robot '{robot}' (it has "
+                              f"{', '.join(o.name[:-4] for o in outputs)})", Span(str(cdl_path), 1, 1))
         return sorted(outputs, key=lambda o: o.name != mine)
 
-    return command.scenarios(cf, out_dir, mission, import_cdl if cdl is not None else None)
+    outputs, warnings = command.scenarios(cf, out_dir, mission, import_cdl if cdl is not None else None)
+    return outputs, warnings + cdl_warnings
+
+
+def import_cdl(path: Path, text: str, out_dir: Path, mission: Path | None = None
+               ) -> tuple[list[Output], list[Diagnostic]]:
+    """A cfgedit mission as one mission of ours per robot (``<robot>.cdl``), importing missionlab.cdl."""
+    from missionctl.missionlab import cdl
+
+    return cdl.convert(path, text)
 
 
 _TITLES = {"overlay": "an overlay", "command": "a command file", "cdl": "a cfgedit CDL mission"}
 
-#: the kinds of MissionLab file and their importers; cfgedit's CDL has none yet
+#: the kinds of MissionLab file and their importers
 IMPORTERS: dict[str, Importer | None] = {
     "overlay": import_overlay,
     "command": import_command_file,
-    "cdl": None,
+    "cdl": import_cdl,
 }

@@ -154,6 +154,6 @@ class Noise:
         return self._held
 
 
-def stop(s: Situation) -> Vector:
-    """No motion."""
+def stop(s: Situation, *_: object) -> Vector:
+    """No motion (whatever the arguments: SetPose's are the executive's)."""
     return (0.0, 0.0)
