@@ -91,10 +91,10 @@ def test_a_file_with_several_robots_writes_one_scenario_and_mission_per_robot(tm
     assert "GoTo(Shelf)" in (tmp_path / "out" / "blue.cdl").read_text()
 
 
-def test_a_robot_built_from_its_cfgedit_mission_needs_a_mission_until_cdl_import_exists(tmp_path: Path) -> None:
+def test_a_robot_built_from_a_cfgedit_mission_that_is_not_at_hand_needs_a_mission(tmp_path: Path) -> None:
     assert errors(DATA / "built_robot", tmp_path) == [
-        "4: robot 'built_robotRobot1' runs the cfgedit mission it was built from: importing cfgedit missions is "
-        "not there yet"]
+        "4: robot 'built_robotRobot1' runs the cfgedit mission it was built from, and it is not beside the command "
+        "file (looked for built_robot.cdl)"]
     r = run_import(str(DATA / "built_robot"), "--mission", str(DATA / "idle.cdl"), "-o", str(tmp_path / "s.yaml"))
     assert r.exit_code == 0, r.output
     assert "START's two numbers (MissionLab's offsets from the place) are not used" in r.output
@@ -149,7 +149,9 @@ CONSTRUCTS = [  # (where: statements | steps | robot, text, "used" | warning wor
     ("robot", 'NEW-ROBOT r "x" (run_type = "REAL")', "warning: run_type REAL: the scenario is a simulation"),
     ("robot", 'NEW-ROBOT r "x" (navigation_formation_gain = 0.5)', "error: robot parameter "
                                                                    "'navigation_formation_gain' = 0.5 has no"),
-    ("robot", 'NEW-ROBOT r "x" (max_velocity = 0.3)', "error: robot parameter 'max_velocity' = 0.3 has no equivalent"),
+    ("robot", 'NEW-ROBOT r "x" (max_velocity = 0.3)', "used: max_speed = 0.3 m/s"),
+    ("robot", 'NEW-ROBOT r "x" (base_velocity = 0.2)', "used: base_speed = 0.2 m/s"),
+    ("robot", 'NEW-ROBOT r "x" (base_velocity = -1)', "error: robot parameter 'base_velocity' must be a speed"),
     ("robot", 'NEW-ROBOT r "x" "red" "robot-host" (timeout = 5)', "error: robot parameter 'timeout' has no"),
     ("robot", 'NEW-ROBOT r "x" (navigation_noise_persistence = 4)', "used: persistence = 4"),
 ]
@@ -195,13 +197,6 @@ def test_a_file_of_no_known_kind_is_an_error(tmp_path: Path) -> None:
     assert kind_of(DATA / "lab.ovl", "") == "overlay"
 
 
-def test_importing_a_cfgedit_cdl_is_not_there_yet(tmp_path: Path) -> None:
-    p = tmp_path / "m.cdl"
-    p.write_text("bindArch AuRA.urban;\n")
-    r = run_import(str(p))
-    assert r.exit_code == 1 and "importing a cfgedit CDL mission is not there yet" in r.output
-
-
 # ---------------------------------------------------------------- broken command files: file:line:col, exit 1
 BROKEN = sorted((DATA / "broken").glob("*.cmd"))
 
@@ -230,9 +225,10 @@ def test_the_broken_command_corpus_has_a_case_for_each_kind_of_mistake() -> None
 @needs_examples
 @pytest.mark.parametrize("name", ["sound_demo", "sound_demo_motivated"])
 def test_missionlabs_sound_demos_import_as_scenarios_on_their_overlay(name: str, tmp_path: Path) -> None:
-    assert errors(EXAMPLES / name, tmp_path) == [
-        f"3: robot '{name}Robot1' runs the cfgedit mission it was built from ({name}.cdl): importing cfgedit "
-        "missions is not there yet"]
+    files, warnings = imported(EXAMPLES / name, tmp_path / "cdl")  # the robot's mission is its cfgedit mission
+    assert sorted(files) == [f"{name}Robot1.cdl", f"{name}Robot1.yaml"]
+    assert load_scenario(str(tmp_path / "cdl" / f"{name}Robot1.yaml")).mission_path.name == f"{name}Robot1.cdl"
+    assert any("the camera's FSA (PANTILT) only stops" in w for w in warnings)  # the CDL's warnings come along
     files, warnings = imported(EXAMPLES / name, tmp_path, mission=DATA / "idle.cdl")
     assert list(files) == [f"{name}Robot1.yaml"]
     assert "15: START's two numbers (MissionLab's offsets from the place) are not used: the robot starts on the " \
@@ -242,22 +238,15 @@ def test_missionlabs_sound_demos_import_as_scenarios_on_their_overlay(name: str,
 
 
 @needs_examples
-def test_missionlabs_robot_lab1_is_refused_for_its_speeds_which_have_no_equivalent(tmp_path: Path) -> None:
-    assert errors(EXAMPLES / "robot-lab1", tmp_path) == [
-        "29: robot parameter 'base_velocity' = 0.05 has no equivalent: missionctl drives at its own base speed "
-        "(0.45 m/s, at most 0.5 m/s)",
-        "30: robot parameter 'max_velocity' = 0.05 has no equivalent: missionctl drives at its own base speed "
-        "(0.45 m/s, at most 0.5 m/s)"]
-
-
-@needs_examples
-def test_robot_lab1_without_its_speeds_drives_its_command_list_round_the_lab(tmp_path: Path) -> None:
-    text = "\n".join(ln for ln in (EXAMPLES / "robot-lab1").read_text().splitlines() if "velocity" not in ln)
-    (tmp_path / "robot-lab1").write_text(text.replace("navigation_formation_gain = 0,", "navigation_formation_gain = 0"))
-    (tmp_path / "robot-lab1.ovl").write_text((EXAMPLES / "robot-lab1.ovl").read_text())
-    files, _ = imported(tmp_path / "robot-lab1", tmp_path / "out")
-    assert "GoTo(NearDoor, sphere = 1.25 m, avoid_gain = 0.7, move_gain = 1.0, noise_gain = 0)" in \
-        files["stimpy-the-robot.cdl"]
+def test_robot_lab1_drives_its_command_list_round_the_lab_at_its_own_crawl(tmp_path: Path) -> None:
+    files, _ = imported(EXAMPLES / "robot-lab1", tmp_path / "out")
+    mission = files["stimpy-the-robot.cdl"]
+    assert "GoTo(NearDoor, sphere = 1.25 m, avoid_gain = 0.7, move_gain = 1.0, noise_gain = 0)" in mission
+    assert "base_speed = 0.05 m/s;  // NEW-ROBOT base_velocity (line 29)" in mission
+    assert "max_speed = 0.05 m/s;  // NEW-ROBOT max_velocity (line 30)" in mission
     summary = simulate(prepare(str(tmp_path / "out" / "stimpy-the-robot.yaml")))
     assert summary["outcome"] == "quit"
-    assert [t["to"] for t in summary["transitions"]][:4] == ["Step1", "Step2", "Step3", "Step4"]
+    steps = [(t["t"], t["to"]) for t in summary["transitions"]]
+    assert [to for _, to in steps][:4] == ["Step1", "Step2", "Step3", "Step4"]
+    # StartPlace -> NearDoor is 6.1 m: at 0.05 m/s it takes about two minutes, not the 14 s of 0.45 m/s
+    assert 100 < steps[1][0] < 150

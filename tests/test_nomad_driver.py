@@ -104,6 +104,23 @@ def test_setup_sequence_and_units(sim: Robot) -> None:
     assert 0.25 < y - 6.0 < 0.4
 
 
+def test_set_pose_reanchors_the_belief_and_the_nomad_sees_no_objects(sim: Robot) -> None:
+    """MissionLab's Localize on the real robot: the odometry is re-anchored in software; no camera, no objects."""
+    with connect(sim.path, 38400, (2.0, 6.0, math.pi / 2), config=FAST) as robot:
+        p = robot.sense()
+        assert p.objects == () and robot.max_speed == FAST.max_speed
+        robot.set_pose((15.0, 12.0, math.pi))
+        assert robot.sense().pose == pytest.approx((15.0, 12.0, math.pi))
+        for _ in range(10):
+            robot.drive(-0.3, 0.0)  # along the believed -x: straight ahead, facing "180 deg"
+            robot.advance()
+            robot.sense()
+        x, y, th = robot.sense().pose
+    assert 14.55 < x < 14.8 and y == pytest.approx(12.0, abs=0.01) and th == pytest.approx(math.pi, abs=0.01)
+    bx, by, _ = sim.body.pose  # the body went straight ahead in its own frame, as far
+    assert math.hypot(bx, by) == pytest.approx(15.0 - x, abs=0.01)
+
+
 def test_advance_keeps_ten_hertz_by_the_wall_clock(sim: Robot) -> None:
     with connect(sim.path, 38400, (0.0, 0.0, 0.0), config=FAST) as robot:
         t0 = robot.now()

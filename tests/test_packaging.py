@@ -27,7 +27,8 @@ def installed(tmp_path_factory) -> Path:
         pytest.fail(f"the wheel does not build: {build.stderr[-1500:]}")
     (wheel,) = wheels.glob("missionctl-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
-    for data in ("grammar/mission.lark", "grammar/overlay.lark", "grammar/mlab_command.lark", "behaviors/standard.cdl",
+    for data in ("grammar/mission.lark", "grammar/overlay.lark", "grammar/mlab_command.lark", "grammar/cfgedit.lark",
+                 "behaviors/standard.cdl", "behaviors/missionlab.cdl",
                  "missions/fax_delivery.cdl", "missions/scenarios/no_helpers.yaml", "maps/office.yaml",
                  "maps/marc3f.yaml", "missions/scenarios/marc3f_no_helpers.yaml"):
         assert f"missionctl/_data/{data}" in names

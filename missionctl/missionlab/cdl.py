@@ -20,8 +20,9 @@ versions wrote them) become assemblages of our primitive motor schemas.
 
 Whatever has no equivalent (another actuator, a nested FSA, a library
 definition, an agent missionctl does not have) is an error at its line naming
-it; what has no use here (where cfgedit drew a box, a camera that only stops)
-is a warning. Nothing is dropped silently.
+it; what has no use here (a camera that only stops, an instance no robot uses)
+is a warning. Where cfgedit drew each box (``<x,y>``) is not kept: it only
+places the box on cfgedit's canvas.
 """
 
 from __future__ import annotations
@@ -156,6 +157,8 @@ class Cdl:
     """A cfgedit file, read."""
 
     path: Path
+    end: Span  # where the file ends, for what is missing
+    first: Span | None = None  # the first statement
     architecture: tuple[str, Span] | None = None
     instances: dict[str, Instance] = field(default_factory=dict)
     configuration: list[Agent] = field(default_factory=list)
@@ -164,9 +167,10 @@ class Cdl:
 class _Reader:
     """Parse tree -> the data above; definitions (a library's) are errors."""
 
-    def __init__(self, path: Path):
+    def __init__(self, path: Path, text: str):
         self.p = str(path)
-        self.cdl = Cdl(path)
+        lines = text.rstrip().splitlines() or [""]
+        self.cdl = Cdl(path, Span(self.p, len(lines), len(lines[-1]) + 1))
         self.errors: list[Diagnostic] = []
 
     def file(self, tree: Tree) -> Cdl:
@@ -174,6 +178,7 @@ class _Reader:
             kind = str(node.data)
             first = node.children[0]
             at = syntax.span(first, self.p) if isinstance(first, Token) else self.span_of(node)
+            self.cdl.first = self.cdl.first or at
             if kind == "bind_arch":
                 self.cdl.architecture = (str(syntax.tokens(node)[1]), at)
             elif kind == "configuration":
@@ -279,7 +284,7 @@ def _desc(node: Tree) -> str | None:
 
 def read_cdl(path: Path, text: str) -> Cdl:
     """A cfgedit file's statements as data; BadInput at its syntax errors and library definitions."""
-    reader = _Reader(path)
+    reader = _Reader(path, text)
     cdl = reader.file(syntax.parse(FORMAT, text, str(path)))
     if reader.errors:
         raise BadInput(reader.errors)
@@ -415,14 +420,14 @@ class _Importer:
     def robots(self) -> list[_Robot]:
         if self.cdl.architecture is None:
             self.error("the file binds no architecture (bindArch AuRA.urban;): it is not a cfgedit mission",
-                       Span(self.p, 1, 1))
+                       self.cdl.first or self.cdl.end, hint="cfgedit's missions begin with bindArch")
         elif self.cdl.architecture[0] not in ARCHITECTURES:
             arch, at = self.cdl.architecture
             self.warn(f"bindArch {arch}: missionctl's MissionLab agents (behaviors/missionlab.cdl) are those of "
                       f"{' and '.join(ARCHITECTURES)}", at)
         if not self.cdl.configuration:
             self.error("the file has no configuration (the group of robots at its end): no robot to import",
-                       Span(self.p, 1, 1))
+                       self.cdl.end)
         found: list[_Robot] = []
         for agent in self.cdl.configuration:
             self.collect(agent, found)

@@ -72,6 +72,9 @@ def _diagnostic(fmt: Format, e: UnexpectedInput, text: str, path: str) -> Diagno
         at = Span(path, e.line, e.column, e.line, e.column + 1)
         if char == '"':
             return Diagnostic("unterminated name in quotes", at, hint='a quoted name ends with \'"\' on its line')
+        if text.startswith("/*", e.pos_in_stream):
+            return Diagnostic("unterminated comment: this /* has no */", Span(path, e.line, e.column, e.line,
+                                                                               e.column + 2))
         accepts = _accepts(fmt, text, e.pos_in_stream) or set(e.allowed or ())
         expected = _expected(fmt, accepts)
         word = _word_at(text, e.pos_in_stream)

@@ -1,7 +1,7 @@
--- expect: 4:27: robot parameter 'base_velocity' = 0.1 has no equivalent
+-- expect: 4:27: robot parameter 'base_velocity' must be a speed in m/s above 0, got fast
 MISSION NAME "broken"
 OVERLAY "../lab.ovl"
-NEW-ROBOT r "mlab-robot" (base_velocity = 0.1)
+NEW-ROBOT r "mlab-robot" (base_velocity = fast)
 UNIT <all> r
 COMMAND LIST:
  0. UNIT all START StartPlace
