@@ -31,6 +31,21 @@ def expectations(path: Path, comment: str = "//") -> list[tuple[int, int, str]]:
     return out
 
 
+def assert_import_refused(path: Path, out: Path, comment: str) -> None:
+    """``missionctl import`` of a broken MissionLab file (run from the repo's root): exit 1, its one expected
+    error at ``file:line:col`` with the line and a caret, and nothing written to ``out``."""
+    shown = str(path.relative_to(ROOT))
+    (line, col, message), = expectations(path, comment)
+    result = CliRunner().invoke(main, ["import", shown, "-o", str(out)])
+    assert result.exit_code == 1, result.output
+    assert "Traceback" not in result.output
+    lines = result.output.splitlines()
+    at = [i for i, ln in enumerate(lines) if ln.startswith(f"{shown}:{line}:{col}: error: ")]
+    assert at and message in lines[at[0]], f"expected {shown}:{line}:{col}: ...{message}\ngot:\n{result.output}"
+    assert lines[at[0] + 2].strip().startswith("^"), result.output
+    assert not out.exists()  # nothing half-written
+
+
 def test_the_corpus_has_at_least_30_kinds_of_mistake() -> None:
     assert len(CORPUS) >= 30
     assert all(expectations(p) for p in CORPUS), [p.name for p in CORPUS if not expectations(p)]

@@ -360,16 +360,7 @@ BROKEN = sorted((DATA / "broken").glob("*.cdl"))
 def test_a_broken_cfgedit_mission_is_reported_where_it_is_wrong(path: Path, tmp_path: Path,
                                                                 monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(ROOT)
-    shown = str(path.relative_to(ROOT))
-    (line, col, message), = broken_corpus.expectations(path)
-    result = run_cli("import", shown, "-o", str(tmp_path / "out"))
-    assert result.exit_code == 1, result.output
-    assert "Traceback" not in result.output
-    lines = result.output.splitlines()
-    at = [i for i, ln in enumerate(lines) if ln.startswith(f"{shown}:{line}:{col}: error: ")]
-    assert at and message in lines[at[0]], f"expected {shown}:{line}:{col}: ...{message}\ngot:\n{result.output}"
-    assert lines[at[0] + 2].strip().startswith("^"), result.output
-    assert not (tmp_path / "out").exists()  # nothing half-written
+    broken_corpus.assert_import_refused(path, tmp_path / "out", comment="//")
 
 
 def test_the_broken_cfgedit_corpus_has_a_case_for_each_kind_of_mistake() -> None:
