@@ -340,7 +340,7 @@ mission All {
     assert conditions["E"] == "object_distance(Purple) <= 0.5 m"
     assert conditions["F"] == "object_distance(Purple) > 0.9 m"
     assert conditions["H"] == "at_goal((1 m, 2 m), 0.3 m)"
-    assert [format_action(a) for a in fsa.transitions[1].actions] == ["curiousity_level -= 0.1;"]
+    assert [format_action(a) for a in fsa.transitions[1].all_actions] == ["curiousity_level -= 0.1;"]
     assert when["A"] == "DetectSoundMotivated"
     schemas = {s.name: [(x.name, {k: format_expr(v) for k, v in x.args}, format_expr(x.weight))
                         for x in s.behavior.schemas] for s in fsa.states}
