@@ -378,9 +378,8 @@ class _Mission:
 
 
 class _Importer:
-    def __init__(self, cdl: Cdl, text: str):
+    def __init__(self, cdl: Cdl):
         self.cdl = cdl
-        self.text = text
         self.p = str(cdl.path)
         self.errors: list[Diagnostic] = []
         self.warnings: list[Diagnostic] = []
@@ -1044,7 +1043,7 @@ def _value_span(value: Value | None) -> Span | None:
 def convert(path: Path, text: str) -> tuple[list[Output], list[Diagnostic]]:
     """Each robot of a cfgedit mission as a mission of ours (``<robot>.cdl``), and the warnings."""
     cdl = read_cdl(path, text)
-    imp = _Importer(cdl, text)
+    imp = _Importer(cdl)
     for n, line in enumerate(text.splitlines(), 1):
         if line.startswith("#"):
             imp.warn("a C preprocessor line marker is not used (line numbers are this file's own)", Span(str(path), n, 1))
