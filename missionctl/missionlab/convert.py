@@ -4,8 +4,8 @@
 files of ours to write (``Output``: a name in the output directory and its
 text) and the warnings of what was left out. Every importer reports what has
 no equivalent as ``BadInput`` at ``file:line:col``, through ``syntax``.
-cfgedit's CDL plugs in as the ``"cdl"`` entry: a function of the same shape,
-which the command-file importer also calls for robots built from a CDL.
+cfgedit's CDL is the ``"cdl"`` entry (``cdl.py``), which the command-file
+importer also calls for robots built from a CDL.
 """
 
 from __future__ import annotations
@@ -53,8 +53,6 @@ def import_file(path: Path, out_dir: Path, mission: Path | None = None) -> tuple
     text = read_map_text(path) if path.suffix.lower() in OVERLAY_SUFFIXES else _read(path)
     kind = kind_of(path, text)
     importer = IMPORTERS[kind]
-    if importer is None:
-        raise BadInput.at(f"importing {_TITLES[kind]} is not there yet", Span(str(path), 1, 1))
     if mission is not None and kind != "command":
         raise BadInput.at(f"--mission is for command files; {path.name} is {_TITLES[kind]}")
     outputs, warnings = importer(path, text, out_dir, mission)
@@ -92,13 +90,11 @@ def import_command_file(path: Path, text: str, out_dir: Path, mission: Path | No
                         ) -> tuple[list[Output], list[Diagnostic]]:
     """A command file as one scenario per robot (and the missions its COMMAND LIST gives them)."""
     cf = command.read_command_file(path, text)
-    cdl = IMPORTERS.get("cdl")
     cdl_warnings: list[Diagnostic] = []
 
     def import_cdl(cdl_path: Path, robot: str, out: Path) -> list[Output]:
         """The robot's mission first: the CDL importer writes one ``<robot>.cdl`` per robot (file_stem)."""
-        assert cdl is not None
-        outputs, warnings = cdl(cdl_path, _read(cdl_path), out, None)
+        outputs, warnings = IMPORTERS["cdl"](cdl_path, _read(cdl_path), out, None)
         cdl_warnings.extend(w for w in warnings if w not in cdl_warnings)  # two robots of one file: once
         mine = f"{command.file_stem(robot)}.cdl"
         if len(outputs) > 1 and all(o.name != mine for o in outputs):
@@ -106,7 +102,7 @@ def import_command_file(path: Path, text: str, out_dir: Path, mission: Path | No
                               f"{', '.join(o.name[:-4] for o in outputs)})", Span(str(cdl_path), 1, 1))
         return sorted(outputs, key=lambda o: o.name != mine)
 
-    outputs, warnings = command.scenarios(cf, out_dir, mission, import_cdl if cdl is not None else None)
+    outputs, warnings = command.scenarios(cf, out_dir, mission, import_cdl)
     return outputs, warnings + cdl_warnings
 
 
@@ -121,7 +117,7 @@ def import_cdl(path: Path, text: str, out_dir: Path, mission: Path | None = None
 _TITLES = {"overlay": "an overlay", "command": "a command file", "cdl": "a cfgedit CDL mission"}
 
 #: the kinds of MissionLab file and their importers
-IMPORTERS: dict[str, Importer | None] = {
+IMPORTERS: dict[str, Importer] = {
     "overlay": import_overlay,
     "command": import_command_file,
     "cdl": import_cdl,
