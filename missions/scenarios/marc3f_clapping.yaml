@@ -18,7 +18,7 @@ people:
   - {name: person2, at: [29.8, 12.6], helps: true, response: 15 s}   # in the Copy Room, by the fax
   - {name: person3, at: [23.0, 18.6]}                                # in the hallway, by its north wall
 sounds:
-  - {source: person3, start: 100 s, every: 0.6 s, count: 150, level: 4}
+  - {source: person3, start: 70 s, every: 0.6 s, count: 150, level: 4}   # from when the robot sets off with the fax
 events:
   - {at: 5 s, request: fax_delivery, from: P3}
 localization: operator
