@@ -12,8 +12,11 @@ in the simulator (exact odometry, sonar noise of the pair's seed), until it arri
 or 3 x its optimal time + 60 s pass. Figures per set:
 
 - arrivals: the share of pairs where the robot reached the goal; "passable"
-  pairs are those the planner can route with the set's own centre-measured
-  safety margin (MissionLab's 0.5 m needs doors over 1.0 m);
+  pairs are those whose route the set's avoidance can pass: the planner routes
+  them with the set's centre-measured safety margin as its growth, and every
+  door on that route is wide enough that its two jambs push the robot back
+  less than MoveToGoal pulls it on (reactive.schemas.jamb_push: MissionLab's
+  defaults need doors of about 1.35 m, the standard GoTo 0.7 m);
 - contacts per 100 m travelled (a bumper closing, however long);
 - time ratio: time taken / (optimal path length / base speed 0.45 m/s),
   median over arrivals (1.0 is impossible: the robot accelerates and turns);
@@ -39,9 +42,11 @@ import numpy as np
 
 from missionctl.compiler import compile_source
 from missionctl.deliberative.generate import office
+from missionctl.deliberative.exception_manager import ExceptionManager, Passage
 from missionctl.deliberative.planner import Planner, PlanningError, planner_for
 from missionctl.executive.events import EventStream
 from missionctl.executive.executive import BASE_SPEED, Executive
+from missionctl.reactive.schemas import jamb_push
 from missionctl.report.summary import Summary
 from missionctl.robots.sim.robot import SimRobot
 from missionctl.robots.sim.odometry import OdometryModel
@@ -51,19 +56,21 @@ ROBOT_RADIUS = 0.23
 #: navigation alone: the robot knows where it is (dead reckoning's drift is the trials' subject, docs/trials.md)
 EXACT = OdometryModel(0.0, 0.0, 0.0)
 
-#: (label, GoTo keyword arguments, centre-measured safety margin)
+#: (label, GoTo keyword arguments)
 SETS = [
-    ("plan follower (baseline)", "avoid_gain = 0, noise_gain = 0", None),
-    ("standard GoTo", "", None),
-    ("Stoytchev's demo values", "avoid_gain = 0.45, sphere = 0.68 m, safety_margin = 0.28 m", 0.28),
-    ("MissionLab's defaults", "avoid_gain = 1.0, sphere = 1.5 m, safety_margin = 0.5 m", 0.5),
+    ("plan follower (baseline)", "avoid_gain = 0, noise_gain = 0"),
+    ("standard GoTo", ""),
+    ("Stoytchev's demo values", "avoid_gain = 0.45, sphere = 0.68 m, safety_margin = 0.28 m"),
+    ("MissionLab's defaults", "avoid_gain = 1.0, sphere = 1.5 m, safety_margin = 0.5 m"),
 ]
 
+#: (label, generator arguments): doors 0.8-1.2 m, and one floor of wide doors like the MaRC building's 1.47 m
 MAPS = [
-    ("plain", dict(pillars=False, clutter=0)),
-    ("pillars 2.2 m", dict(pillars=True, corridor=2.2, clutter=0)),
-    ("clutter", dict(pillars=False, clutter=1)),
-    ("pillars 3 m + clutter", dict(pillars=True, corridor=3.0, clutter=1)),
+    ("plain", dict(doors=(0.8, 1.2))),
+    ("pillars 2.2 m", dict(doors=(0.8, 1.2), pillars=True, corridor=2.2)),
+    ("clutter", dict(doors=(0.8, 1.2), clutter=1)),
+    ("pillars 3 m + clutter", dict(doors=(0.8, 1.2), pillars=True, corridor=3.0, clutter=1)),
+    ("wide doors 1.3-1.6 m", dict(doors=(1.3, 1.6))),
 ]
 
 
@@ -105,14 +112,31 @@ mission P2P {{
 }}"""
 
 
-def passable(fm, margin: float | None, a, b) -> bool:
-    if margin is None or margin <= ROBOT_RADIUS + 0.1:
+def avoidance(kwargs: str) -> tuple[float, float, float, float] | None:
+    """(move gain, avoid gain, sphere, safety margin) of a set's GoTo, read from the compiled behavior."""
+    from missionctl.compiler.analysis import const_value
+
+    fsa = compile_source(mission((0.0, 0.0), kwargs))
+    schemas = {s.name: s for s in fsa.state("Go").behavior.schemas}
+    avoid = schemas["AvoidStaticObstacles"]
+    sphere, margin = (const_value(e) for _, e in avoid.args)
+    gain, move = const_value(avoid.weight), const_value(schemas["MoveToGoal"].weight)
+    return None if not gain else (move, gain, sphere, margin)
+
+
+def passable(fm, avoid: tuple[float, float, float, float] | None, a, b) -> bool:
+    """Whether the set's avoidance can pass the route: room for its margin, and no door whose jambs hold it back."""
+    if avoid is None:
         return True
+    move, gain, sphere, margin = avoid
+    planner = Planner(fm, ROBOT_RADIUS, max(margin, ROBOT_RADIUS + 0.1) - ROBOT_RADIUS)
     try:
-        Planner(fm, ROBOT_RADIUS, margin - ROBOT_RADIUS).plan(a, b)
-        return True
+        plan = planner.plan(a, b)
     except PlanningError:
         return False
+    manager = ExceptionManager(planner)
+    doors = {manager.door_of(Passage(q, *planner.passage(q))) for q, _ in plan.crossings} - {None}
+    return all(jamb_push(math.dist(*fm.rooms[d].door), sphere, margin, gain) < move for d in doors)
 
 
 def one(fm, start, goal, optimal: float, kwargs: str, seed: int) -> tuple[bool, int, float, float, float]:
@@ -129,15 +153,16 @@ def one(fm, start, goal, optimal: float, kwargs: str, seed: int) -> tuple[bool, 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--pairs", type=int, default=13, help="start/goal pairs per map (4 maps)")
+    ap.add_argument("--pairs", type=int, default=13, help="start/goal pairs per map")
     ap.add_argument("--rooms", type=int, default=20)
     ap.add_argument("--failures", action="store_true", help="list the runs that did not arrive")
     args = ap.parse_args()
-    results: dict[str, list[Run]] = {label: [] for label, _, _ in SETS}
+    results: dict[str, list[Run]] = {label: [] for label, _ in SETS}
+    avoids = {label: avoidance(kwargs) for label, kwargs in SETS}
     t0 = time.perf_counter()
     pairs = 0
     for k, (name, kw) in enumerate(MAPS):
-        fm = office(args.rooms, seed=100 + k, doors=(0.8, 1.2), **kw)
+        fm = office(args.rooms, seed=100 + k, **kw)
         planner = planner_for(fm)
         names = sorted(fm.places)
         rng = np.random.default_rng(k)
@@ -152,15 +177,15 @@ def main() -> None:
             chosen += 1
             pairs += 1
             heading = float(rng.uniform(-math.pi, math.pi))
-            for label, kwargs, margin in SETS:
-                ok = passable(fm, margin, (pa.x, pa.y), (pb.x, pb.y))
+            for label, kwargs in SETS:
+                ok = passable(fm, avoids[label], (pa.x, pa.y), (pb.x, pb.y))
                 arrived, contacts, travelled, ratio, turn = one(fm, (pa.x, pa.y, heading), (pb.x, pb.y),
                                                                 optimal, kwargs, seed=1000 * k + chosen)
                 where = f"{name}: {names[a]} -> {names[b]} (seed {1000 * k + chosen})"
                 results[label].append(Run(where, arrived, ok, contacts, travelled, ratio, turn))
     wall = time.perf_counter() - t0
     print(f"navigation: {pairs} start/goal pairs on {len(MAPS)} generated offices of {args.rooms} rooms "
-          f"(doors 0.8-1.2 m), {wall:.0f} s")
+          f"({', '.join(name for name, _ in MAPS)}), {wall:.0f} s")
     print(f"{'set':28s} {'arrived':>9s} {'passable':>14s} {'contacts/100 m':>15s} {'time ratio':>11s} "
           f"{'deg/m':>7s}")
     for label, runs in results.items():

@@ -227,15 +227,19 @@ class ExceptionManager:
         return Route([tuple(p) for p in plan.waypoints[1:]] or [goal], plan.length, crossings)
 
     def door_of(self, passage: Passage) -> str | None:
-        """The room whose door ``passage`` lies in, if any (for the log)."""
+        """The room whose door ``passage`` is a mouth of, if any (for the log).
+
+        A door's mouths are the planner's margin (plus half a wall) in front of
+        the opening, across it: the passage's middle projects inside the opening.
+        """
         if self.planner is None:
             return None
         fm, (mx, my) = self.planner.floor_map, passage.middle
-        reach = self.planner.margin + 0.3  # the mouth of a door's passage is the margin (and a wall) away
+        reach = self.planner.margin + 0.2
         for name, room in fm.rooms.items():
             (x0, y0), (x1, y1) = room.door
             dx, dy = x1 - x0, y1 - y0
-            t = max(0.0, min(1.0, ((mx - x0) * dx + (my - y0) * dy) / (dx * dx + dy * dy or 1.0)))
-            if math.hypot(x0 + t * dx - mx, y0 + t * dy - my) <= reach:
+            t = ((mx - x0) * dx + (my - y0) * dy) / (dx * dx + dy * dy or 1.0)
+            if 0.0 <= t <= 1.0 and math.hypot(x0 + t * dx - mx, y0 + t * dy - my) <= reach:
                 return name
         return None

@@ -575,7 +575,9 @@ class Executive:
         assemblage = self.current.assemblage
         speeds = self._speeds(p)
         inside = speeds.cautious is not None and assemblage.within_margin(C, self.M, p)
-        self.robot.drive(*drive.velocity(assemblage.velocity(C, self.M, p), speeds, inside))
+        # a full-strength command: a unit vector, or, while cautious, the cautious speed (slower, not weaker)
+        full = speeds.cautious if inside and speeds.cautious is not None else min(speeds.base, speeds.top)
+        self.robot.drive(*drive.velocity(assemblage.velocity(C, self.M, p), speeds, inside), full_speed=full)
 
     def _speeds(self, p: Percepts) -> drive.Speeds:
         """This tick's drive: the mission's settings (re-evaluated, as weights are), else the defaults."""

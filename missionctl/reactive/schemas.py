@@ -137,6 +137,27 @@ def move_to_free_space(s: Situation, horizon: float) -> Vector:
     return (0.0, 0.0)
 
 
+def jamb_push(width: float, sphere: float, safety_margin: float, gain: float = 1.0) -> float:
+    """The strongest push back the two jambs of a door give a robot driving head-on down its middle.
+
+    Each jamb is one object (perception.py) at half the width to the side; as
+    the robot closes in, its repulsion turns from backward to sideways, so the
+    push back peaks some way in front of the door. Against MoveToGoal's unit
+    pull this says whether an avoidance lets the robot through a door at all:
+    inf when the door is no wider than twice the safety margin.
+    """
+    half = width / 2
+    if half <= safety_margin:
+        return math.inf
+    best = 0.0
+    for k in range(1, 401):
+        f = (safety_margin + sphere) * k / 400  # how far in front of the door
+        d = math.hypot(half, f)
+        if d < safety_margin + sphere:
+            best = max(best, 2 * gain * (sphere - (d - safety_margin)) / sphere * f / d)
+    return best
+
+
 class Noise:
     """A random unit direction, held for ``persistence`` ticks, so the robot wanders out of local minima."""
 

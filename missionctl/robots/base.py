@@ -104,12 +104,14 @@ class Robot(ABC):
         """Read the sensors and the operator's pending events."""
 
     @abstractmethod
-    def drive(self, vx: float, vy: float) -> None:
+    def drive(self, vx: float, vy: float, full_speed: float | None = None) -> None:
         """Move along the world-frame velocity (m/s) the assemblage asks for.
 
         The robot layer turns it into synchro-drive commands: steer towards the
         vector's direction, translate at its magnitude (clipped to the maximum
-        speed, and slowed while the heading is far off).
+        speed, and slowed while the heading is far off). ``full_speed`` is the
+        speed of a full-strength command (the drive's base speed): weaker ones
+        steer proportionally slower (``synchro.steer_command``).
         """
 
     @abstractmethod

@@ -27,12 +27,19 @@ def wrap_angle(a: float) -> float:
 
 def steer_command(vx: float, vy: float, believed_heading: float, max_speed: float = MAX_SPEED,
                   max_turn: float = MAX_TURN, turn_accel: float = MAX_TURN_ACCEL,
-                  gain: float = STEER_GAIN) -> tuple[float, float]:
+                  gain: float = STEER_GAIN, full_speed: float | None = None) -> tuple[float, float]:
     """(trans_v m/s, turn_rate rad/s) that steer toward the world-frame velocity (vx, vy).
 
     The turn rate is proportional to the heading error, clipped to ``max_turn``
     and to sqrt(2 * turn_accel * |error|), the fastest rate from which the
-    steering can still stop at the goal heading without overshooting. The
+    steering can still stop at the goal heading without overshooting. With
+    ``full_speed`` (the speed of a full-strength command: a lone MoveToGoal at
+    the base speed), a weaker command also turns proportionally slower: where
+    attraction and repulsion nearly cancel, what is left is a weak, wavering
+    vector, mostly Noise, and chasing its direction at the full rate spins the
+    robot on the spot (the night patrol of issue 10: heading swings at
+    ~40 deg/s, no progress); turning in proportion lets the heading follow the
+    vector's average and the robot keep moving. The
     translation is the vector's magnitude clipped to ``max_speed`` and scaled
     by max(0, cos(error)): the robot does not drive while facing away.
     ``believed_heading`` is the robot's own estimate, so on a robot with
@@ -42,5 +49,6 @@ def steer_command(vx: float, vy: float, believed_heading: float, max_speed: floa
     if speed < 1e-9:
         return 0.0, 0.0
     err = wrap_angle(math.atan2(vy, vx) - believed_heading)
-    rate = min(max_turn, gain * abs(err), math.sqrt(2.0 * turn_accel * abs(err)) * 0.9)
+    cap = max_turn if full_speed is None else max_turn * min(1.0, speed / full_speed)
+    rate = min(cap, gain * abs(err), math.sqrt(2.0 * turn_accel * abs(err)) * 0.9)
     return min(speed, max_speed) * max(0.0, math.cos(err)), math.copysign(rate, err)

@@ -143,8 +143,9 @@ class NomadRobot(Robot):
         return Percepts(t=t, clock=self._clock0 + t, pose=self.pose, sonar=self._ranges(state),
                         sonar_pose=self.pose, bumped=bumped, events=self.operator.poll(t) if self.operator else [])
 
-    def drive(self, vx: float, vy: float) -> None:
-        trans, turn = steer_command(vx, vy, self.pose[2], self.config.max_speed, self.config.max_turn)
+    def drive(self, vx: float, vy: float, full_speed: float | None = None) -> None:
+        trans, turn = steer_command(vx, vy, self.pose[2], self.config.max_speed, self.config.max_turn,
+                                   full_speed=full_speed)
         tv = _clip(to_tenth_inch(trans), self.config.speeds[0])
         sv = _clip(to_tenth_deg(turn), self.config.speeds[1])
         self._moving = bool(tv or sv)

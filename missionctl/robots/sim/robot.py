@@ -68,9 +68,9 @@ class SimRobot(Robot):
             localizing=w.localizing,
             true_pose=w.true_pose)
 
-    def drive(self, vx: float, vy: float) -> None:
+    def drive(self, vx: float, vy: float, full_speed: float | None = None) -> None:
         if not self._closed:
-            self._command = steer_command(vx, vy, self.world.odometry_pose[2])
+            self._command = steer_command(vx, vy, self.world.odometry_pose[2], full_speed=full_speed)
 
     def say(self, text: str) -> None:
         self.world.hear(text)
