@@ -27,7 +27,14 @@ Baseline in the same run: the planner's path followed with no reactive layer
 (MoveToGoal alone, no avoidance, no noise): what the body and the plan alone
 cost, so the time ratio above it is what reacting costs.
 
-    python bench/navigation.py [--pairs 13] [--rooms 20]
+With ``--patrol HOURS``: a night patrol end to end of a 2.2 m corridor with
+pillars every 7 m (a generated 58 x 10 m office of 30 rooms), two ways: the
+standard GoTo, and the issue's own assemblage (MoveToGoal 1.0 +
+AvoidStaticObstacles(1.2 m, 0.3 m) 1.0 + Noise(5) 0.3), each with the
+exception chain `no_progress(40 s, 0.3 m) -> recover localize, replan` and
+`bumped -> replan`: legs patrolled, exceptions and contacts.
+
+    python bench/navigation.py [--pairs 13] [--rooms 20] [--patrol 8]
 """
 
 from __future__ import annotations
@@ -151,12 +158,49 @@ def one(fm, start, goal, optimal: float, kwargs: str, seed: int) -> tuple[bool, 
             math.degrees(robot.turned) / max(robot.travelled, 1e-9))
 
 
+PATROL = """import "standard.cdl";
+assemblage Sweep(planned goal) {
+    MoveToGoal(goal) * 1.0;
+    AvoidStaticObstacles(1.2 m, 0.3 m) * 1.0;
+    Noise(5) * 0.3;
+}
+mission NightPatrol {
+    start state East: BEHAVIOR(corridor_e);
+    state West: BEHAVIOR(corridor_w);
+    East -> West when AtGoal(corridor_e);
+    West -> East when AtGoal(corridor_w);
+    exception Lost when no_progress(40 s, 0.3 m) -> recover localize, replan;
+    exception Blocked when bumped -> replan;
+}"""
+
+
+def patrol(hours: float) -> None:
+    fm = office(30, pillars=True, corridor=2.2, seed=5)
+    west = fm.places["corridor_w"]
+    length = math.dist((west.x, west.y), (fm.places["corridor_e"].x, fm.places["corridor_e"].y))
+    print(f"night patrol: {hours:g} h along a {length:.0f} m corridor 2.2 m wide with pillars every 7 m")
+    for label, behavior in (("standard GoTo", "GoTo"), ("the issue's assemblage", "Sweep")):
+        summary = Summary("patrol", 1)
+        robot = Tracked(World(fm, (west.x, west.y, 0.0), seed=1, odometry=EXACT))
+        fsa = compile_source(PATROL.replace("BEHAVIOR", behavior))
+        t0 = time.process_time()
+        places = {n: (p.x, p.y) for n, p in fm.places.items()}
+        Executive(fsa, robot, EventStream([summary]), planner=planner_for(fm), places=places, seed=1).run(hours * 3600)
+        d = summary.data
+        print(f"  {label:24s} {len(d['transitions']):4d} legs ({len(d['transitions']) / hours:.1f} an hour), "
+              f"{len(d['exceptions'])} exceptions, {d['contacts']} contacts, {robot.travelled / 1000:.1f} km "
+              f"({time.process_time() - t0:.0f} s CPU)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--pairs", type=int, default=13, help="start/goal pairs per map")
     ap.add_argument("--rooms", type=int, default=20)
     ap.add_argument("--failures", action="store_true", help="list the runs that did not arrive")
+    ap.add_argument("--patrol", type=float, metavar="HOURS", help="also run the night patrol this long")
     args = ap.parse_args()
+    if args.patrol:
+        patrol(args.patrol)
     results: dict[str, list[Run]] = {label: [] for label, _ in SETS}
     avoids = {label: avoidance(kwargs) for label, kwargs in SETS}
     t0 = time.perf_counter()

@@ -11,7 +11,7 @@ It keeps, for each exception, the robot's *stay* in the states it guards: an
 exception fires on the rising edge of its condition (a lasting ``bumped`` is
 one exception), successive firings during one stay apply its chain of
 strategies in order (the last repeats), and the passages it blocked stay
-blocked until the stay ends. It also owns the planner, so GoTo states get
+blocked while the robot stays in the state whose plan they repaired. It also owns the planner, so GoTo states get
 their waypoints from the same place.
 """
 
@@ -103,16 +103,25 @@ class ExceptionManager:
         self.planner = planner
         self._guarded = {name: frozenset(states) for name, states in (guarded or {}).items()}
         self._stays: dict[str, _Stay] = {}
+        self._state: str | None = None
         self._free: Any = None
 
     # -------------------------------------------------------------- stays
     def enter(self, state: str) -> None:
-        """The robot entered ``state``: stays begin for the exceptions that guard it and end for the others."""
+        """The robot entered ``state``: stays begin for the exceptions that guard it and end for the others.
+
+        Blocked passages belong to the plan they repaired: entering another state (another goal)
+        forgets them, though the stay and its place in the chain go on.
+        """
+        changed = state != self._state
+        self._state = state
         for name, states in self._guarded.items():
             if state not in states:
                 self._stays.pop(name, None)
             elif name not in self._stays:
                 self._stays[name] = _Stay()
+            elif changed:
+                self._stays[name].blocked.clear()
 
     def due(self, rule: ExceptionRule, holds: bool) -> bool:
         """Whether ``rule`` fires now: its condition holds and it is armed (re-armed whenever it is false)."""
