@@ -86,6 +86,8 @@ def test_a_weak_command_steers_in_proportion_a_full_one_at_full_rate() -> None:
     weak_turn = steer_command(0.0, 0.1 * full, 0.0, full_speed=full)[1]
     assert weak_turn == pytest.approx(0.1 * MAX_TURN)
     assert steer_command(0.0, 0.1 * full, 0.0)[1] == pytest.approx(MAX_TURN)  # without full_speed: as before
+    # 45 deg off the heading: half speed, not 71 %
+    assert steer_command(0.3, 0.3, 0.0)[0] == pytest.approx(0.5 * math.hypot(0.3, 0.3))
 
 
 @given(st.floats(0.5, 2.0), st.floats(0.1, 1.5), st.floats(0.24, 0.6), st.floats(0.1, 2.0))
