@@ -1,7 +1,9 @@
-"""Where the shipped data folders (grammar, behaviors, missions, maps) are.
+"""Where the shipped data folders (grammar, behaviors, missions, maps) are, and the shipped files by name.
 
 In a wheel they live inside the package (``missionctl/_data``); in a source
 checkout (editable install, tests) they are the top-level folders of the repo.
+A name that cannot be a file's (too long, a NUL) is no shipped name: the
+lookups answer "not shipped" and leave the error to the file's reader.
 """
 
 from __future__ import annotations
@@ -21,22 +23,38 @@ def data_dir(name: str) -> Path:
     raise FileNotFoundError(f"missionctl data folder {name!r} is missing from the installation")
 
 
+def _exists(path: Path) -> bool:
+    """``path.exists()``, False for a name the file system refuses (ENAMETOOLONG, a NUL byte)."""
+    try:
+        return path.exists()
+    except (OSError, ValueError):
+        return False
+
+
 def scenario_path(name_or_path: str) -> Path:
     """A scenario given by name (``no_helpers``) or by path."""
     p = Path(name_or_path)
-    if p.suffix in (".yaml", ".yml") or p.exists():
+    if p.suffix in (".yaml", ".yml") or _exists(p):
         return p
     return data_dir("missions") / "scenarios" / f"{name_or_path}.yaml"
 
 
-def map_path(name_or_path: str | Path) -> Path:
-    """A map given by path (a map file, or a MissionLab ``.ovl``), or by the name of a shipped one (``office``)."""
+def map_path(name_or_path: str | Path, base: Path | None = None) -> Path:
+    """A map given by path (a map file, or a MissionLab ``.ovl``; relative to ``base`` if given), or by the name
+    of a shipped one (``office``)."""
     p = Path(name_or_path)
-    if p.suffix.lower() in (".yaml", ".yml", ".ovl") or p.exists() or not (data_dir("maps") / f"{p}.yaml").exists():
-        return p
-    return data_dir("maps") / f"{p}.yaml"
+    here = base / p if base is not None else p
+    shipped = data_dir("maps") / f"{p}.yaml"
+    if p.suffix.lower() in (".yaml", ".yml", ".ovl") or _exists(here) or len(p.parts) != 1 or not _exists(shipped):
+        return here
+    return shipped
 
 
 def scenario_names() -> list[str]:
     """The names of the shipped scenarios, for "did you mean"."""
     return sorted(p.stem for p in (data_dir("missions") / "scenarios").glob("*.yaml"))
+
+
+def map_names() -> list[str]:
+    """The names of the shipped maps, for "did you mean"."""
+    return sorted(p.stem for p in data_dir("maps").glob("*.yaml"))

@@ -23,7 +23,8 @@ from shapely.geometry import LineString
 
 import test_broken as broken_corpus
 from missionctl.cli import main
-from missionctl.deliberative.maps import FloorMap, load_map
+from missionctl.deliberative.floormap import FloorMap
+from missionctl.deliberative.maps import load_map
 from missionctl.deliberative.places import door, outside
 from missionctl.deliberative.planner import plan_between
 from missionctl.diagnostics import BadInput

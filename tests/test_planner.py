@@ -13,7 +13,8 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, Point
 
-from missionctl.deliberative.maps import FloorMap, load_map, map_from_dict
+from missionctl.deliberative.floormap import FloorMap
+from missionctl.deliberative.maps import load_map, map_from_dict
 from missionctl.deliberative.planner import Planner, PlanningError, plan_between, planner_for
 from missionctl.resources import data_dir
 

@@ -14,7 +14,7 @@ from __future__ import annotations
 import shapely
 from shapely.geometry import box
 
-from missionctl.deliberative.maps import FloorMap
+from missionctl.deliberative.floormap import FloorMap
 
 
 def configuration_space(floor_map: FloorMap, margin: float) -> tuple[shapely.Geometry, shapely.Geometry]:

@@ -23,7 +23,8 @@ from typing import Any
 
 import numpy as np
 
-from missionctl.deliberative.maps import FloorMap, map_from_dict
+from missionctl.deliberative.floormap import FloorMap
+from missionctl.deliberative.maps import map_from_dict
 
 ROOM_WIDTH = 3.5
 ROOM_DEPTH = 4.0

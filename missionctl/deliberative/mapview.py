@@ -12,7 +12,7 @@ from typing import Any
 
 from shapely.geometry import Point
 
-from missionctl.deliberative.maps import FloorMap
+from missionctl.deliberative.floormap import FloorMap
 
 FORMAT = "missionctl-map/1"
 

@@ -12,7 +12,7 @@ import math
 
 from shapely.geometry import Point
 
-from missionctl.deliberative.maps import FloorMap, Room
+from missionctl.deliberative.floormap import FloorMap, Room
 from missionctl.diagnostics import BadInput, did_you_mean
 
 XY = tuple[float, float]

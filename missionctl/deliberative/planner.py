@@ -29,7 +29,7 @@ from shapely.ops import nearest_points
 
 from missionctl.deliberative import places
 from missionctl.deliberative.cspace import configuration_space
-from missionctl.deliberative.maps import FloorMap
+from missionctl.deliberative.floormap import FloorMap
 from missionctl.deliberative.regions import Decomposition, decompose
 from missionctl.diagnostics import BadInput, Diagnostic
 

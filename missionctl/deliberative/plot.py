@@ -17,7 +17,7 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.patches import PathPatch  # noqa: E402
 from matplotlib.path import Path as MplPath  # noqa: E402
 
-from missionctl.deliberative.maps import FloorMap  # noqa: E402
+from missionctl.deliberative.floormap import FloorMap  # noqa: E402
 from missionctl.deliberative.planner import Plan, Planner  # noqa: E402
 
 

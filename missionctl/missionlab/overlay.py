@@ -23,7 +23,9 @@ from lark import Token, Tree
 from shapely.geometry import LineString, Point, Polygon
 from shapely.ops import nearest_points
 
-from missionctl.deliberative.maps import DOOR_TOLERANCE, FloorMap, Spanned, door_fault, map_from_dict
+from missionctl.deliberative.floormap import DOOR_TOLERANCE, FloorMap, door_fault
+from missionctl.deliberative.maps import map_from_dict
+from missionctl.yamldoc import Spanned
 from missionctl.diagnostics import BadInput, Diagnostic, Span
 from missionctl.missionlab import syntax
 

@@ -33,7 +33,7 @@ from typing import TYPE_CHECKING, Sequence
 import numpy as np
 
 if TYPE_CHECKING:
-    from missionctl.deliberative.maps import FloorMap
+    from missionctl.deliberative.floormap import FloorMap
 
 Pose = tuple[float, float, float]
 

@@ -18,7 +18,7 @@ import numpy as np
 from missionctl.robots.base import Sighting
 
 if TYPE_CHECKING:
-    from missionctl.deliberative.maps import MapObject
+    from missionctl.deliberative.floormap import MapObject
     from missionctl.robots.sim.grid import SegmentGrid
 
 #: how far (m) the camera recognises a person or an object it has a line of sight to (its useful range)

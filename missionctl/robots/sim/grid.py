@@ -25,11 +25,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 import shapely
 
-from missionctl.deliberative.maps import CIRCLE_TOLERANCE
+from missionctl.deliberative.floormap import CIRCLE_TOLERANCE
 from missionctl.robots.sim.sonar import CORNER_ANGLES, EDGE_ANGLE, EDGE_RANGE, MAX_RANGE
 
 if TYPE_CHECKING:
-    from missionctl.deliberative.maps import FloorMap
+    from missionctl.deliberative.floormap import FloorMap
 
 #: cell side, m: small enough that a cell's lists are barely longer than a point's
 CELL = 0.5

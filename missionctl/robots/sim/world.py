@@ -38,7 +38,7 @@ from missionctl.robots.sim.sonar import BEARINGS, SonarRing
 from missionctl.robots.sim.sounds import Sound
 
 if TYPE_CHECKING:
-    from missionctl.deliberative.maps import FloorMap
+    from missionctl.deliberative.floormap import FloorMap
 
 Pose = tuple[float, float, float]
 Point = tuple[float, float]

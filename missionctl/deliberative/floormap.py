@@ -1,0 +1,191 @@
+"""The floor map: walls, obstacles, rooms, places, in metres, as the planner and the simulator see them.
+
+A map is the world the deliberative subsystem plans in (the paper's section
+3.1) and the simulator drives in. This module is the geometry alone; the
+files it is read from, and their validation, are ``maps`` (YAML map files)
+and ``missionlab.overlay`` (MissionLab's overlays), which both build it
+through the same checks. Walls are polylines of a thickness, grown into
+polygons with flat caps, so that a gap between two wall ends is exactly the
+door's opening.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+import shapely
+from shapely.geometry import LinearRing, LineString, Point, Polygon
+
+from missionctl.diagnostics import BadInput, Diagnostic, did_you_mean
+
+#: how far (m) a door's end points may lie from its room's outline
+DOOR_TOLERANCE = 0.05
+#: the most a circular obstacle's polygon may stand off the true circle (m)
+CIRCLE_TOLERANCE = 0.02
+
+
+@dataclass(frozen=True)
+class Place:
+    """A named pose of the map; ``heading`` in radians, None when not given."""
+
+    name: str
+    x: float
+    y: float
+    heading: float | None = None
+
+    @property
+    def pose(self) -> tuple[float, float, float]:
+        """Where a robot started here stands: facing the place's heading, else along x."""
+        return (self.x, self.y, self.heading or 0.0)
+
+
+@dataclass(frozen=True)
+class Room:
+    """A named region with one door, given by the two end points of its opening."""
+
+    name: str
+    polygon: Polygon
+    door: tuple[tuple[float, float], tuple[float, float]]
+
+
+@dataclass(frozen=True)
+class MapObject:
+    """An obstacle with a class the robot can perceive it by (an overlay OBJECT's colour)."""
+
+    cls: str
+    polygon: Polygon
+    name: str | None = None
+
+    @property
+    def centre(self) -> tuple[float, float]:
+        c = self.polygon.centroid
+        return (c.x, c.y)
+
+
+@dataclass(frozen=True)
+class Alias:
+    """A second name for a place and/or a room of the map (``home`` for an overlay's ``StartPlace``)."""
+
+    name: str
+    place: str | None
+    room: str | None
+
+
+@dataclass(eq=False)
+class FloorMap:
+    """A floor plan in metres. Compared by identity, so planners can be memoised per map.
+
+    ``places`` and ``rooms`` hold the aliases too, under their own names, so
+    everything that looks a name up sees them; ``aliases`` says which they are.
+    ``area`` is the world's extent when the file gives one (an overlay's
+    MISSION-AREA); ``warnings`` are what a conversion left out, as diagnostics.
+    """
+
+    name: str
+    path: str | None
+    walls: list[Polygon]
+    obstacles: list[Polygon]
+    rooms: dict[str, Room] = field(default_factory=dict)
+    places: dict[str, Place] = field(default_factory=dict)
+    objects: list[MapObject] = field(default_factory=list)
+    aliases: dict[str, Alias] = field(default_factory=dict)
+    area: tuple[float, float, float, float] | None = None
+    site: str | None = None
+    scenario: str | None = None
+    warnings: tuple[Diagnostic, ...] = ()
+    #: the round obstacles as (x, y, radius): planning and collisions use their polygon (``obstacles``), the
+    #: sonar the circle itself (a cylinder reflects back toward a transducer from any side)
+    cylinders: tuple[tuple[float, float, float], ...] = ()
+
+    @cached_property
+    def solid(self) -> shapely.Geometry:
+        """Everything the robot cannot pass through: walls and obstacles, as one geometry."""
+        return shapely.union_all(self.walls + self.obstacles)
+
+    @cached_property
+    def _segments(self) -> np.ndarray:
+        rings = shapely.get_rings(shapely.get_parts(self.solid))
+        coords, index = shapely.get_coordinates(rings, return_index=True)
+        same_ring = index[:-1] == index[1:]
+        segs = np.hstack([coords[:-1][same_ring], coords[1:][same_ring]])
+        segs.setflags(write=False)
+        return segs
+
+    def segments(self) -> np.ndarray:
+        """Every edge of the solid's outline as an (N, 4) array x1, y1, x2, y2 (for sonar and collisions)."""
+        return self._segments
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        """(minx, miny, maxx, maxy): the map's ``area`` if it has one, else that of the walls and obstacles."""
+        if self.area is not None:
+            return self.area
+        if self.solid.is_empty:
+            pts = [(p.x, p.y) for p in self.places.values()] or [(0.0, 0.0)]
+            xs, ys = zip(*pts)
+            return (min(xs), min(ys), max(xs), max(ys))
+        return tuple(float(v) for v in self.solid.bounds)  # type: ignore[return-value]
+
+    def obstruction(self, x: float, y: float, radius: float) -> str | None:
+        """Why a disc of ``radius`` cannot stand at (x, y): outside the map, or on a wall or obstacle; else None."""
+        x0, y0, x1, y1 = self.bounds()
+        if not (x0 <= x <= x1 and y0 <= y <= y1):
+            return f"it is outside the map (x {x0:g} to {x1:g}, y {y0:g} to {y1:g})"
+        if not self.solid.is_empty and float(self.solid.distance(Point(x, y))) < radius:
+            return "it would overlap a wall or an obstacle"
+        return None
+
+    def point(self, text_or_name: str) -> tuple[float, float]:
+        """A place name or ``"x,y"`` in metres, as a point; BadInput (with did-you-mean) otherwise."""
+        text = text_or_name.strip()
+        if text in self.places:
+            p = self.places[text]
+            return (p.x, p.y)
+        parts = text.split(",")
+        if len(parts) == 2:
+            try:
+                x, y = float(parts[0]), float(parts[1])
+            except ValueError:
+                pass
+            else:
+                if math.isfinite(x) and math.isfinite(y):
+                    return (x, y)
+        hint = did_you_mean(text, self.places) or (
+            f"places of map '{self.name}': {', '.join(sorted(self.places))}" if self.places else None)
+        raise BadInput.at(f"'{text}' is neither a place of map '{self.name}' nor a point x,y in metres",
+                          hint=hint)
+
+
+def door_fault(outline: Polygon, door: tuple[tuple[float, float], tuple[float, float]],
+               solid: shapely.Geometry) -> tuple[str, tuple[float, float], float] | None:
+    """Why ``door`` cannot be the door of a room of this outline, or None.
+
+    ``("off", end, distance)``: an end is more than DOOR_TOLERANCE off the
+    outline; ``("walled", middle, 0)``: a wall or obstacle fills the opening.
+    """
+    for end in door:
+        d = outline.exterior.distance(Point(end))
+        if d > DOOR_TOLERANCE:
+            return ("off", end, d)
+    mid = ((door[0][0] + door[1][0]) / 2, (door[0][1] + door[1][1]) / 2)
+    return ("walled", mid, 0.0) if solid.contains(Point(mid)) else None
+
+
+def wall_polygon(points: list[tuple[float, float]], thickness: float) -> Polygon:
+    """A wall polyline as a polygon: flat caps at open ends, mitred corners, closed rings stay closed."""
+    if len(points) > 3 and points[0] == points[-1]:
+        return LinearRing(points).buffer(thickness / 2, cap_style="flat", join_style="mitre")
+    return LineString(points).buffer(thickness / 2, cap_style="flat", join_style="mitre")
+
+
+def circle_polygon(x: float, y: float, radius: float) -> Polygon:
+    """A regular polygon around the circle (so it covers it), its corners at most CIRCLE_TOLERANCE outside.
+
+    Few corners matter: each one adds regions to the planner's decomposition.
+    """
+    sides = max(8, math.ceil(math.pi / math.acos(radius / (radius + CIRCLE_TOLERANCE))))
+    r = radius / math.cos(math.pi / sides)
+    return Polygon([(x + r * math.cos(2 * math.pi * k / sides), y + r * math.sin(2 * math.pi * k / sides))
+                    for k in range(sides)])
