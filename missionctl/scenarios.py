@@ -1,46 +1,57 @@
-"""Scenario files (formats.md, plus the simulator's extensions in docs/simulator.md) -> a ready simulated world.
+"""Scenario files (docs/formats.md) -> a ready simulated world.
 
 A scenario says which map and mission, who is in the office and what they
 do, which sounds and operator events happen when, and how the robot's
-odometry errs. Every mistake is a ``BadInput`` pointing at the offending key
-or value (file:line:col, taken from the YAML node tree), with "did you mean"
-for misspelt keys, names and places; all of a file's mistakes are reported
-together.
+odometry errs. It is read by the one document reader (``missionctl.yamldoc``)
+and checked against ``ScenarioDocument``: quantities as written (``10 min``,
+``1.0 m/s``) in SI, within the limits of docs/formats.md, places resolved
+against the scenario's map, and every start, person and route in the map's
+free space. Every mistake is a ``BadInput`` at the key or value at fault
+(file:line:col), with "did you mean" for misspelt keys, names and places.
+Overrides (``batch --compare duration=10 min``) are set into the document
+before it is checked, so they obey the same rules.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable
+from typing import TYPE_CHECKING, Annotated, Any, Callable
 
-import yaml
+from pydantic import BaseModel, ConfigDict, Field, PlainValidator, ValidationInfo, model_validator
 
-from missionctl.diagnostics import BadInput, Diagnostic, Span, did_you_mean
-from missionctl.resources import scenario_names, scenario_path
+from missionctl.diagnostics import BadInput, Span, did_you_mean
+from missionctl.fields import Choice, Flag, Number, Quantity, Text, Whole, is_number
+from missionctl.resources import map_names, map_path, scenario_names, scenario_path
 from missionctl.robots.sim.odometry import OdometryModel
 from missionctl.robots.sim.people import EARSHOT, PERSON_RADIUS, RESPONSE, WALK_SPEED, Person
 from missionctl.robots.sim.sounds import CLAP_LENGTH, MAX_LEVEL, Sound
 from missionctl.robots.sim.world import (LOCALIZATION_DELAY, LOCALIZATION_MODES, SONAR_PERIOD, ScheduledEvent,
                                          World)
-from missionctl.units import parse_clock, parse_quantity
+from missionctl.units import parse_clock
+from missionctl.yamldoc import Invalid, Nouns, describe, read_file, validate
 
 if TYPE_CHECKING:
-    from missionctl.deliberative.maps import FloorMap
+    from missionctl.deliberative.floormap import FloorMap
     from missionctl.robots.base import OperatorInput
     from missionctl.robots.sim.robot import SimRobot
 
-_TOP = ("name", "map", "mission", "seed", "tick", "duration", "clock", "robot", "people", "sounds", "events",
-        "localization", "localization_delay")
-_ROBOT = ("start", "odometry", "sonar_period")
-_ODOMETRY = ("distance_sigma", "heading_sigma_deg", "drift_deg_per_m")
-_PERSON = ("name", "at", "route", "speed", "helps", "picks_up", "button", "response", "earshot", "present",
-           "listens_for")
-_SOUND = ("source", "at", "start", "every", "count", "level", "length")
-_EVENT = ("at", "request", "from", "button")
 ROBOT_RADIUS = 0.23
+
+# The limits (docs/formats.md, "Limits"): a run must end, and soon enough to be worth waiting for.
+#: the longest run: a simulated day
+MAX_DURATION = 24 * 3600.0
+#: the shortest and longest tick: below 1 ms nothing the robot does changes, above 1 s the controllers are blind
+MIN_TICK, MAX_TICK = 0.001, 1.0
+#: the most ticks in a run (duration / tick): about 10 minutes of computing at the simulator's pace
+MAX_TICKS = 1_000_000
+#: a sonar period is 0 (every tick) or at least this: at most 1000 firings in a 1 s tick
+MIN_SONAR_PERIOD = 0.001
+#: the fastest a person walks (m/s), and the farthest one hears (m)
+MAX_WALK_SPEED, MAX_EARSHOT = 10.0, 100.0
+#: the most occurrences of a sound
+MAX_COUNT = 1_000_000
 
 
 @dataclass(frozen=True)
@@ -61,32 +72,82 @@ class Scenario:
     sounds: tuple[Sound, ...]
     events: tuple[ScheduledEvent, ...]
     localization: str  # none | operator | map (the sonar particle filter: robots/localization.py)
-    raw: dict
     localization_delay: float = LOCALIZATION_DELAY
     sonar_period: float = SONAR_PERIOD
 
 
-def load_scenario(name_or_path: str) -> Scenario:
-    """A shipped scenario by name (``no_helpers``) or a scenario file; BadInput with file:line:col if bad."""
+#: how a scenario's messages name its parts
+NOUNS = Nouns({
+    (): "the scenario",
+    ("robot",): "robot",
+    ("robot", "start"): "robot start",
+    ("robot", "odometry"): "robot odometry",
+    ("robot", "odometry", str): "{key}",
+    ("robot", "sonar_period"): "sonar_period",
+    ("people", int): ("person '{name}'", "person {n}"),
+    ("people", int, "route"): ("the route of person '{name}'", "the route of person {n}"),
+    ("people", int, "route", int): ("the route of person '{name}'", "the route of person {n}"),
+    ("people", int, "name"): "person {n}'s name",
+    ("sounds", int): "sound {n}",
+    ("events", int): "event {n}",
+})
+
+
+def load_scenario(name_or_path: str, overrides: str = "") -> Scenario:
+    """A shipped scenario by name (``no_helpers``) or a scenario file, ``overrides`` set into it
+    (``"localization=map,duration=10 min"``, docs/formats.md); BadInput with file:line:col if bad."""
+    from missionctl.deliberative.maps import load_map
+
     path = scenario_path(name_or_path)
-    if not path.is_file():
-        if Path(name_or_path).suffix in (".yaml", ".yml") or "/" in name_or_path:
-            raise BadInput.at(f"no scenario file {path}")
+    if not _is_file(path):
+        if Path(name_or_path).suffix in (".yaml", ".yml") or "/" in name_or_path or len(name_or_path) > 200:
+            raise BadInput.at(f"no scenario file {_cut(str(path))}")
         names = scenario_names()
         hint = did_you_mean(name_or_path, names) or (f"shipped scenarios: {', '.join(names)}" if names else None)
         raise BadInput.at(f"no scenario named '{name_or_path}'", hint=hint)
-    try:
-        text = path.read_text(encoding="utf-8")
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-    except (OSError, UnicodeDecodeError) as e:
-        raise BadInput.at(f"cannot read scenario file {path}: {getattr(e, 'strerror', None) or e}") from None
-    except yaml.YAMLError as e:
-        mark = getattr(e, "problem_mark", None)
-        span = Span(str(path), mark.line + 1, mark.column + 1) if mark else None
-        raise BadInput.at(f"not valid YAML: {getattr(e, 'problem', None) or e}", span) from None
-    if node is None:
+    doc = read_file(path, "scenario")
+    if overrides:
+        doc.override(overrides)
+    if doc.data is None:
         raise BadInput.at("the scenario file is empty", Span(str(path), 1, 1))
-    return _Reader(path).scenario(_value(node, str(path)), yaml.safe_load(text))
+    floor_map = None
+    try:  # the map first: places and free space are the map's
+        map_file = _map_file(doc.get(("map",)), path.parent)
+    except Invalid:
+        map_file = None  # the validation says why
+    if map_file is not None:
+        floor_map = load_map(map_file)
+    people = doc.get(("people",)) if isinstance(doc.get(("people",)), list) else []
+    names = [p["name"] for p in people if isinstance(p, dict) and isinstance(p.get("name"), str)]
+    model = validate(ScenarioDocument, doc, NOUNS, context={"base": path.parent, "map": floor_map, "people": names})
+    assert floor_map is not None
+    r = model.robot
+    start = r.start if r.start is not None else floor_map.places["home"].pose
+    return Scenario(
+        name=model.name or path.stem, path=path, map_path=model.map, mission_path=model.mission, seed=model.seed,
+        tick=model.tick, duration=model.duration, clock=model.clock, start=start,
+        odometry=OdometryModel(distance_sigma=r.odometry.distance_sigma,
+                               heading_sigma=math.radians(r.odometry.heading_sigma_deg),
+                               drift=math.radians(r.odometry.drift_deg_per_m)),
+        people=tuple(Person(name=p.name, route=p.route or (p.at,), speed=p.speed, helps=p.helps,  # type: ignore
+                            picks_up=p.picks_up, button=p.button, response=p.response, earshot=p.earshot,
+                            present=p.present, listens_for=p.listens_for) for p in model.people),
+        sounds=tuple(Sound(start=s.start, level=s.level, every=s.every, count=s.count, source=s.source, at=s.at,
+                           length=s.length) for s in model.sounds),
+        events=tuple(ScheduledEvent(at=e.at, kind="request" if e.request else "button",
+                                    name=e.request or e.button or "", place=e.from_) for e in model.events),
+        localization=model.localization, localization_delay=model.localization_delay, sonar_period=r.sonar_period)
+
+
+def _is_file(path: Path) -> bool:
+    try:
+        return path.is_file()
+    except (OSError, ValueError):  # a name too long for the file system, a NUL byte
+        return False
+
+
+def _cut(text: str, most: int = 120) -> str:
+    return text if len(text) <= most else text[:most] + "..."
 
 
 def build_robot(scenario: Scenario, seed: int | None = None, floor_map: "FloorMap | None" = None, *,
@@ -112,397 +173,244 @@ def build_robot(scenario: Scenario, seed: int | None = None, floor_map: "FloorMa
     return SimRobot(world, tick=scenario.tick, clock=scenario.clock, operator=operator, on_tick=on_tick)
 
 
-# -- the YAML value tree, with where each value was written ----------------------------------------
 
-_LOADER = yaml.SafeLoader("")
-
-
-@dataclass
-class _V:
-    """A YAML value: a scalar, or dict of key -> (key span, _V), or list of _V; and its span."""
-
-    data: Any
-    span: Span
+# -- the model of a scenario file -------------------------------------------------------------------------------
 
 
-def _value(node: yaml.Node, path: str) -> _V:
-    span = Span(path, node.start_mark.line + 1, node.start_mark.column + 1,
-                node.end_mark.line + 1, node.end_mark.column + 1)
-    if isinstance(node, yaml.MappingNode):
-        out: dict[str, tuple[Span, _V]] = {}
-        for k, v in node.value:
-            kspan = Span(path, k.start_mark.line + 1, k.start_mark.column + 1,
-                         k.end_mark.line + 1, k.end_mark.column + 1)
-            out[str(k.value)] = (kspan, _value(v, path))
-        return _V(out, span)
-    if isinstance(node, yaml.SequenceNode):
-        return _V([_value(v, path) for v in node.value], span)
-    return _V(_LOADER.construct_object(node), span)
+def _map(info: ValidationInfo) -> "FloorMap | None":
+    return (info.context or {}).get("map")
 
 
-def _describe(v: _V) -> str:
-    if isinstance(v.data, dict):
-        return "a mapping"
-    if isinstance(v.data, list):
-        return "a list"
-    return repr(v.data)
+def _map_file(value: Any, base: Path) -> Path:
+    """``map:``: a map file (relative to the scenario) or a shipped map's name (``office``), as ``--map`` takes."""
+    if not isinstance(value, str) or not value.strip():
+        raise Invalid(f"{{what}} must be a map file or a shipped map's name, got {describe(value)}")
+    p = map_path(value.strip(), base)
+    if not _is_file(p):
+        raise Invalid(f"the map file {_cut(value)} does not exist (looked for {_cut(str(p.resolve()))})",
+                      did_you_mean(value, map_names()) or f"shipped maps: {', '.join(map_names())}")
+    return p.resolve()
 
 
-class _Reader:
-    """Turns a scenario document into a Scenario, collecting every problem before raising."""
+def _mission_file(value: Any, info: ValidationInfo) -> Path:
+    if not isinstance(value, str) or not value.strip():
+        raise Invalid(f"{{what}} must be a mission file, got {describe(value)}")
+    p = ((info.context or {}).get("base", Path(".")) / value.strip())
+    if not _is_file(p):
+        raise Invalid(f"the mission file {_cut(value)} does not exist (looked for {_cut(str(p.resolve()))})")
+    return p.resolve()
 
-    def __init__(self, path: Path):
-        self.path = path
-        self.errors: list[Diagnostic] = []
-        self.map: "FloorMap | None" = None
 
-    def error(self, message: str, span: Span | None, hint: str | None = None) -> None:
-        self.errors.append(Diagnostic(message, span, hint=hint))
+def _numbers(value: Any, sizes: tuple[int, ...]) -> list[float]:
+    ok = isinstance(value, (list, tuple)) and len(value) in sizes and all(
+        is_number(v) and math.isfinite(v) for v in value)
+    if not ok:
+        shape = " or ".join({2: "[x, y]", 3: "[x, y, heading_deg]"}[n] for n in sizes)
+        raise Invalid(f"{{what}} must be a place name or {shape}, got {describe(value)}")
+    return [float(v) for v in value]
 
-    def fields(self, v: _V, what: str, allowed: tuple[str, ...]) -> dict[str, tuple[Span, _V]]:
-        if not isinstance(v.data, dict):
-            self.error(f"{what} must be a mapping, got {_describe(v)}", v.span)
-            return {}
-        for key, (kspan, _) in v.data.items():
-            if key not in allowed:
-                self.error(f"unknown key '{key}' in {what}", kspan,
-                           did_you_mean(key, allowed) or f"expected one of: {', '.join(allowed)}")
-        return v.data
 
-    def quantity(self, v: _V, what: str, dimension: str, unit: str | None, minimum: float = 0.0,
-                 positive: bool = False) -> float | None:
+def _place(value: str, info: ValidationInfo) -> Any:
+    fm = _map(info)
+    if fm is None:
+        return None  # the map could not be read: its errors say why
+    if value in fm.places:
+        return fm.places[value]
+    raise Invalid(f"{{what}}: '{_cut(value, 60)}' is not a place of map '{fm.name}'",
+                  did_you_mean(value, fm.places))
+
+
+def _point(value: Any, info: ValidationInfo) -> tuple[float, float]:
+    """A place of the map or [x, y] (m)."""
+    if isinstance(value, str):
+        p = _place(value, info)
+        return (0.0, 0.0) if p is None else (p.x, p.y)
+    x, y = _numbers(value, (2,))
+    return (x, y)
+
+
+def _start(value: Any, info: ValidationInfo) -> tuple[float, float, float]:
+    """A place of the map (its heading, else facing +x) or [x, y] or [x, y, heading_deg]."""
+    if isinstance(value, str):
+        p = _place(value, info)
+        return (0.0, 0.0, 0.0) if p is None else p.pose
+    nums = _numbers(value, (2, 3))
+    heading = nums[2] if len(nums) == 3 else 0.0
+    if abs(heading) > 3600:
+        raise Invalid(f"{{what}}: a heading of {heading:g} deg: give it within -3600..3600")
+    return (nums[0], nums[1], math.radians(heading))
+
+
+def _route(value: Any, info: ValidationInfo) -> tuple[tuple[float, float], ...]:
+    if not isinstance(value, (list, tuple)) or len(value) < 2:
+        raise Invalid("{what} must be a list of at least two places")
+    out = []
+    for i, v in enumerate(value):
         try:
-            if isinstance(v.data, (dict, list)) or v.data is None:
-                raise ValueError(f"expected a {dimension}, got {_describe(v)}")
-            q = parse_quantity(v.data, dimension, unit)
-        except ValueError as e:
-            self.error(f"{what}: {e}", v.span)
-            return None
-        if not math.isfinite(q) or q < minimum or (positive and q <= 0):
-            self.error(f"{what} must be {'positive' if positive else f'at least {minimum:g}'}, got {v.data}",
-                       v.span)
-            return None
-        return q
+            out.append(_point(v, info))
+        except Invalid as e:
+            raise Invalid(e.message, e.hint, at=(i,)) from None
+    return tuple(out)
 
-    def boolean(self, v: _V, what: str) -> bool:
-        if not isinstance(v.data, bool):
-            self.error(f"{what} must be true or false, got {_describe(v)}", v.span)
-            return False
-        return v.data
 
-    def text(self, v: _V, what: str) -> str | None:
-        if not isinstance(v.data, str) or not v.data.strip():
-            self.error(f"{what} must be a name, got {_describe(v)}", v.span)
-            return None
-        return v.data.strip()
+def _clock(value: Any) -> float:
+    try:
+        return parse_clock(value if isinstance(value, str) else describe(value))
+    except ValueError as e:
+        raise Invalid(f"{{what}}: {e}") from None
 
-    def file(self, v: _V, what: str) -> Path | None:
-        name = self.text(v, f"the {what} file")
-        if name is None:
-            return None
-        p = (self.path.parent / name).resolve()
-        if not p.is_file():
-            self.error(f"the {what} file {name} does not exist (looked for {p})", v.span)
-            return None
-        return p
 
-    def point(self, v: _V, what: str) -> tuple[float, float] | None:
-        """A place of the map or [x, y]."""
-        assert self.map is not None
-        if isinstance(v.data, str):
-            if v.data in self.map.places:
-                p = self.map.places[v.data]
-                return (p.x, p.y)
-            self.error(f"{what}: '{v.data}' is not a place of map '{self.map.name}'", v.span,
-                       did_you_mean(v.data, self.map.places))
-            return None
-        pose = self.numbers(v, what, (2,))
-        return None if pose is None else (pose[0], pose[1])
+Point = Annotated[tuple[float, float], PlainValidator(_point)]
+Duration = Quantity("duration", "s", ge=0, le=MAX_DURATION)
 
-    def numbers(self, v: _V, what: str, sizes: tuple[int, ...]) -> list[float] | None:
-        items = v.data if isinstance(v.data, list) else None
-        ok = items is not None and len(items) in sizes and all(
-            isinstance(i.data, (int, float)) and not isinstance(i.data, bool) and math.isfinite(i.data)
-            for i in items)
-        if not ok:
-            shape = " or ".join({2: "[x, y]", 3: "[x, y, heading_deg]"}[n] for n in sizes)
-            self.error(f"{what} must be a place name or {shape}, got {_describe(v)}", v.span)
-            return None
-        return [float(i.data) for i in items]  # type: ignore[union-attr]
 
-    def solid_distance(self, x: float, y: float) -> float:
-        from shapely.geometry import Point
+class _Part(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
 
-        assert self.map is not None
-        return float(self.map.solid.distance(Point(x, y))) if not self.map.solid.is_empty else math.inf
 
-    # -- the document ----------------------------------------------------------------------------
+class OdometryPart(_Part):
+    """Encoder error per metre travelled (docs/simulator.md, "Odometry")."""
 
-    def scenario(self, doc: _V, raw: Any) -> Scenario:
-        from missionctl.deliberative.maps import load_map
+    distance_sigma: Annotated[float, Quantity("length", "m", ge=0, le=1)] = OdometryModel.distance_sigma
+    heading_sigma_deg: Annotated[float, Number(ge=0, le=90)] = 0.5
+    drift_deg_per_m: Annotated[float, Number(ge=-90, le=90)] = 0.0
 
-        top = self.fields(doc, "the scenario", _TOP)
-        if not isinstance(doc.data, dict):
-            raise BadInput(self.errors)
-        for required in ("map", "mission"):
-            if required not in top:
-                self.error(f"the scenario has no '{required}'", doc.span)
-        map_path = self.file(top["map"][1], "map") if "map" in top else None
-        mission_path = self.file(top["mission"][1], "mission") if "mission" in top else None
-        if map_path is None:
-            raise BadInput(self.errors)
-        self.map = load_map(map_path)
 
-        name = self.text(top["name"][1], "name") if "name" in top else self.path.stem
-        seed = 0
-        if "seed" in top:
-            sv = top["seed"][1]
-            if isinstance(sv.data, int) and not isinstance(sv.data, bool) and sv.data >= 0:
-                seed = sv.data
-            else:
-                self.error(f"seed must be a whole number >= 0, got {_describe(sv)}", sv.span)
-        tick = self.quantity(top["tick"][1], "tick", "duration", "s", positive=True) if "tick" in top else 0.1
-        duration = (self.quantity(top["duration"][1], "duration", "duration", "s", positive=True)
-                    if "duration" in top else 900.0)
-        clock = 9 * 3600.0
-        if "clock" in top:
-            cv = top["clock"][1]
-            try:
-                clock = parse_clock(_clock_text(cv.data))
-            except ValueError as e:
-                self.error(f"clock: {e}", cv.span)
-        localization = "none"
-        if "localization" in top:
-            lv = top["localization"][1]
-            if lv.data in LOCALIZATION_MODES:
-                localization = lv.data
-            else:
-                self.error(f"unknown localization {_describe(lv)}", lv.span,
-                           did_you_mean(str(lv.data), LOCALIZATION_MODES)
-                           or f"expected one of: {', '.join(LOCALIZATION_MODES)}")
-        delay = (self.quantity(top["localization_delay"][1], "localization_delay", "duration", "s")
-                 if "localization_delay" in top else LOCALIZATION_DELAY)
-        start, odometry, sonar_period = self.robot(top["robot"][1] if "robot" in top else None)
-        people = self.people(top["people"][1]) if "people" in top else ()
-        sounds = self.sounds(top["sounds"][1], {p.name for p in people}) if "sounds" in top else ()
-        events = self.events(top["events"][1]) if "events" in top else ()
-        if self.errors:
-            raise BadInput(sorted(self.errors, key=lambda d: (d.span.line, d.span.col) if d.span else (0, 0)))
-        assert mission_path is not None and name is not None and tick and duration and delay is not None
-        return Scenario(name=name, path=self.path, map_path=map_path, mission_path=mission_path, seed=seed,
-                        tick=tick, duration=duration, clock=clock, start=start, odometry=odometry,
-                        people=people, sounds=sounds, events=events, localization=localization,
-                        raw=raw if isinstance(raw, dict) else {}, localization_delay=delay,
-                        sonar_period=sonar_period)
+class RobotPart(_Part):
+    """Where the robot starts (default: the map's ``home``), its odometry and its sonar's period."""
 
-    def robot(self, v: _V | None) -> tuple[tuple[float, float, float], OdometryModel, float]:
-        assert self.map is not None
-        f = self.fields(v, "robot", _ROBOT) if v is not None else {}
-        start = (0.0, 0.0, 0.0)
-        if "start" in f:
-            sv = f["start"][1]
-            if isinstance(sv.data, str):
-                if sv.data in self.map.places:
-                    start = self.map.places[sv.data].pose
-                else:
-                    self.error(f"robot start: '{sv.data}' is not a place of map '{self.map.name}'", sv.span,
-                               did_you_mean(sv.data, self.map.places))
-            else:
-                nums = self.numbers(sv, "robot start", (2, 3))
-                if nums is not None:
-                    start = (nums[0], nums[1], math.radians(nums[2]) if len(nums) == 3 else 0.0)
-            span = sv.span
-        elif "home" in self.map.places:
-            start = self.map.places["home"].pose
-            span = v.span if v is not None else None
-        else:
-            self.error("the scenario has no robot start and the map has no place 'home'", v.span if v else None)
-            span = None
-        if not self.errors and self.solid_distance(start[0], start[1]) < ROBOT_RADIUS:
-            self.error(f"the robot cannot start at ({start[0]:.2f}, {start[1]:.2f}): it would overlap a wall or "
-                       "an obstacle", span)
-        odometry = OdometryModel()
-        if "odometry" in f:
-            of = self.fields(f["odometry"][1], "robot odometry", _ODOMETRY)
+    start: Annotated[tuple[float, float, float], PlainValidator(_start)] | None = None
+    odometry: OdometryPart = OdometryPart()
+    sonar_period: Annotated[float, Quantity("duration", "s", ge=0, le=60)] = SONAR_PERIOD
 
-            def get(key: str, dim: str, unit: str | None, minimum: float = 0.0) -> float | None:
-                return self.quantity(of[key][1], key, dim, unit, minimum) if key in of else None
+    @model_validator(mode="after")
+    def _stands_free(self, info: ValidationInfo) -> "RobotPart":
+        if 0 < self.sonar_period < MIN_SONAR_PERIOD:
+            raise Invalid(f"sonar_period must be 0 (every tick) or at least {MIN_SONAR_PERIOD * 1000:g} ms, got "
+                          f"{self.sonar_period:g} s", at=("sonar_period",))
+        fm = _map(info)
+        if fm is None:
+            return self
+        start = self.start
+        if start is None:
+            if "home" not in fm.places:
+                raise Invalid("the scenario has no robot start and the map has no place 'home'")
+            start = fm.places["home"].pose
+        why = fm.obstruction(start[0], start[1], ROBOT_RADIUS)
+        if why is not None:
+            raise Invalid(f"the robot cannot start at ({start[0]:.2f}, {start[1]:.2f}): {why}", at=("start",))
+        return self
 
-            sigma = get("distance_sigma", "length", "m")
-            heading = get("heading_sigma_deg", "number", None)
-            drift = get("drift_deg_per_m", "number", None, minimum=-math.inf)
-            odometry = OdometryModel(
-                distance_sigma=odometry.distance_sigma if sigma is None else sigma,
-                heading_sigma=odometry.heading_sigma if heading is None else math.radians(heading),
-                drift=odometry.drift if drift is None else math.radians(drift))
-        period = (self.quantity(f["sonar_period"][1], "sonar_period", "duration", "s")
-                  if "sonar_period" in f else SONAR_PERIOD)
-        return start, odometry, period if period is not None else SONAR_PERIOD
 
-    def people(self, v: _V) -> tuple[Person, ...]:
-        if not isinstance(v.data, list):
-            self.error(f"people must be a list, got {_describe(v)}", v.span)
-            return ()
-        out: list[Person] = []
-        seen: set[str] = set()
-        for i, item in enumerate(v.data):
-            what = f"person {i + 1}"
-            f = self.fields(item, what, _PERSON)
-            if not f:
-                continue
-            name = self.text(f["name"][1], f"{what}'s name") if "name" in f else None
-            if "name" not in f:
-                self.error(f"{what} has no 'name'", item.span)
-            if name is not None:
-                what = f"person '{name}'"
-                if name in seen:
-                    self.error(f"two people are called '{name}'", f["name"][1].span)
-                seen.add(name)
-            route: list[tuple[float, float]] = []
-            if ("at" in f) == ("route" in f):
-                self.error(f"{what} needs exactly one of 'at' (a place) or 'route' (places to walk)", item.span)
-            elif "at" in f:
-                p = self.point(f["at"][1], f"{what} at")
-                route = [p] if p else []
-            else:
-                rv = f["route"][1]
-                if not isinstance(rv.data, list) or len(rv.data) < 2:
-                    self.error(f"{what}'s route must be a list of at least two places", rv.span)
-                else:
-                    pts = [self.point(p, f"{what}'s route") for p in rv.data]
-                    route = [p for p in pts if p is not None] if all(pts) else []
-                    self.check_route(route, what, rv.span)
-            for p in route[:1]:
-                if self.solid_distance(*p) < PERSON_RADIUS:
-                    self.error(f"{what} would stand inside a wall or an obstacle at ({p[0]:.2f}, {p[1]:.2f})",
-                               (f["at"] if "at" in f else f["route"])[1].span)
-            opts: dict[str, Any] = {}
-            for key, dim, unit, default in (("speed", "speed", "m/s", WALK_SPEED),
-                                            ("response", "duration", "s", RESPONSE),
-                                            ("earshot", "length", "m", EARSHOT)):
-                q = self.quantity(f[key][1], f"{what} {key}", dim, unit, positive=key == "speed") \
-                    if key in f else default
-                opts[key] = default if q is None else q
-            for key in ("helps", "picks_up"):
-                opts[key] = self.boolean(f[key][1], f"{what} {key}") if key in f else False
-            for key in ("button", "listens_for"):
-                opts[key] = self.text(f[key][1], f"{what} {key}") if key in f else None
-            present = 1.0
-            if "present" in f:
-                pq = self.quantity(f["present"][1], f"{what} present", "number", None)
-                if pq is not None and pq > 1.0:
-                    self.error(f"{what} present is a probability, 0 to 1, got {pq:g}", f["present"][1].span)
-                present = 1.0 if pq is None else min(pq, 1.0)
-            if name is not None and route:
-                out.append(Person(name=name, route=tuple(route), present=present, **opts))
-        return tuple(out)
+class PersonPart(_Part):
+    """One person (docs/simulator.md, "People"): where they stand or walk, and how they answer."""
 
-    def check_route(self, route: list[tuple[float, float]], what: str, span: Span) -> None:
+    name: Text
+    at: Point | None = None
+    route: Annotated[tuple[tuple[float, float], ...], PlainValidator(_route)] | None = None
+    speed: Annotated[float, Quantity("speed", "m/s", gt=0, le=MAX_WALK_SPEED)] = WALK_SPEED
+    helps: Flag = False
+    picks_up: Flag = False
+    button: Text | None = None
+    response: Annotated[float, Duration] = RESPONSE
+    earshot: Annotated[float, Quantity("length", "m", ge=0, le=MAX_EARSHOT)] = EARSHOT
+    present: Annotated[float, Number(ge=0, le=1, why=" (a probability)")] = 1.0
+    listens_for: Text | None = None
+
+    @model_validator(mode="after")
+    def _stands_free(self, info: ValidationInfo) -> "PersonPart":
         from shapely.geometry import LineString
 
-        assert self.map is not None
-        for a, b in zip(route, route[1:] + route[:1]):
-            if a != b and LineString([a, b]).intersects(self.map.solid):
-                self.error(f"{what} would walk through a wall from ({a[0]:.2f}, {a[1]:.2f}) to "
-                           f"({b[0]:.2f}, {b[1]:.2f}): give waypoints (a route is walked in a loop, in straight "
-                           "lines)", span)
-                return
-
-    def sounds(self, v: _V, people: set[str]) -> tuple[Sound, ...]:
-        if not isinstance(v.data, list):
-            self.error(f"sounds must be a list, got {_describe(v)}", v.span)
-            return ()
-        out = []
-        for i, item in enumerate(v.data):
-            what = f"sound {i + 1}"
-            f = self.fields(item, what, _SOUND)
-            if not f:
-                continue
-            source, at = None, None
-            if ("source" in f) == ("at" in f):
-                self.error(f"{what} needs exactly one of 'source' (a person) or 'at' (a place)", item.span)
-            elif "source" in f:
-                source = self.text(f["source"][1], f"{what} source")
-                if source is not None and source not in people:
-                    self.error(f"{what}: no person called '{source}'", f["source"][1].span,
-                               did_you_mean(source, people))
-            else:
-                at = self.point(f["at"][1], f"{what} at")
-            start = self.quantity(f["start"][1], f"{what} start", "duration", "s") if "start" in f else 0.0
-            every = self.quantity(f["every"][1], f"{what} every", "duration", "s") if "every" in f else 0.0
-            length = (self.quantity(f["length"][1], f"{what} length", "duration", "s", positive=True)
-                      if "length" in f else CLAP_LENGTH)
-            count = 1
-            if "count" in f:
-                cv = f["count"][1]
-                if isinstance(cv.data, int) and not isinstance(cv.data, bool) and cv.data >= 1:
-                    count = cv.data
-                else:
-                    self.error(f"{what} count must be a whole number >= 1, got {_describe(cv)}", cv.span)
-            level = None
-            if "level" not in f:
-                self.error(f"{what} has no 'level' (0..5)", item.span)
-            else:
-                level = self.quantity(f["level"][1], f"{what} level", "number", None)
-                if level is not None and level > MAX_LEVEL:
-                    self.error(f"{what} level must be 0..5, got {level:g}", f["level"][1].span)
-            if count > 1 and every is not None and length is not None and every < length:
-                self.error(f"{what} repeats every {every:g} s but each sound lasts {length:g} s",
-                           f["every"][1].span if "every" in f else item.span)
-            if None not in (start, every, length, level) and (source is not None or at is not None):
-                out.append(Sound(start=start, level=level, every=every, count=count, source=source, at=at,
-                                 length=length))  # type: ignore[arg-type]
-        return tuple(out)
-
-    def events(self, v: _V) -> tuple[ScheduledEvent, ...]:
-        if not isinstance(v.data, list):
-            self.error(f"events must be a list, got {_describe(v)}", v.span)
-            return ()
-        out = []
-        for i, item in enumerate(v.data):
-            what = f"event {i + 1}"
-            f = self.fields(item, what, _EVENT)
-            if not f:
-                continue
-            at = self.quantity(f["at"][1], f"{what} at", "duration", "s") if "at" in f else None
-            if "at" not in f:
-                self.error(f"{what} has no 'at' (when it happens)", item.span)
-            if ("request" in f) == ("button" in f):
-                self.error(f"{what} needs exactly one of 'request' or 'button'", item.span)
-                continue
-            kind = "request" if "request" in f else "button"
-            name = self.text(f[kind][1], f"{what} {kind}")
-            place = None
-            if "from" in f:
-                if kind == "button":
-                    self.error(f"{what}: 'from' belongs to a request, not a button press", f["from"][0])
-                else:
-                    place = self.point(f["from"][1], f"{what} from")
-            if at is not None and name is not None:
-                out.append(ScheduledEvent(at=at, kind=kind, name=name, place=place))
-        return tuple(out)
+        if (self.at is None) == (self.route is None):
+            raise Invalid("{what} needs exactly one of 'at' (a place) or 'route' (places to walk)")
+        fm = _map(info)
+        if fm is None:
+            return self
+        key = "at" if self.at is not None else "route"
+        points = (self.at,) if self.at is not None else self.route
+        for p in points:  # type: ignore[union-attr]
+            why = fm.obstruction(p[0], p[1], PERSON_RADIUS)
+            if why is not None:
+                raise Invalid(f"{{what}} cannot stand at ({p[0]:.2f}, {p[1]:.2f}): {why}", at=(key,))
+        if self.route is not None:
+            for a, b in zip(self.route, self.route[1:] + self.route[:1]):
+                if a != b and LineString([a, b]).intersects(fm.solid):
+                    raise Invalid(f"{{what}} would walk through a wall from ({a[0]:.2f}, {a[1]:.2f}) to "
+                                  f"({b[0]:.2f}, {b[1]:.2f}): give waypoints (a route is walked in a loop, in "
+                                  "straight lines)", at=("route",))
+        return self
 
 
-def _clock_text(value: Any) -> str:
-    """YAML reads an unquoted 9:00 as the sexagesimal number 540: give it back as the text written."""
-    if isinstance(value, int) and not isinstance(value, bool):
-        return f"{value // 60}:{value % 60:02d}"
-    return str(value)
+class SoundPart(_Part):
+    """A sound (docs/simulator.md, "Sounds"): ``count`` occurrences ``every`` so often from ``start``."""
+
+    source: Text | None = None
+    at: Point | None = None
+    start: Annotated[float, Duration] = 0.0
+    every: Annotated[float, Duration] = 0.0
+    count: Annotated[int, Whole(ge=1, le=MAX_COUNT)] = 1
+    level: Annotated[float, Number(ge=0, le=MAX_LEVEL, why=" (0..5)")]
+    length: Annotated[float, Quantity("duration", "s", gt=0, le=3600)] = CLAP_LENGTH
+
+    @model_validator(mode="after")
+    def _one_source(self, info: ValidationInfo) -> "SoundPart":
+        if (self.source is None) == (self.at is None):
+            raise Invalid("{what} needs exactly one of 'source' (a person) or 'at' (a place)")
+        people = (info.context or {}).get("people", ())
+        if self.source is not None and self.source not in people:
+            raise Invalid(f"{{what}}: no person called '{self.source}'", did_you_mean(self.source, people),
+                          at=("source",))
+        if self.count > 1 and self.every < self.length:
+            raise Invalid(f"{{what}} repeats every {self.every:g} s but each sound lasts {self.length:g} s",
+                          at=("every",))
+        return self
 
 
-def override(scenario: Scenario, overrides: str) -> Scenario:
-    """A variant of a scenario: ``"localization=map,duration=600"`` changes its top-level settings."""
-    changes: dict[str, Any] = {}
-    fields = {f.name: f for f in dataclasses.fields(scenario)}
-    for item in filter(None, (x.strip() for x in overrides.split(","))):
-        key, _, value = item.partition("=")
-        if key not in fields or key in ("raw", "path", "name") or not value:
-            raise BadInput.at(f"cannot override '{item}': expected KEY=VALUE with KEY one of "
-                              f"{', '.join(k for k in fields if k not in ('raw', 'path', 'name'))}",
-                              hint=did_you_mean(key, fields))
-        current = getattr(scenario, key)
-        try:
-            changes[key] = type(current)(value) if isinstance(current, (int, float, str)) else value
-        except ValueError:
-            raise BadInput.at(f"cannot override '{item}': expected a {type(current).__name__}") from None
-    return dataclasses.replace(scenario, **changes) if changes else scenario
+class EventPart(_Part):
+    """An operator event at a mission time: a request (from a place) or a button press."""
+
+    at: Annotated[float, Duration]
+    request: Text | None = None
+    from_: Point | None = Field(None, alias="from")
+    button: Text | None = None
+
+    @model_validator(mode="after")
+    def _one_kind(self) -> "EventPart":
+        if (self.request is None) == (self.button is None):
+            raise Invalid("{what} needs exactly one of 'request' or 'button'")
+        if self.button is not None and self.from_ is not None:
+            raise Invalid("{what}: 'from' belongs to a request, not a button press", at=("from",), key=True)
+        return self
+
+
+class ScenarioDocument(_Part):
+    """A scenario file's keys (docs/formats.md)."""
+
+    name: Text | None = None
+    map: Annotated[Path, PlainValidator(lambda v, info: _map_file(v, (info.context or {}).get("base", Path("."))))]
+    mission: Annotated[Path, PlainValidator(_mission_file)]
+    seed: Annotated[int, Whole(ge=0, le=2**63 - 1)] = 0
+    tick: Annotated[float, Quantity("duration", "s", ge=MIN_TICK, le=MAX_TICK)] = 0.1
+    duration: Annotated[float, Quantity("duration", "s", gt=0, le=MAX_DURATION)] = 900.0
+    clock: Annotated[float, PlainValidator(_clock)] = 9 * 3600.0
+    robot: RobotPart = Field(default_factory=dict, validate_default=True)  # type: ignore[arg-type]
+    people: list[PersonPart] = []
+    sounds: list[SoundPart] = []
+    events: list[EventPart] = []
+    localization: Annotated[str, Choice(LOCALIZATION_MODES, "localization")] = "none"
+    localization_delay: Annotated[float, Duration] = LOCALIZATION_DELAY
+
+    @model_validator(mode="after")
+    def _consistent(self) -> "ScenarioDocument":
+        if self.tick > self.duration:
+            raise Invalid(f"tick {self.tick:g} s is longer than the duration, {self.duration:g} s", at=("tick",))
+        ticks = self.duration / self.tick
+        if ticks > MAX_TICKS:
+            raise Invalid(f"a tick of {self.tick:g} s for {self.duration:g} s makes {ticks:,.0f} ticks: a run has at "
+                          f"most {MAX_TICKS:,} (a longer tick, or a shorter duration)", at=("tick",))
+        names: dict[str, int] = {}
+        for i, p in enumerate(self.people):
+            if p.name in names:
+                raise Invalid(f"two people are called '{p.name}'", at=("people", i, "name"))
+            names[p.name] = i
+        return self

@@ -405,7 +405,8 @@ class Nouns:
     def _fill(noun: Noun, loc: Loc, doc: Document) -> str:
         ints = [p for p in loc if isinstance(p, int)]
         keys = [p for p in loc if isinstance(p, str)]
-        own = doc.get(loc)
+        item = max((i + 1 for i, p in enumerate(loc) if isinstance(p, int)), default=len(loc))
+        own = doc.get(loc[:item])  # the list item named (a person): its own name
         name = own.get("name") if isinstance(own, dict) else None
         values = {"n": ints[-1] + 1 if ints else "", "key": keys[-1] if keys else "",
                   "name": name if isinstance(name, str) and name.strip() and len(name) <= 80 else None}

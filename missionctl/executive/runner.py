@@ -28,15 +28,16 @@ class Prepared:
 def prepare(scenario_name: str, libs: Iterable[Path] = (), overrides: str = "") -> Prepared:
     """Load a scenario, its map and mission; build the planner's decomposition.
 
-    ``overrides`` (``"localization=map,duration=600"``) changes top-level settings
-    of the scenario, so variants can be compared without copying files.
+    ``overrides`` (``"localization=map,duration=10 min"``, docs/formats.md) are set
+    into the scenario file's document before it is checked, so variants can be
+    compared without copying files and obey the file's rules.
     """
     from missionctl.compiler import compile_file, planned_legs
     from missionctl.deliberative.maps import load_map
     from missionctl.deliberative.planner import planner_for
-    from missionctl.scenarios import load_scenario, override
+    from missionctl.scenarios import load_scenario
 
-    scenario = override(load_scenario(scenario_name), overrides)
+    scenario = load_scenario(scenario_name, overrides)
     floor_map = load_map(scenario.map_path)
     mission = compile_file(scenario.mission_path, libs=tuple(libs), floor_map=floor_map)
     planned_legs(mission, floor_map, scenario.start)  # refuse static goals that cannot be planned
