@@ -17,6 +17,7 @@ before it is validated (``Document.override``), so they obey the file's rules.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 from dataclasses import dataclass, field
@@ -136,9 +137,13 @@ class Document:
                 raise BadInput(Diagnostic(f"cannot override '{overrides[col:value_col + len(value)].strip()}': "
                                           "expected KEY=VALUE", Span(OVERRIDE, 1, col + 1),
                                           source_line=overrides))
-            parsed = read(value, OVERRIDE, what="override", column=value_col)
+            try:
+                parsed = read(value, OVERRIDE, what="override", column=value_col)
+            except BadInput as e:  # the whole override as the source line, not the value alone
+                raise BadInput([dataclasses.replace(d, source_line=overrides) for d in e.diagnostics]) from None
             parts: list[str | int] = [int(p) - 1 if p.isdigit() else p for p in key.split(".")]
             loc = tuple(parts)
+            key_span = Span(OVERRIDE, 1, col + 1, 1, col + 1 + len(key))
             if not isinstance(self.data, dict):
                 self.data = {}
             target = self.data
@@ -150,6 +155,7 @@ class Document:
                     nxt = {}
                     if isinstance(target, dict) and isinstance(part, str):
                         target[part] = nxt
+                        self.spans[loc[:i + 1]] = self.key_spans[loc[:i + 1]] = key_span
                     else:
                         raise BadInput(Diagnostic(f"cannot override '{key}': {'.'.join(map(str, key.split('.')[:i + 1]))} "
                                                   "is not in the scenario", Span(OVERRIDE, 1, col + 1),
@@ -166,7 +172,7 @@ class Document:
             for old in [k for k in (*self.spans, *self.key_spans) if k[:len(loc)] == loc]:
                 self.spans.pop(old, None)
                 self.key_spans.pop(old, None)
-            self.key_spans[loc] = Span(OVERRIDE, 1, col + 1, 1, col + 1 + len(key))
+            self.key_spans[loc] = key_span
             for sub, span in parsed.spans.items():
                 self.spans[loc + sub] = span
             for sub, span in parsed.key_spans.items():
@@ -306,13 +312,18 @@ def read(text: str, path: str, what: str = "document", column: int = 0) -> Docum
                 stack.append([value, loc, None])
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
-        at = Span(path, mark.line + 1, mark.column + 1 + column) if mark else Span(path, 1, 1)
+        line, col = (mark.line + 1, mark.column + 1) if mark else (1, 1)
+        written = len(text.rstrip().split("\n"))
+        if line > written:  # at the end of the text: point after its last character
+            line, col = written, len(lines[written - 1]) + 1
+        at = Span(path, line, col + column)
         problem = getattr(e, "problem", None) or str(e)
         raise refuse(f"not valid YAML: {problem}", at) from None
     return doc
 
 
 _RESOLVER: Any = None
+_FLOAT_12 = re.compile(r"^[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)[eE][-+]?[0-9]+$")
 
 
 def _scalar(ev: Any, tag: str | None, refuse: Callable[..., BadInput], at: Span) -> Any:
@@ -328,6 +339,8 @@ def _scalar(ev: Any, tag: str | None, refuse: Callable[..., BadInput], at: Span)
             _RESOLVER = yaml.resolver.Resolver()
         tag = _RESOLVER.resolve(yaml.ScalarNode, value, ev.implicit) if tag is None else "tag:yaml.org,2002:str"
     kind = tag.rsplit(":", 1)[-1]
+    if kind == "str" and ev.implicit[0] and _FLOAT_12.match(value):
+        kind, tag = "float", "tag:yaml.org,2002:float"  # YAML 1.2 reads 1e3 as a number, as people mean it
     if kind in ("int", "float") and ":" in value:
         return value  # YAML 1.1's base-60 numbers (9:00 is 540): a time of day is meant, keep the text
     if kind not in ("null", "bool", "int", "float"):
