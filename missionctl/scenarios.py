@@ -328,10 +328,11 @@ class PersonPart(_Part):
             return self
         key = "at" if self.at is not None else "route"
         points = (self.at,) if self.at is not None else self.route
-        for p in points:  # type: ignore[union-attr]
+        for i, p in enumerate(points):  # type: ignore[arg-type]
             why = fm.obstruction(p[0], p[1], PERSON_RADIUS)
             if why is not None:
-                raise Invalid(f"{{what}} cannot stand at ({p[0]:.2f}, {p[1]:.2f}): {why}", at=(key,))
+                raise Invalid(f"{{what}} cannot stand at ({p[0]:.2f}, {p[1]:.2f}): {why}",
+                              at=(key,) if key == "at" else (key, i))
         if self.route is not None:
             for a, b in zip(self.route, self.route[1:] + self.route[:1]):
                 if a != b and LineString([a, b]).intersects(fm.solid):
