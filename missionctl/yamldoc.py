@@ -460,7 +460,7 @@ def diagnostics(error: "ValidationError", model: type, doc: Document, nouns: Nou
         cause = (err.get("ctx") or {}).get("error")
         if isinstance(cause, Invalid):
             where = loc + cause.at
-            message = cause.message.format(what=nouns.name(loc, doc))
+            message = cause.message.replace("{what}", nouns.name(loc, doc))  # no format(): user text has braces
             out.append(doc.diagnostic(message, where, key=cause.key, hint=cause.hint))
         elif kind == "extra_forbidden":
             fields = field_names(model, loc[:-1])
