@@ -31,7 +31,7 @@ if TYPE_CHECKING:
 
     M = TypeVar("M", bound=BaseModel)
 
-#: the largest file read (bytes): ten times the biggest map we know of (a 160-room office, 250 kB)
+#: the largest file read (bytes): fifty times the biggest map made here (a 160-room office with pillars, 77 kB)
 MAX_BYTES = 4 * 1024 * 1024
 #: the longest value (characters): names, paths and quantities are short; a longer one is a mistake
 MAX_TEXT = 4096

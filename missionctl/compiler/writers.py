@@ -28,7 +28,7 @@ def write(fsa: FSA, fmt: str, legs: Legs | None = None) -> str:
 
 # ------------------------------------------------------------------- json
 def to_dict(fsa: FSA, legs: Legs | None = None) -> dict[str, Any]:
-    """The ``missionctl-fsa/1`` document (formats.md), plus the details the executive needs."""
+    """The ``missionctl-fsa/1`` document (docs/formats.md), plus the details the executive needs."""
     return {
         "format": FORMAT,
         "mission": fsa.name,
