@@ -31,7 +31,8 @@ def in_range(q: float, written: Any, *, gt: float | None = None, ge: float | Non
     """``q`` if it is within the bounds, else Invalid saying which bound it broke (in ``unit``, SI)."""
     got = f", got {written}"
     if gt is not None and not q > gt:
-        raise Invalid("{what} must be positive" + got if gt == 0 else f"{{what}} must be more than {_shown(gt, unit)}{got}")
+        raise Invalid("{what} must be positive" + got if gt == 0
+                      else f"{{what}} must be more than {_shown(gt, unit)}{got}")
     if ge is not None and not q >= ge:
         raise Invalid("{what} must not be negative" + got if ge == 0
                       else f"{{what}} must be at least {_shown(ge, unit)}{got}")
@@ -133,7 +134,7 @@ def Choice(choices: tuple[str, ...], noun: str) -> Any:
         if value not in choices:
             raise Invalid(f"unknown {noun} {describe(value)}", did_you_mean(str(value), choices)
                           or f"expected one of: {', '.join(choices)}")
-        return value
+        return str(value)
 
     return _leaf(check)
 

@@ -27,8 +27,7 @@ from missionctl.resources import map_names, map_path, scenario_names, scenario_p
 from missionctl.robots.sim.odometry import OdometryModel
 from missionctl.robots.sim.people import EARSHOT, PERSON_RADIUS, RESPONSE, WALK_SPEED, Person
 from missionctl.robots.sim.sounds import CLAP_LENGTH, MAX_LEVEL, Sound
-from missionctl.robots.sim.world import (LOCALIZATION_DELAY, LOCALIZATION_MODES, SONAR_PERIOD, ScheduledEvent,
-                                         World)
+from missionctl.robots.sim.world import LOCALIZATION_DELAY, LOCALIZATION_MODES, SONAR_PERIOD, ScheduledEvent, World
 from missionctl.units import parse_clock
 from missionctl.yamldoc import Invalid, Nouns, describe, read_file, validate
 
@@ -195,7 +194,8 @@ def _map_file(value: Any, base: Path) -> Path:
 def _mission_file(value: Any, info: ValidationInfo) -> Path:
     if not isinstance(value, str) or not value.strip():
         raise Invalid(f"{{what}} must be a mission file, got {describe(value)}")
-    p = ((info.context or {}).get("base", Path(".")) / value.strip())
+    base: Path = (info.context or {}).get("base", Path("."))
+    p = base / value.strip()
     if not _is_file(p):
         raise Invalid(f"the mission file {_cut(value)} does not exist (looked for {_cut(str(p.resolve()))})")
     return p.resolve()
@@ -394,7 +394,7 @@ class ScenarioDocument(_Part):
     tick: Annotated[float, Quantity("duration", "s", ge=MIN_TICK, le=MAX_TICK)] = 0.1
     duration: Annotated[float, Quantity("duration", "s", gt=0, le=MAX_DURATION)] = 900.0
     clock: Annotated[float, PlainValidator(_clock)] = 9 * 3600.0
-    robot: RobotPart = Field(default_factory=dict, validate_default=True)  # type: ignore[arg-type]
+    robot: RobotPart = Field(default_factory=dict, validate_default=True)
     people: list[PersonPart] = []
     sounds: list[SoundPart] = []
     events: list[EventPart] = []

@@ -157,8 +157,9 @@ class Document:
                         target[part] = nxt
                         self.spans[loc[:i + 1]] = self.key_spans[loc[:i + 1]] = key_span
                     else:
-                        raise BadInput(Diagnostic(f"cannot override '{key}': {'.'.join(map(str, key.split('.')[:i + 1]))} "
-                                                  "is not in the scenario", Span(OVERRIDE, 1, col + 1),
+                        missing = ".".join(key.split(".")[:i + 1])
+                        raise BadInput(Diagnostic(f"cannot override '{key}': {missing} is not in the scenario",
+                                                  Span(OVERRIDE, 1, col + 1),
                                                   source_line=overrides))
                 target = nxt
             last = parts[-1]
@@ -266,9 +267,9 @@ def read(text: str, path: str, what: str = "document", column: int = 0) -> Docum
                 shown = tag.replace("tag:yaml.org,2002:", "!!")
                 raise refuse(f"the tag {shown} is not read here: write a plain value", span(ev))
             if isinstance(ev, yaml.CollectionEndEvent):
-                container, loc, _ = stack.pop()
-                start = doc.spans[loc]
-                doc.spans[loc] = Span(path, start.line, start.col, ev.end_mark.line + 1,
+                _, ended, _ = stack.pop()
+                start = doc.spans[ended]
+                doc.spans[ended] = Span(path, start.line, start.col, ev.end_mark.line + 1,
                                       ev.end_mark.column + 1 + column)
                 continue
             # a key, or a value (scalar or a new container)
@@ -412,7 +413,8 @@ class Nouns:
         return " ".join(map(str, loc))
 
     def shape(self, loc: Loc) -> str | None:
-        return self._lookup(self.shapes, loc)
+        shape = self._lookup(self.shapes, loc)
+        return shape if isinstance(shape, str) else None
 
     @staticmethod
     def _fill(noun: Noun, loc: Loc, doc: Document) -> str:

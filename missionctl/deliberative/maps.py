@@ -25,8 +25,16 @@ from typing import Annotated, Any, Iterable
 
 from pydantic import BaseModel, ConfigDict, Field, PlainValidator, ValidationInfo, model_validator
 
-from missionctl.deliberative.floormap import (Alias, FloorMap, MapObject, Place, Room, circle_polygon, door_fault,
-                                              wall_polygon)
+from missionctl.deliberative.floormap import (
+    Alias,
+    FloorMap,
+    MapObject,
+    Place,
+    Room,
+    circle_polygon,
+    door_fault,
+    wall_polygon,
+)
 from missionctl.diagnostics import BadInput, Diagnostic, Span, did_you_mean
 from missionctl.fields import Choice, MapLength, Text, in_range, is_number
 from missionctl.units import UNITS
@@ -173,7 +181,7 @@ def _whole_map_errors(fm: FloorMap, doc: Document, unit: str) -> list[Diagnostic
     return errors
 
 
-def _aliases(fm: FloorMap, doc: Document, aliases: dict[str, dict[str, str | None]]) -> list[Diagnostic]:
+def _aliases(fm: FloorMap, doc: Document, aliases: dict[str, dict[str, str]]) -> list[Diagnostic]:
     """Second names: ``home: StartPlace`` (the place and/or room so called) or ``{place: P1, room: Lab}``."""
     errors = []
     for alias, given in aliases.items():
@@ -254,21 +262,22 @@ def _pose(value: Any, info: ValidationInfo) -> tuple[float, float, float | None]
     return (p[0], p[1], math.radians(p[2]) if len(p) == 3 else None)
 
 
-def _points(minimum: int) -> Any:
-    def check(value: Any, info: ValidationInfo) -> tuple[tuple[float, float], ...]:
-        if not isinstance(value, (list, tuple)):
-            raise Invalid(f"{{what}} must be a list, got {describe(value)}")
-        pts = []
-        for i, v in enumerate(value):
-            try:
-                pts.append(_xy(v, info))
-            except Invalid as e:
-                raise Invalid(e.message.replace("{what}", "a point of {what}"), at=(i,)) from None
-        if len(pts) < minimum:
-            raise Invalid(f"{{what}} needs at least {minimum} points, got {len(pts)}")
-        return tuple(pts)
+def _point_list(value: Any, info: ValidationInfo, minimum: int) -> tuple[tuple[float, float], ...]:
+    if not isinstance(value, (list, tuple)):
+        raise Invalid(f"{{what}} must be a list, got {describe(value)}")
+    pts = []
+    for i, v in enumerate(value):
+        try:
+            pts.append(_xy(v, info))
+        except Invalid as e:
+            raise Invalid(e.message.replace("{what}", "a point of {what}"), at=(i,)) from None
+    if len(pts) < minimum:
+        raise Invalid(f"{{what}} needs at least {minimum} points, got {len(pts)}")
+    return tuple(pts)
 
-    return PlainValidator(check)
+
+def _points(minimum: int) -> Any:
+    return PlainValidator(lambda value, info: _point_list(value, info, minimum))
 
 
 def _outline(value: Any, info: ValidationInfo) -> Any:
@@ -276,7 +285,7 @@ def _outline(value: Any, info: ValidationInfo) -> Any:
     import shapely
     from shapely.geometry import Polygon
 
-    pts = _points(3).func(value, info)  # type: ignore[attr-defined]
+    pts = _point_list(value, info, 3)
     poly = Polygon(pts)
     if poly.is_valid and poly.area > 0:
         return shapely.orient_polygons(poly)
@@ -311,7 +320,7 @@ def _bounds(value: Any, info: ValidationInfo) -> tuple[float, float, float, floa
 
 
 def _door(value: Any, info: ValidationInfo) -> tuple[tuple[float, float], tuple[float, float]]:
-    pts = _points(2).func(value, info)  # type: ignore[attr-defined]
+    pts = _point_list(value, info, 2)
     if len(pts) != 2:
         raise Invalid("{what} must be its opening's two end points")
     return (pts[0], pts[1])
