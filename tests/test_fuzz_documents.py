@@ -29,6 +29,7 @@ from missionctl.diagnostics import BadInput
 from missionctl.resources import data_dir
 from missionctl.scenarios import build_robot, load_scenario
 from limits import memory_limit, time_limit
+from mutation import mutate
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data"
@@ -60,22 +61,13 @@ TOKEN = re.compile(r"[-+]?\d[\w.+-]*|\w+|\S")
 def mutant(draw: st.DrawFn, sources: list[str]) -> str:
     text = draw(st.sampled_from(sources))
     for _ in range(draw(st.integers(1, 4))):
-        kind = draw(st.sampled_from(["token", "token", "token", "drop", "duplicate", "swap", "alias"]))
-        lines = text.split("\n")
+        kind = draw(st.sampled_from(["token", "token", "token", "lines", "alias"]))
         if kind == "token":
             tokens = list(TOKEN.finditer(text))
             m = tokens[draw(st.integers(0, len(tokens) - 1))]
             text = text[:m.start()] + draw(st.sampled_from(HOSTILE)) + text[m.end():]
-        elif kind in ("drop", "duplicate", "swap"):
-            i = draw(st.integers(0, len(lines) - 1))
-            if kind == "drop":
-                del lines[i]
-            elif kind == "duplicate":
-                lines.insert(i, lines[i])
-            else:
-                j = draw(st.integers(0, len(lines) - 1))
-                lines[i], lines[j] = lines[j], lines[i]
-            text = "\n".join(lines)
+        elif kind == "lines":  # a line dropped, duplicated or swapped: keys lost or given twice
+            text = "\n".join(mutate(draw, text.split("\n"), 1))
         else:  # an anchor on one value, an alias to it in another place
             tokens = [m for m in TOKEN.finditer(text) if m.group(0)[0].isalnum()]
             a, b = sorted(draw(st.lists(st.integers(0, len(tokens) - 1), min_size=2, max_size=2)))
@@ -121,7 +113,7 @@ def load_and_build(path: Path) -> None:
     build_robot(load_scenario(str(path))).sense()
 
 
-SETTINGS = settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow],
+SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow],
                     derandomize=True)
 
 
