@@ -77,22 +77,27 @@ def mutant(draw: st.DrawFn, sources: list[str]) -> str:
 
 
 def values(keys: list[str]) -> st.SearchStrategy:
+    """Any YAML value, its mappings keyed by the files' own keys or any text."""
     leaves = (st.none() | st.booleans() | st.integers(-10**30, 10**30) | st.floats() | st.sampled_from(HOSTILE)
               | st.text(max_size=12))
-    return st.recursive(leaves, lambda inner: st.lists(inner, max_size=4)
-                        | st.dictionaries(st.sampled_from(keys) | st.text(max_size=6), inner, max_size=4),
-                        max_leaves=20)
+
+    def nest(inner: st.SearchStrategy) -> st.SearchStrategy:
+        return st.lists(inner, max_size=4) | st.dictionaries(st.sampled_from(keys) | st.text(max_size=6), inner,
+                                                             max_size=4)
+
+    return st.recursive(leaves, nest, max_leaves=20)
 
 
 @st.composite
 def generated(draw: st.DrawFn, keys: list[str], sources: list[str]) -> str:
-    """A document of the files' keys and any values, or a real file with some of its values replaced."""
+    """A real file with some of its keys dropped and others given any value, as YAML."""
     doc = yaml.safe_load(draw(st.sampled_from(sources)))
+    anything = values(keys)
     for key in draw(st.lists(st.sampled_from(keys), max_size=4)):
         if draw(st.booleans()) and key in doc:
             del doc[key]
         else:
-            doc[key] = draw(values(keys))
+            doc[key] = draw(anything)
     return yaml.safe_dump(doc, allow_unicode=True)
 
 
