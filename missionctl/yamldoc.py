@@ -126,58 +126,53 @@ class Document:
         return doc
 
     def override(self, overrides: str) -> None:
-        """Set ``KEY=VALUE[,KEY=VALUE...]`` into the document (KEY a dotted path: ``robot.start``).
+        """Set ``KEY=VALUE[,KEY=VALUE...]`` into the document (KEY a dotted path: ``robot.start``, ``people.2.at``).
 
         VALUE is read as a value of the file (``10 min``, ``[1, 2, 90]``); its
         errors, and those of validation, point into the override's text.
         """
         self.sources[OVERRIDE] = [overrides]
         for col, key, value_col, value in _split_overrides(overrides):
+            def refuse(message: str, col: int = col, item: str = key or value.strip()) -> BadInput:
+                return BadInput(Diagnostic(f"cannot override '{item}': {message}", Span(OVERRIDE, 1, col + 1),
+                                           source_line=overrides))
+
             if not key or not value.strip():
-                raise BadInput(Diagnostic(f"cannot override '{overrides[col:value_col + len(value)].strip()}': "
-                                          "expected KEY=VALUE", Span(OVERRIDE, 1, col + 1),
-                                          source_line=overrides))
+                raise refuse("expected KEY=VALUE")
             try:
                 parsed = read(value, OVERRIDE, what="override", column=value_col)
             except BadInput as e:  # the whole override as the source line, not the value alone
                 raise BadInput([dataclasses.replace(d, source_line=overrides) for d in e.diagnostics]) from None
-            parts: list[str | int] = [int(p) - 1 if p.isdigit() else p for p in key.split(".")]
-            loc = tuple(parts)
+            loc: Loc = tuple(int(p) - 1 if p.isdigit() else p for p in key.split("."))  # items count from 1
             key_span = Span(OVERRIDE, 1, col + 1, 1, col + 1 + len(key))
             if not isinstance(self.data, dict):
                 self.data = {}
-            target = self.data
-            for i, part in enumerate(parts[:-1]):
-                nxt = target.get(part) if isinstance(target, dict) else (
-                    target[part] if isinstance(target, list) and isinstance(part, int) and 0 <= part < len(target)
-                    else None)
-                if not isinstance(nxt, (dict, list)):
-                    nxt = {}
-                    if isinstance(target, dict) and isinstance(part, str):
-                        target[part] = nxt
-                        self.spans[loc[:i + 1]] = self.key_spans[loc[:i + 1]] = key_span
-                    else:
-                        missing = ".".join(key.split(".")[:i + 1])
-                        raise BadInput(Diagnostic(f"cannot override '{key}': {missing} is not in the scenario",
-                                                  Span(OVERRIDE, 1, col + 1),
-                                                  source_line=overrides))
-                target = nxt
-            last = parts[-1]
-            if isinstance(target, dict) and isinstance(last, str):
-                target[last] = parsed.data
-            elif isinstance(target, list) and isinstance(last, int) and 0 <= last < len(target):
-                target[last] = parsed.data
+            parent = self.data
+            for n, part in enumerate(loc[:-1], start=1):  # down to the parent, making the mappings missing
+                if isinstance(parent, list) and isinstance(part, int) and 0 <= part < len(parent):
+                    child = parent[part]
+                elif isinstance(parent, dict) and isinstance(part, str):
+                    child = parent.setdefault(part, {})
+                    if loc[:n] not in self.spans:
+                        self.spans[loc[:n]] = self.key_spans[loc[:n]] = key_span
+                else:
+                    raise refuse(f"{'.'.join(key.split('.')[:n])} is not in the scenario")
+                if not isinstance(child, (dict, list)):
+                    child = parent[part] = {}  # type: ignore[index]
+                parent = child
+            last = loc[-1]
+            if isinstance(parent, dict) and isinstance(last, str):
+                parent[last] = parsed.data
+            elif isinstance(parent, list) and isinstance(last, int) and 0 <= last < len(parent):
+                parent[last] = parsed.data
             else:
-                raise BadInput(Diagnostic(f"cannot override '{key}': there is no item {key.split('.')[-1]}",
-                                          Span(OVERRIDE, 1, col + 1), source_line=overrides))
+                raise refuse(f"there is no item {key.split('.')[-1]}")
             for old in [k for k in (*self.spans, *self.key_spans) if k[:len(loc)] == loc]:
                 self.spans.pop(old, None)
                 self.key_spans.pop(old, None)
             self.key_spans[loc] = key_span
-            for sub, span in parsed.spans.items():
-                self.spans[loc + sub] = span
-            for sub, span in parsed.key_spans.items():
-                self.key_spans[loc + sub] = span
+            self.spans.update({loc + sub: span for sub, span in parsed.spans.items()})
+            self.key_spans.update({loc + sub: span for sub, span in parsed.key_spans.items()})
 
 
 _ITEM = re.compile(r"\s*([A-Za-z_][\w.]*)?\s*=")
