@@ -260,6 +260,15 @@ def _clock(value: Any) -> float:
         raise Invalid(f"{{what}}: {e}") from None
 
 
+def _inside(p: tuple[float, float] | None, info: ValidationInfo, key: str, to: str, free: bool = False) -> None:
+    """Invalid at ``key`` when the point is outside the map (or, ``free``, inside a wall or obstacle)."""
+    fm = _map(info)
+    why = None if p is None or fm is None else fm.obstruction(p[0], p[1], 0.0)
+    if why is not None and (free or "outside" in why):
+        why = why.replace("it would overlap", "it is in")
+        raise Invalid(f"{{what}}: ({p[0]:.2f}, {p[1]:.2f}) cannot {to}: {why}", at=(key,))  # type: ignore[index]
+
+
 Point = Annotated[tuple[float, float], PlainValidator(_point)]
 Duration = Quantity("duration", "s", ge=0, le=MAX_DURATION)
 
@@ -361,6 +370,7 @@ class SoundPart(_Part):
         if self.source is not None and self.source not in people:
             raise Invalid(f"{{what}}: no person called '{self.source}'", did_you_mean(self.source, people),
                           at=("source",))
+        _inside(self.at, info, "at", "be heard")
         if self.count > 1 and self.every < self.length:
             raise Invalid(f"{{what}} repeats every {self.every:g} s but each sound lasts {self.length:g} s",
                           at=("every",))
@@ -376,11 +386,12 @@ class EventPart(_Part):
     button: Text | None = None
 
     @model_validator(mode="after")
-    def _one_kind(self) -> "EventPart":
+    def _one_kind(self, info: ValidationInfo) -> "EventPart":
         if (self.request is None) == (self.button is None):
             raise Invalid("{what} needs exactly one of 'request' or 'button'")
         if self.button is not None and self.from_ is not None:
             raise Invalid("{what}: 'from' belongs to a request, not a button press", at=("from",), key=True)
+        _inside(self.from_, info, "from", "be reached", free=True)
         return self
 
 

@@ -127,6 +127,12 @@ SCENARIO_CASES = {
                                "person 'p' cannot stand at (500.00, 500.00): it is outside the map"),
     "person in a wall": (SCENARIO + "people:\n  - {name: p, route: [west, [6, 5]]}\n", "15:29",
                          "person 'p' cannot stand at (6.00, 5.00): it would overlap a wall"),
+    "request from outside the map": (SCENARIO.replace("from: east", "from: [-20, 3]"), "12:34",
+                                     "event 1: (-20.00, 3.00) cannot be reached: it is outside the map"),
+    "request from inside a wall": (SCENARIO.replace("from: east", "from: [6, 1]"), "12:34",
+                                   "event 1: (6.00, 1.00) cannot be reached: it is in a wall or an obstacle"),
+    "sound outside the map": (SCENARIO + "sounds:\n  - {at: [1e6, 0], level: 4}\n", "15:10",
+                              "sound 1: (1000000.00, 0.00) cannot be heard: it is outside the map"),
     "long map name": (SCENARIO.replace("two_rooms.yaml", "x" * 300), "2:6", "the map file xxxxxxxx"),
     "python tag": (SCENARIO.replace("seed: 7", "seed: !!python/object/new:int [7]"), "4:7", "the tag"),
 }

@@ -133,7 +133,8 @@ class FloorMap:
         x0, y0, x1, y1 = self.bounds()
         if not (x0 <= x <= x1 and y0 <= y <= y1):
             return f"it is outside the map (x {x0:g} to {x1:g}, y {y0:g} to {y1:g})"
-        if not self.solid.is_empty and float(self.solid.distance(Point(x, y))) < radius:
+        clear = float(self.solid.distance(Point(x, y))) if not self.solid.is_empty else math.inf
+        if clear < radius or clear == 0.0:
             return "it would overlap a wall or an obstacle"
         return None
 
