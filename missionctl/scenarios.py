@@ -43,7 +43,8 @@ ROBOT_RADIUS = 0.23
 MAX_DURATION = 24 * 3600.0
 #: the shortest and longest tick: below 1 ms nothing the robot does changes, above 1 s the controllers are blind
 MIN_TICK, MAX_TICK = 0.001, 1.0
-#: the most ticks in a run (duration / tick): about 10 minutes of computing at the simulator's pace
+#: the most ticks in a run (duration / tick): about 90 s of computing at 11,000 ticks/s (bench/sim_speed.py); a day
+#: at the default 0.1 s tick is 864,000
 MAX_TICKS = 1_000_000
 #: a sonar period is 0 (every tick) or at least this: at most 1000 firings in a 1 s tick
 MIN_SONAR_PERIOD = 0.001

@@ -1,0 +1,52 @@
+"""Milliseconds to read and validate map and scenario files, against parsing their YAML alone.
+
+"load": the whole of ``load_map`` / ``load_scenario`` (the one reader,
+missionctl/yamldoc.py, builds the document with every value's position; the
+typed models check it; the map's geometry and its checks). "read": the reader
+alone. Baseline, measured in the same run: PyYAML's C ``safe_load`` of the same
+text, the parse without positions or checks.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any, Callable
+
+import yaml
+
+from missionctl.deliberative.generate import office_data
+from missionctl.deliberative.maps import dump_map, load_map
+from missionctl.resources import data_dir
+from missionctl.scenarios import load_scenario
+from missionctl.yamldoc import read
+
+REPEATS = 20
+
+
+def best_ms(fn: Callable[[], Any]) -> float:
+    """The best of REPEATS runs, in ms of process time."""
+    best = float("inf")
+    for _ in range(REPEATS):
+        start = time.process_time()
+        fn()
+        best = min(best, time.process_time() - start)
+    return best * 1000
+
+
+def main() -> None:
+    big = Path("/tmp/missionctl-bench-160.yaml")
+    big.write_text(dump_map(office_data(160, pillars=True)))
+    print(f"{'file':36} {'load ms':>9} {'read ms':>9} {'safe_load ms':>13}")
+    for path in (data_dir("maps") / "office.yaml", data_dir("maps") / "marc3f.yaml", big):
+        text = path.read_text()
+        print(f"{path.name:36} {best_ms(lambda: load_map(path)):9.1f} {best_ms(lambda: read(text, str(path))):9.1f} "
+              f"{best_ms(lambda: yaml.load(text, Loader=yaml.CSafeLoader)):13.1f}")
+    path = data_dir("missions") / "scenarios" / "no_helpers.yaml"
+    text = path.read_text()
+    print(f"{'no_helpers (and its map)':36} {best_ms(lambda: load_scenario('no_helpers')):9.1f} "
+          f"{best_ms(lambda: read(text, str(path))):9.1f} {best_ms(lambda: yaml.load(text, Loader=yaml.CSafeLoader)):13.1f}")
+
+
+if __name__ == "__main__":
+    main()
