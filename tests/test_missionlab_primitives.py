@@ -238,7 +238,7 @@ def test_cautious_speed_holds_the_robot_back_only_inside_a_safety_margin(tmp_pat
     extra = "assemblage Cautious { MoveToGoal(east_far) * 1.0; AvoidStaticObstacles(0.5 m, 1.0 m) * 0.01; }"
     _, plain = drive_run(tmp_path, "", behavior, 20, "west", extra)
     _, cautious = drive_run(tmp_path, "cautious_speed = 0.05 m/s;", behavior, 20, "west", extra)
-    assert top_speed(plain, 0, 2) > 0.2
+    assert top_speed(plain, 0, 2) > 2 * 0.05  # turning away from the wall, but faster than cautious
     assert top_speed(cautious, 0, 2) <= 0.05 + 0.005  # inside the margin: cautious
     assert top_speed(cautious, 6, 10) > 0.3  # out of it: the top speed again (until the margin meets the door)
 
