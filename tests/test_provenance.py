@@ -165,3 +165,24 @@ def test_the_log_is_the_same_byte_for_byte_run_after_run(runs, tmp_path):
     plain, _ = runs["plain"]
     again, _ = sim(tmp_path, "again")
     assert again.read_bytes() == plain.read_bytes()
+
+
+def test_the_trajectory_knows_the_people_and_sound_sources_and_each_range_gets_its_axis(tmp_path):
+    import struct
+
+    from missionctl.report.plots import Recorder, plot_motivations
+
+    log = tmp_path / "clapping.jsonl"
+    assert CliRunner().invoke(main, ["sim", "--scenario", "clapping", "--quiet", "--log", str(log)]).exit_code == 0
+    rec = Recorder.of(json.loads(x) for x in log.read_text().splitlines())
+    assert {p["name"] for p in rec.about["people"]} == {"person1", "person2", "person3"}
+    assert rec.about["sounds"] == [{"source": "person3"}]
+    assert rec.range_of("anger") == (0.0, 1.0)
+
+    def height(png):  # the PNG header's image height
+        return struct.unpack(">I", png.read_bytes()[20:24])[0]
+
+    plot_motivations(rec, tmp_path / "shared.png")
+    rec.about["ranges"]["anger"] = [0.0, 10.0]  # a motivation on a range of its own gets an axis of its own
+    plot_motivations(rec, tmp_path / "split.png")
+    assert height(tmp_path / "split.png") > height(tmp_path / "shared.png")

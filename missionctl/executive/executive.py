@@ -357,6 +357,7 @@ class Executive:
         self.stream.emit(p.t, "start", mission=self.fsa.name, state=self.current.state.name, **self.about,
                          source=Path(self.fsa.source).name, map=getattr(floor_map, "name", None),
                          motivations=self.M.decimals(),
+                         ranges={m.name: [m.lo, m.hi] for m in self.fsa.motivations},
                          thresholds={k: sorted(v) for k, v in self.fsa.thresholds().items()})
         self._enter(self.current, p)
         while True:

@@ -71,6 +71,7 @@ def simulate(prepared: Prepared, seed: int | None = None, listeners: Iterable[Li
     about: dict[str, Any] = {"scenario": sc.name, "seed": seed}
     if without:
         about["without"] = list(without)
+    about.update(_world_of(robot))
     try:
         executive = Executive(mission, robot, stream, planner=prepared.planner,
                               places=places_of(prepared.floor_map), seed=seed, about=about)
@@ -78,6 +79,16 @@ def simulate(prepared: Prepared, seed: int | None = None, listeners: Iterable[Li
     finally:
         robot.close()
     return summary.data
+
+
+def _world_of(robot: Any) -> dict[str, Any]:
+    """The simulated people who turned up and the scenario's sound sources, for the log's ``start`` (plots)."""
+    world = robot.world
+    people = [{"name": w.spec.name, "route": [[round(x, 3), round(y, 3)] for x, y in w.spec.route]}
+              for w in world.people]
+    sounds = [{"source": s.source} if s.source is not None else {"at": [round(s.at[0], 3), round(s.at[1], 3)]}
+              for s in world.sounds if s.source is not None or s.at is not None]
+    return {"people": people, "sounds": sounds}
 
 
 def start_pose(floor_map: Any, text: str) -> tuple[float, float, float]:

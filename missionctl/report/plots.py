@@ -69,6 +69,11 @@ class Recorder:
     def thresholds(self) -> dict[str, list[float]]:
         return self.about.get("thresholds") or {}
 
+    def range_of(self, name: str) -> tuple[float, float]:
+        """A motivation's declared range (the start record's; a log without it: 0 .. 1, the default)."""
+        lo, hi = (self.about.get("ranges") or {}).get(name, (0.0, 1.0))
+        return float(lo), float(hi)
+
     def title(self, what: str) -> str:
         """``no_helpers (seed 1): motivational variables``, from what the log says about the run."""
         a = self.about
@@ -87,30 +92,42 @@ def _pyplot():
 
 
 def plot_motivations(rec: Recorder, path: Path | str) -> None:
-    """The paper's Fig. 7: each motivation over time, its thresholds dashed, the states as bands."""
+    """The paper's Fig. 7: each motivation over time, its thresholds dashed, the states as bands.
+
+    Motivations that share a range share one axis, as in the paper; a mission
+    whose motivations have different ranges gets one axis each, on its own range.
+    """
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(10, 5.2), dpi=110)
     names = rec.motivations
+    groups: dict[tuple[float, float], list[str]] = {}
+    for name in names:
+        groups.setdefault(rec.range_of(name), []).append(name)
+    fig, axes = plt.subplots(len(groups) or 1, 1, figsize=(10, 5.2 if len(groups) <= 1 else 2.2 + 1.8 * len(groups)),
+                             dpi=110, sharex=True, squeeze=False)
     ts = [s["t"] for s in rec.samples]
     limits = rec.thresholds
-    for i, name in enumerate(names):
-        color = _COLORS[i % len(_COLORS)]
-        ax.plot(ts, [s["motivations"][name] for s in rec.samples], color=color, lw=1.8, label=name)
-        for th in sorted(limits.get(name, ())):
-            ax.axhline(th, color=color, ls="--", lw=0.8, alpha=0.7)
-    _state_bands(ax, rec)
+    for ax, ((lo, hi), members) in zip(axes[:, 0], groups.items() or [((0.0, 1.0), [])]):
+        for name in members:
+            color = _COLORS[names.index(name) % len(_COLORS)]
+            ax.plot(ts, [s["motivations"][name] for s in rec.samples], color=color, lw=1.8, label=name)
+            for th in sorted(limits.get(name, ())):
+                ax.axhline(th, color=color, ls="--", lw=0.8, alpha=0.7)
+        _state_bands(ax, rec, lo, hi)
+        pad = 0.02 * (hi - lo or 1.0)
+        ax.set_ylim(lo - pad, hi + 6 * pad)
+        ax.set_ylabel("activation")
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12 if len(groups) <= 1 else 1.0), ncol=len(members) or 1,
+                  fontsize=8, frameon=False)
+    ax = axes[-1, 0]
     ax.set_xlim(0, max(rec.end, ts[-1] if ts else 1))
-    ax.set_ylim(-0.02, 1.12)
     ax.set_xlabel("mission time (s)")
-    ax.set_ylabel("activation")
-    ax.set_title(rec.title("motivational variables"))
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=len(names), fontsize=8, frameon=False)
+    axes[0, 0].set_title(rec.title("motivational variables"))
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
 
 
-def _state_bands(ax: Any, rec: Recorder) -> None:
+def _state_bands(ax: Any, rec: Recorder, lo: float = 0.0, hi: float = 1.0) -> None:
     cmap = {}
     palette = ["#e8eef7", "#f7efe4", "#e9f5e9", "#f6e6ee", "#eeeaf7", "#f4f4df", "#e3f3f3", "#f1e4e0"]
     spans = rec.states + [(rec.end, "")]
@@ -118,7 +135,8 @@ def _state_bands(ax: Any, rec: Recorder) -> None:
         color = cmap.setdefault(state, palette[len(cmap) % len(palette)])
         ax.axvspan(t0, t1, ymin=0, ymax=1, color=color, lw=0, zorder=0)
         if t1 - t0 > 0.03 * max(rec.end, 1):
-            ax.text((t0 + t1) / 2, 1.07, state, ha="center", va="center", fontsize=7, rotation=0, clip_on=True,
+            ax.text((t0 + t1) / 2, hi + 0.07 * (hi - lo or 1.0), state, ha="center", va="center", fontsize=7,
+                    rotation=0, clip_on=True,
                     bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.7, "pad": 1})
 
 
@@ -139,6 +157,7 @@ def plot_trajectory(rec: Recorder, floor_map: Any, path: Path | str) -> None:
         xs, ys = zip(*plan)
         ax.plot(xs, ys, color="tab:green", lw=1.0, ls="--", marker="o", ms=2.5,
                 label="planned paths" if i == 0 else None)
+    _people_and_sounds(ax, rec)
     if rec.samples:
         ax.plot([s["pose"][0] for s in rec.samples], [s["pose"][1] for s in rec.samples], color="tab:blue",
                 lw=1.4, label="true trajectory")
@@ -154,3 +173,24 @@ def plot_trajectory(rec: Recorder, floor_map: Any, path: Path | str) -> None:
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
+
+
+def _people_and_sounds(ax: Any, rec: Recorder) -> None:
+    """The simulated people (a disc where they stand or start, their walk dotted) and the sound sources (stars)."""
+    from matplotlib.patches import Circle
+
+    where: dict[str, list[float]] = {}
+    for i, person in enumerate(rec.about.get("people") or []):
+        route = person["route"]
+        where[person["name"]] = route[0]
+        ax.add_patch(Circle(route[0], 0.25, color="tab:purple", alpha=0.6, lw=0,
+                            label="people" if i == 0 else None))
+        ax.annotate(person["name"], route[0], fontsize=5, color="tab:purple", xytext=(3, -7), textcoords="offset points")
+        if len(route) > 1:
+            xs, ys = zip(*[*route, route[0]])
+            ax.plot(xs, ys, color="tab:purple", lw=0.8, ls=":")
+    for i, sound in enumerate(rec.about.get("sounds") or []):
+        at = sound.get("at") or where.get(sound.get("source", ""))
+        if at is not None:
+            ax.plot(*at, marker="*", color="tab:orange", ms=11, mec="k", mew=0.4,
+                    label="sound sources" if i == 0 else None)
