@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import serial
-from hypothesis import given, settings, strategies as st
+from hypothesis import example, given, settings, strategies as st
 
 from missionctl.robots.nomad.codec import (Command, Frame, FrameReader, Op, PositionData, State, StateMask,
                                            command_layout, decode_command, decode_s16, decode_s32, decode_state,
@@ -104,19 +104,23 @@ def test_bumper_byte_order_is_a_setting() -> None:
 
 
 @given(st.lists(commands, min_size=1, max_size=6), st.binary(max_size=12), st.integers(0, 5))
+# the damaged opcode byte 0x01 looks like a start whose length (0x1000) is rejected in turn; that rejection
+# used to make the reader forget it was inside the damaged frame, and wait for a "frame" swallowing the good one
+@example([Command(Op.AC, (0, 256, 14))], b"", 2)
 def test_reader_resynchronises_after_stray_and_corrupt_bytes(cmds: list[Command], junk: bytes, flip: int) -> None:
     faults: list[tuple[str, str]] = []
     reader = FrameReader(lambda kind, detail: faults.append((kind, detail)))
     good = [encode_command(c.op, *c.args) for c in cmds]
     damaged = bytearray(good[0])
     damaged[3 + flip % (len(damaged) - 4)] ^= 0x10  # opcode, payload or checksum byte
-    stream = bytes(junk.replace(b"\x01", b"")) + bytes(damaged) + b"".join(good)
+    junk = junk.replace(b"\x01", b"")
+    stream = junk + bytes(damaged) + b"".join(good)
     got = []
     for i in range(0, len(stream), 7):  # arrives in pieces
         got += reader.feed(stream[i:i + 7])
-    assert [decode_command(f) for f in got[-len(cmds):]] == cmds
-    assert faults, "the damage was reported"
-    assert {kind for kind, _ in faults} <= {"stray", "checksum", "framing"}
+    assert [decode_command(f) for f in got] == cmds
+    assert [kind for kind, _ in faults if kind != "stray"] == ["checksum"], "one damaged frame, one fault"
+    assert bool(junk) == any(kind == "stray" for kind, _ in faults)
 
 
 def test_one_corrupted_frame_is_one_fault() -> None:

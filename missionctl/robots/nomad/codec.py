@@ -220,9 +220,16 @@ class FrameReader:
             self._drop(len(self._buf))
 
     def _reject(self, kind: str, detail: str, size: int) -> None:
-        self._on_fault(kind, detail)
+        """Drop the rejected start; the rest of its frame is quiet, as is what remains of an enclosing one.
+
+        (A byte inside a corrupted frame may look like a start whose own frame
+        is rejected in turn: that is no new fault, and the reader must still
+        know it is inside the first frame.)
+        """
+        if not self._quiet:
+            self._on_fault(kind, detail)
         del self._buf[:1]
-        self._quiet = size - 1
+        self._quiet = max(self._quiet - 1, size - 1)
 
     def _drop(self, k: int) -> None:
         quiet = min(k, self._quiet)
