@@ -9,7 +9,11 @@ Safety, beyond the public drivers: the robot's own watchdog (``conf_tm``) is
 set first; a new bumper contact sends ``st`` at once, from the same cycle,
 and is latched into the next percepts; the link's host watchdog raises
 RobotFailure after trying ``st``; ``close()`` always sends ``st``, with
-Ctrl-C and SIGTERM held off until it has.
+Ctrl-C, SIGTERM and SIGHUP held off until it has.
+
+Mission time is kept by a ``Clock``: the wall clock, a rehearsal's faster one,
+or a ``SteppedClock`` on which ``advance()`` lets one tick pass at once
+(lockstep with ``nomad-sim --lockstep``, and the tests).
 """
 
 from __future__ import annotations
@@ -18,13 +22,13 @@ import datetime
 import math
 import signal
 import threading
-import time
 from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from typing import Iterator
 
 from missionctl.diagnostics import RobotFailure
 from missionctl.robots.base import OperatorInput, Percepts, Pose, Robot
+from missionctl.robots.clock import Clock, WallClock
 from missionctl.robots.nomad.codec import (IR_NO_RETURN, SONAR_NO_ECHO, STATE_REPLY_OPS, FaultHandler, Frame, Op,
                                            State, StateMask, decode_state)
 from missionctl.robots.nomad.link import NdirectLink
@@ -54,7 +58,6 @@ class NomadConfig:
     misses_allowed: int = 3
     max_speed: float = MAX_SPEED  # m/s
     max_turn: float = MAX_TURN  # rad/s
-    time_scale: float = 1.0  # mission seconds per wall-clock second: >1 only to rehearse against `nomad-sim --speed`
 
     def mask(self) -> StateMask:
         """Only what the executive uses: sensors, bumpers and the x, y, steer registers."""
@@ -64,14 +67,19 @@ class NomadConfig:
 
 
 class NomadRobot(Robot):
-    """A Nomad 200 on an Ndirect link; call ``setup()`` (``connect`` does) before the first cycle."""
+    """A Nomad 200 on an Ndirect link; call ``setup()`` (``connect`` does) before the first cycle.
+
+    ``clock`` keeps mission time (the wall clock unless told); ``time_of_day``
+    is the percepts' ``clock`` at mission time 0 (now, unless told).
+    """
 
     tick = 0.1
     radius = 0.23
     sonar_bearings = SONAR_BEARINGS
 
     def __init__(self, link: NdirectLink, start_pose: Pose, *, config: NomadConfig | None = None,
-                 operator: OperatorInput | None = None, clock: float | None = None):
+                 operator: OperatorInput | None = None, clock: Clock | None = None,
+                 time_of_day: float | None = None):
         self.link = link
         self.config = config or NomadConfig()
         self.max_speed = self.config.max_speed
@@ -87,11 +95,23 @@ class NomadRobot(Robot):
         self._contact = 0  # bumper bits in contact at the last reply
         self._bump_latched = False
         self._moving = False
-        self._t0 = time.monotonic()
+        self.clock = clock or WallClock()
+        self._t0 = self.clock.now()
         self._slot = 0
-        self._clock0 = _seconds_since_midnight() if clock is None else clock
+        self._clock0 = _seconds_since_midnight() if time_of_day is None else time_of_day
 
     # --- set-up ---------------------------------------------------------
+
+    @classmethod
+    def set_up(cls, link: NdirectLink, start_pose: Pose, **kw: object) -> "NomadRobot":
+        """A robot on an open ``link``, set up; if the set-up fails, it is stopped and the link closed."""
+        robot = cls(link, start_pose, **kw)  # type: ignore[arg-type]
+        try:
+            robot.setup()
+        except BaseException:
+            robot.close()
+            raise
+        return robot
 
     def setup(self) -> None:
         """conf_tm, ac, sp, conf_sn, conf_ir, ct, [zr], then a first state: the odometry anchor."""
@@ -106,7 +126,7 @@ class NomadRobot(Robot):
             self._zero_axes()
         while self._exchange(Op.GS) is None:
             pass
-        self._t0 = time.monotonic()
+        self._t0 = self.clock.now()
         self._slot = 0
 
     def _must(self, op: Op, *args: object, timeout: float | None = None) -> Frame:
@@ -118,13 +138,13 @@ class NomadRobot(Robot):
 
     def _zero_axes(self) -> None:
         """zr, whether it answers at once or when done: wait for the reply, then for the motors to idle."""
-        deadline = time.monotonic() + self.config.zr_timeout
+        deadline = self.clock.now() + self.config.zr_timeout
         self._must(Op.ZR, timeout=self.config.zr_timeout)
-        while time.monotonic() < deadline:
+        while self.clock.now() < deadline:
             state = self._exchange(Op.GS)
             if state is not None and not state.motor_status:
                 return
-            time.sleep(0.1)
+            self.clock.sleep(self.tick)
         raise RobotFailure(f"zr did not finish within {self.config.zr_timeout:g} s")
 
     # --- the Robot interface --------------------------------------------
@@ -175,21 +195,18 @@ class NomadRobot(Robot):
         self._exchange(Op.ST)
 
     def advance(self) -> float:
-        """Wait for the next 10 Hz slot of the wall clock; a late cycle skips to the next one ahead."""
-        now = time.monotonic()
-        period = self.tick / self.config.time_scale
-        self._slot = max(self._slot + 1, math.ceil((now - self._t0) / period))
-        target = self._t0 + self._slot * period
-        if target > now:
-            time.sleep(target - now)
+        """Wait for the clock's next 10 Hz slot; a late cycle skips to the next one ahead."""
+        elapsed = self.clock.now() - self._t0
+        self._slot = max(self._slot + 1, math.ceil(elapsed / self.tick - 1e-6))
+        self.clock.sleep(self._slot * self.tick - elapsed)
         return self.now()
 
     def now(self) -> float:
-        """Mission time: seconds since the set-up finished (times ``time_scale`` in a rehearsal)."""
-        return (time.monotonic() - self._t0) * self.config.time_scale
+        """Mission time: seconds since the set-up finished."""
+        return self.clock.now() - self._t0
 
     def close(self) -> None:
-        """Send st and release the port; a Ctrl-C or SIGTERM meanwhile waits until it is done."""
+        """Send st and release the port; a Ctrl-C, SIGTERM or SIGHUP meanwhile waits until it is done."""
         if self.closed:
             return
         self.closed = True
@@ -241,55 +258,57 @@ class NomadRobot(Robot):
 
 def connect(port: str, baud: int, start_pose: Pose, *, bumper_msb_first: bool = True,
             on_fault: FaultHandler | None = None, operator: OperatorInput | None = None,
-            config: NomadConfig | None = None, clock: float | None = None) -> NomadRobot:
+            config: NomadConfig | None = None, clock: Clock | None = None,
+            time_of_day: float | None = None) -> NomadRobot:
     """Open the link, run the set-up sequence and return a robot standing at ``start_pose``.
 
-    BadInput if the port cannot be opened; RobotFailure (after st) if the
-    robot does not answer the set-up.
+    ``clock`` keeps mission time (NomadRobot); the link's timeouts are the
+    wall clock's, whatever the mission's clock. BadInput if the port cannot be
+    opened; RobotFailure (after st) if the robot does not answer the set-up.
     """
     config = replace(config or NomadConfig(), bumper_msb_first=bumper_msb_first)
     link = NdirectLink.open(port, baud, on_fault=on_fault, reply_timeout=config.reply_timeout,
                             misses_allowed=config.misses_allowed)
-    robot = NomadRobot(link, start_pose, config=config, operator=operator, clock=clock)
-    try:
-        robot.setup()
-    except BaseException:
-        robot.close()
-        raise
-    return robot
+    return NomadRobot.set_up(link, start_pose, config=config, operator=operator, clock=clock, time_of_day=time_of_day)
+
+
+#: the signals that end a run as SIGTERM does: SIGHUP is the terminal going away (an ssh connection dropped)
+_TERMINATING = (signal.SIGTERM, signal.SIGHUP)
 
 
 @contextmanager
 def sigterm_exits() -> Iterator[None]:
-    """Within the block, SIGTERM raises SystemExit(143) so ``with robot:`` unwinds and sends st.
+    """Within the block, SIGTERM and SIGHUP raise SystemExit(128 + signal) so ``with robot:`` unwinds and sends st.
 
     Only the main thread receives signals; elsewhere this does nothing.
-    The previous handler comes back on exit: nothing stays installed.
+    The previous handlers come back on exit: nothing stays installed.
     """
     if threading.current_thread() is not threading.main_thread():
         yield
         return
 
     def terminate(signum: int, frame: object) -> None:
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)  # a second SIGTERM must not cut the shutdown short
+        for s in _TERMINATING:  # a second signal must not cut the shutdown short
+            signal.signal(s, signal.SIG_IGN)
         raise SystemExit(128 + signum)
 
-    previous = signal.signal(signal.SIGTERM, terminate)
+    previous = {s: signal.signal(s, terminate) for s in _TERMINATING}
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for s, handler in previous.items():
+            signal.signal(s, handler)
 
 
 @contextmanager
 def _signals_deferred() -> Iterator[None]:
-    """Hold Ctrl-C and SIGTERM back while the robot is being stopped, then deliver them."""
+    """Hold Ctrl-C, SIGTERM and SIGHUP back while the robot is being stopped, then deliver them."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
     caught: list[int] = []
     previous = {}
-    for s in (signal.SIGINT, signal.SIGTERM):
+    for s in (signal.SIGINT, *_TERMINATING):
         if signal.getsignal(s) is not None:
             previous[s] = signal.signal(s, lambda signum, frame: caught.append(signum))
     try:

@@ -1,22 +1,28 @@
 """The host end of the Ndirect link: one request, one reply, and the host watchdog.
 
 Like the reference hosts it flushes pending input before each command and
-waits up to 1 s for the reply, never retransmitting. Unlike them it treats
+waits up to 1 s for the reply, never retransmitting; a reply that arrives
+with a bad checksum is a miss at once (the robot sends one reply a command,
+so nothing better is coming). Unlike them it treats
 silence as a hazard: three requests in a row without a valid reply (or a
 link that breaks) make it try to send ``st`` and raise ``RobotFailure``.
 Every irregularity is reported through ``on_fault(kind, detail)``:
 ``stray``, ``checksum``, ``framing`` (from the codec), ``nak``, ``timeout``,
 ``late``, ``unexpected``, ``link``, ``watchdog``.
+
+Its deadlines are kept by a ``Clock`` (the wall clock unless told): each
+read blocks at most until the deadline, so on a ``SteppedClock`` and a port
+that lets it pass while the host waits, a test times the link out exactly.
 """
 
 from __future__ import annotations
 
-import time
 from typing import Callable, TypeVar
 
 import serial
 
 from missionctl.diagnostics import BadInput, RobotFailure
+from missionctl.robots.clock import Clock, WallClock
 from missionctl.robots.nomad.codec import (FaultHandler, Frame, FrameError, FrameReader, Op, encode_command,
                                           frame_size)
 
@@ -33,8 +39,9 @@ class NdirectLink:
     """A serial (or TCP) link to a Nomad speaking Ndirect."""
 
     def __init__(self, port: serial.SerialBase, *, on_fault: FaultHandler | None = None,
-                 reply_timeout: float = 1.0, misses_allowed: int = 3, name: str = ""):
+                 reply_timeout: float = 1.0, misses_allowed: int = 3, name: str = "", clock: Clock | None = None):
         self.port = port
+        self.clock = clock or WallClock()
         self.name = name or str(port.port)
         self.reply_timeout = reply_timeout
         self.misses_allowed = misses_allowed
@@ -42,7 +49,8 @@ class NdirectLink:
         self.greeting = b""
         self.closed = False
         self._on_fault = on_fault or (lambda kind, detail: None)
-        self._reader = FrameReader(self._on_fault)
+        self._reader = FrameReader(self._framing_fault)
+        self._damaged = False  # a frame with a bad checksum arrived while awaiting a reply
         self.port.timeout = _SLICE
 
     @classmethod
@@ -128,9 +136,11 @@ class NdirectLink:
 
     def _await(self, op: Op, timeout: float, reply_len: int | None = None,
                report_timeout: bool = True) -> Frame | None:
-        deadline = time.monotonic() + timeout
+        deadline = self.clock.now() + timeout
         whole = frame_size(reply_len) if reply_len is not None else 0
+        self._damaged = False
         while True:
+            self._until(deadline)
             data = self.port.read(max(1, whole - self._reader.pending, self.port.in_waiting))
             for f in self._reader.feed(data):
                 if f.op == op:
@@ -139,10 +149,16 @@ class NdirectLink:
                     self._on_fault("nak", f"the robot refused {op.name} (NAK {f.payload.hex(' ') or 'empty'})")
                     return None
                 self._on_fault("unexpected", f"a reply of opcode {f.op} while waiting for {op.name}")
-            if time.monotonic() >= deadline:
+            if self._damaged:
+                return None
+            if self.clock.now() >= deadline:
                 if report_timeout:
                     self._on_fault("timeout", f"no reply to {op.name} within {timeout:g} s")
                 return None
+
+    def _framing_fault(self, kind: str, detail: str) -> None:
+        self._damaged |= kind == "checksum"
+        self._on_fault(kind, detail)
 
     def _read_greeting(self) -> None:
         """Take the daemon's 10 greeting bytes off the stream before the first frame.
@@ -150,12 +166,19 @@ class NdirectLink:
         pyserial's socket:// flushes its input once connected, so a quick
         daemon's greeting may already be gone: a short wait, then go on.
         """
-        deadline = time.monotonic() + _GREETING_WAIT
+        deadline = self.clock.now() + _GREETING_WAIT
         buf = b""
         try:
-            while len(buf) < GREETING_LEN and time.monotonic() < deadline:
+            while len(buf) < GREETING_LEN and self.clock.now() < deadline:
+                self._until(deadline)
                 buf += self.port.read(GREETING_LEN - len(buf))
         except (serial.SerialException, OSError) as e:
             self.close()
             raise RobotFailure(f"the robot's daemon on {self.name} closed the connection ({e})") from None
         self.greeting = buf
+
+    def _until(self, deadline: float) -> None:
+        """Let the next read block for a slice at most, and not past ``deadline``."""
+        timeout = max(0.0, min(_SLICE, deadline - self.clock.now()))
+        if self.port.timeout != timeout:
+            self.port.timeout = timeout

@@ -2,8 +2,9 @@
 
 It is the robot's side of ndirect-protocol.md, so a deployment can be
 rehearsed (and the driver tested) without the hardware: it keeps the mask,
-speed limits and ``conf_tm`` watchdog a robot keeps, moves a ``Body`` in
-real time, and answers each command with the state reply. ``FaultPlan``
+speed limits and ``conf_tm`` watchdog a robot keeps, moves a ``Body`` by its
+clock (real time, a rehearsal's faster time, or in lockstep with the host's
+``vm`` commands), and answers each command with the state reply. ``FaultPlan``
 breaks the link the ways real links break: lost, corrupted, refused,
 noisy, late or paced replies, a robot that falls silent or disconnects.
 Not simulated: position moves (pr, pa, mv modes other than velocity and
@@ -16,16 +17,15 @@ from __future__ import annotations
 import math
 import os
 import random
-import select
 import socket
 import threading
-import time
 import tty
 from dataclasses import dataclass
 from typing import Any, Callable, Protocol, Sequence
 
 from missionctl.diagnostics import BadInput
 from missionctl.robots.base import OperatorEvent, Pose
+from missionctl.robots.clock import Clock, WallClock
 from missionctl.robots.nomad.codec import (IR_NO_RETURN, SONAR_NO_ECHO, STATE_REPLY_OPS, Command, Frame,
                                            FrameError, FrameReader, Op, PositionData, State, StateMask,
                                            decode_command, encode_frame, encode_position, encode_s16, encode_state,
@@ -164,7 +164,10 @@ class NomadServer:
 
     def __init__(self, body: Body, *, faults: FaultPlan | None = None, bumper_msb_first: bool = True,
                  zr_duration: float = 0.0, zr_reply_when_done: bool = False, watchdog_resets: str = "motion",
-                 on_event: EventHandler | None = None, clock: Callable[[], float] = time.monotonic):
+                 on_event: EventHandler | None = None, clock: Clock | None = None, lockstep: float | None = None):
+        """``clock`` moves the body and times the replies (the wall clock unless told); with ``lockstep``
+        (seconds, on a SteppedClock) robot time moves on that much with each ``vm``, the host's control
+        cycle, and not otherwise."""
         self.body = body
         self.faults = faults or FaultPlan()
         self.bumper_msb_first = bumper_msb_first
@@ -176,9 +179,10 @@ class NomadServer:
         self.timeout = 0  # conf_tm seconds, 0 = none
         self.velocity = (0, 0, 0)  # commanded, 1/10 in/s and 1/10 deg/s
         self._on_event = on_event or (lambda kind, detail: None)
-        self._clock = clock
+        self.clock = clock or WallClock()
+        self.lockstep = lockstep
         self._rng = random.Random(self.faults.seed)
-        self._boot = self._stepped = self._last_command = clock()
+        self._boot = self._stepped = self._last_command = self.clock.now()
         self._zeroing_until = 0.0
         self._odo_ref: Pose = body.odometry()
         self._reg_ref: Pose = (0.0, 0.0, 0.0)
@@ -312,52 +316,29 @@ class NomadServer:
 
     # --- serving a link -------------------------------------------------
 
+    def session(self, channel: "Channel") -> "Session":
+        """One host's connection on ``channel``, to be served step by step (``serve`` does)."""
+        return Session(self, channel)
+
     def serve(self, channel: "Channel", stop: threading.Event | None = None) -> str:
         """Answer commands on ``channel`` until ``stop``, the client leaves or the plan kills the link.
 
-        Returns why it ended: ``stopped``, ``client left``, ``died``.
+        Returns why it ended: ``stopped``, ``client left``, ``died``. Waits by
+        the server's clock, until the host writes or the next reply is due.
         """
         stop = stop or threading.Event()
-        f = self.faults
-        reader = FrameReader(lambda kind, detail: self._on_event("bad frame", f"{kind}: {detail}"))
-        outbox: list[tuple[float, bytes]] = []
-        first: float | None = None
-        line_free = last_rx = 0.0
-        hung = False
+        session = self.session(channel)
+        clock = self.clock
         while not stop.is_set():
-            now = self._clock()
-            if first is not None and f.die_after is not None and now - first >= f.die_after:
-                self._on_event("fault", f"disconnecting ({f.die_after:g} s after the first command)")
-                channel.close()
+            if session.expire():
                 return "died"
-            if first is not None and f.hang_after is not None and now - first >= f.hang_after and not hung:
-                hung = True
-                outbox.clear()
-                self._on_event("fault", f"falling silent ({f.hang_after:g} s after the first command)")
-            wait = min([0.02] + [due - now for due, _ in outbox[:1]])
-            ready, _, _ = select.select([channel], [], [], max(0.0, wait))
-            now = self._clock()
-            if ready:
+            due = session.due()
+            if clock.wait(channel, None if due is None else due - clock.now()):
                 data = channel.recv(4096)
                 if not data:
                     return "client left"
-                last_rx = now
-                for frame in ([] if hung else reader.feed(data)):
-                    first = now if first is None else first
-                    reply, busy = self.handle(frame, now)
-                    reply = self._inject(reply)
-                    if reply is None:
-                        continue
-                    due = now + busy + f.delay
-                    if f.baud:
-                        due = max(due, line_free) + (len(frame.payload) + 6 + len(reply)) * 10 / f.baud
-                        line_free = due
-                    outbox.append((due, reply))
-            elif reader.pending and now - last_rx > _STALE:
-                reader.discard()
-            self.advance(now)
-            while outbox and outbox[0][0] <= now:
-                channel.sendall(outbox.pop(0)[1])
+                session.receive(data)
+            session.send_due()
         return "stopped"
 
     def _inject(self, reply: bytes) -> bytes | None:
@@ -377,6 +358,69 @@ class NomadServer:
             reply = junk + reply
             self._on_event("fault", f"{len(junk)} stray byte(s) before the reply")
         return reply
+
+
+class Session:
+    """One host's connection as the robot serves it: frames in, replies out when due, the plan's hang and death.
+
+    ``serve`` runs it against the server's clock; a test can run it in its own
+    thread, stepping the clock itself (``due`` says when a reply is owed).
+    """
+
+    def __init__(self, server: NomadServer, channel: "Channel"):
+        self.server, self.channel = server, channel
+        self.reader = FrameReader(lambda kind, detail: server._on_event("bad frame", f"{kind}: {detail}"))
+        self.outbox: list[tuple[float, bytes]] = []
+        self.first: float | None = None  # when the first command came
+        self.line_free = self.last_rx = 0.0
+        self.hung = self.dead = False
+
+    def expire(self) -> bool:
+        """Apply the plan's ``die_after`` (hang up: True) and ``hang_after`` (fall silent) as their time comes."""
+        f, now, say = self.server.faults, self.server.clock.now(), self.server._on_event
+        if self.dead or self.first is None:
+            return self.dead
+        if f.die_after is not None and now - self.first >= f.die_after:
+            say("fault", f"disconnecting ({f.die_after:g} s after the first command)")
+            self.channel.close()
+            self.dead = True
+        elif f.hang_after is not None and now - self.first >= f.hang_after and not self.hung:
+            self.hung = True
+            self.outbox.clear()
+            say("fault", f"falling silent ({f.hang_after:g} s after the first command)")
+        return self.dead
+
+    def receive(self, data: bytes) -> None:
+        """Bytes from the host: each whole command is handled and its reply queued for when it is due."""
+        server, f = self.server, self.server.faults
+        self.last_rx = server.clock.now()
+        for frame in ([] if self.hung else self.reader.feed(data)):
+            if server.lockstep is not None and frame.op == Op.VM:
+                server.clock.sleep(server.lockstep)  # the host's control cycle: one tick of robot time
+            now = server.clock.now()
+            self.first = now if self.first is None else self.first
+            reply, busy = server.handle(frame, now)
+            reply = server._inject(reply)
+            if reply is None:
+                continue
+            due = now + busy + f.delay
+            if f.baud:
+                due = max(due, self.line_free) + (len(frame.payload) + 6 + len(reply)) * 10 / f.baud
+                self.line_free = due
+            self.outbox.append((due, reply))
+
+    def due(self) -> float | None:
+        """When the next queued reply is due (None: nothing is owed)."""
+        return self.outbox[0][0] if self.outbox else None
+
+    def send_due(self) -> None:
+        """Move the body up to now and send every reply that is due; drop a partial frame gone stale."""
+        now = self.server.clock.now()
+        if self.reader.pending and now - self.last_rx > _STALE:
+            self.reader.discard()
+        self.server.advance(now)
+        while self.outbox and self.outbox[0][0] <= now:
+            self.channel.sendall(self.outbox.pop(0)[1])
 
 
 def operator_line(e: OperatorEvent) -> str:
