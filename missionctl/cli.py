@@ -443,12 +443,15 @@ def diff_cmd(log_a: Path, log_b: Path, as_json: bool) -> None:
 @_lib_option
 @click.option("--speed", type=click.FloatRange(min=0.01), default=1.0, show_default=True,
               help="Mission seconds per wall-clock second: only to rehearse against `nomad-sim --speed`.")
+@click.option("--lockstep", is_flag=True,
+              help="Let one tick of mission time pass per cycle, without waiting for the wall clock: only to "
+                   "rehearse against `nomad-sim --lockstep`.")
 @click.option("--quiet", is_flag=True, help="Do not echo the mission's events on stderr.")
 @_console_options
 @_reports_errors
 def run_cmd(robot: str, port: str, baud: int, map_path: Path, start: str, mission: Path,
             log_path: Path | None, events_path: Path | None, libs: tuple[Path, ...], speed: float,
-            quiet: bool, console_at: str | None, hold: bool) -> None:
+            lockstep: bool, quiet: bool, console_at: str | None, hold: bool) -> None:
     """Run MISSION on a real Nomad 200.
 
     While it runs, type operator commands on standard input, one a line:
@@ -459,7 +462,10 @@ def run_cmd(robot: str, port: str, baud: int, map_path: Path, start: str, missio
 
     from missionctl.executive.runner import prepare_run, run_on_robot
     from missionctl.report.console import EventEcho
+    from missionctl.robots.clock import SteppedClock, WallClock
 
+    if lockstep and speed != 1.0:
+        raise click.UsageError("give --speed or --lockstep, not both")
     prepared = prepare_run(mission, map_path, start, libs)
     listeners: list[Any] = [] if quiet else [EventEcho(lambda line: click.echo(line, err=True))]
     log = None
@@ -474,7 +480,7 @@ def run_cmd(robot: str, port: str, baud: int, map_path: Path, start: str, missio
     try:
         with console or contextlib.nullcontext():
             summary = run_on_robot(prepared, port, baud, events_path=events_path, operator_stream=sys.stdin,
-                                   speed=speed, listeners=listeners, operator=console.input if console else None,
+                                   clock=SteppedClock() if lockstep else WallClock(speed), listeners=listeners, operator=console.input if console else None,
                                    on_operator_error=lambda msg: click.echo(f"operator: {msg}", err=True))
     except KeyboardInterrupt:
         click.echo("interrupted: the robot was told to stop", err=True)
@@ -513,11 +519,14 @@ _probability = click.FloatRange(0.0, 1.0)
 @click.option("--trace", is_flag=True, help="Print every command received (stderr).")
 @click.option("--speed", type=click.FloatRange(min=0.01), default=1.0, show_default=True,
               help="Robot seconds per wall-clock second (rehearse faster with `run --speed` the same).")
+@click.option("--lockstep", is_flag=True,
+              help="Robot time moves on 0.1 s with each vm, the host's cycle, and not otherwise "
+                   "(rehearse with `run --lockstep`).")
 @_reports_errors
 def nomad_sim_cmd(use_pty: bool, listen: str | None, scenario: str, empty: bool, drop: float, corrupt: float,
                   nak: float, noise: float, delay: float, die_after: float | None, hang_after: float | None,
                   baud: int | None, seed: int, bumper_lsb_first: bool, zr_time: float, zr_reply_when_done: bool,
-                  watchdog_resets: str, trace: bool, speed: float) -> None:
+                  watchdog_resets: str, trace: bool, speed: float, lockstep: bool) -> None:
     """A software Nomad 200 speaking Ndirect, its body moved by the simulator.
 
     The first line printed is what to give `run --port`: the pseudo-terminal's
@@ -525,12 +534,16 @@ def nomad_sim_cmd(use_pty: bool, listen: str | None, scenario: str, empty: bool,
     requests and button presses, as an operator types them for `run`. It
     serves until interrupted.
     """
-    import time
-
+    from missionctl.robots.clock import SteppedClock, WallClock
     from missionctl.robots.nomad import server as nomad
 
     if use_pty and listen:
         raise click.UsageError("give --pty or --listen, not both")
+    if lockstep:
+        timed = [name for name, given in (("--speed", speed != 1.0), ("--delay", delay), ("--baud", baud),
+                                          ("--zr-time", zr_time)) if given]
+        if timed:  # each needs robot time to pass while the host waits: in lockstep it passes only with a vm
+            raise click.UsageError(f"--lockstep cannot be combined with {', '.join(timed)}")
     body = nomad.KinematicBody() if empty else nomad.scenario_body(scenario)
     faults = nomad.FaultPlan(drop=drop, corrupt=corrupt, nak=nak, noise=noise, delay=delay, die_after=die_after,
                              hang_after=hang_after, baud=baud, seed=seed)
@@ -548,7 +561,8 @@ def nomad_sim_cmd(use_pty: bool, listen: str | None, scenario: str, empty: bool,
 
     robot = nomad.NomadServer(body, faults=faults, bumper_msb_first=not bumper_lsb_first, zr_duration=zr_time,
                               zr_reply_when_done=zr_reply_when_done, watchdog_resets=watchdog_resets,
-                              on_event=report, clock=lambda: time.monotonic() * speed)
+                              on_event=report, clock=SteppedClock() if lockstep else WallClock(speed),
+                              lockstep=lockstep)
     try:
         nomad.serve_forever(robot, listen, announce)
     except KeyboardInterrupt:

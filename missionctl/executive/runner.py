@@ -134,7 +134,7 @@ def prepare_run(mission_path: Path, map_path: Path, start: str, libs: Iterable[P
 
 
 def run_on_robot(prepared: PreparedRun, port: str, baud: int, *,
-                 events_path: Path | None = None, operator_stream: Any = None, speed: float = 1.0,
+                 events_path: Path | None = None, operator_stream: Any = None, clock: Any = None,
                  listeners: Iterable[Listener] = (), on_operator_error: Any = None,
                  operator: Any = None) -> dict[str, Any]:
     """Run a mission on a Nomad 200 until a terminal state; the robot is stopped on every way out.
@@ -142,13 +142,12 @@ def run_on_robot(prepared: PreparedRun, port: str, baud: int, *,
     Link faults become ``fault`` events on the stream; a dead link raises
     RobotFailure after the robot was told to stop, with the log intact.
     ``operator`` (an OperatorInput: the console) is polled beside the terminal
-    or the events file.
+    or the events file. ``clock`` keeps mission time (robots.clock: the wall
+    clock unless a rehearsal says otherwise).
     """
-    import dataclasses
-
     from missionctl.diagnostics import RobotFailure
     from missionctl.executive.executive import Executive
-    from missionctl.robots.nomad.driver import NomadConfig, connect, sigterm_exits
+    from missionctl.robots.nomad.driver import connect, sigterm_exits
     from missionctl.robots.nomad.operator import Merged, ScriptedEvents, TerminalInput
 
     mission, floor_map = prepared.mission, prepared.floor_map
@@ -160,16 +159,14 @@ def run_on_robot(prepared: PreparedRun, port: str, baud: int, *,
         typed = Merged(typed, operator)
     summary = Summary(mission.name, None)
     stream = EventStream([*listeners, summary])
-    clock = {"robot": None}
+    connected: list[Any] = []  # the robot, once connect() has returned: its mission time stamps the faults
 
     def on_fault(kind: str, detail: str) -> None:
-        robot = clock["robot"]
-        stream.emit(robot.now() if robot is not None else 0.0, "fault", kind=kind, detail=detail)
+        stream.emit(connected[0].now() if connected else 0.0, "fault", kind=kind, detail=detail)
 
-    config = dataclasses.replace(NomadConfig(), time_scale=speed)
     with sigterm_exits(), connect(port, baud, prepared.start, on_fault=on_fault, operator=typed,
-                                  config=config) as robot:
-        clock["robot"] = robot
+                                  clock=clock) as robot:
+        connected.append(robot)
         try:
             Executive(mission, robot, stream, planner=prepared.planner, places=places_of(floor_map)).run(None)
         except RobotFailure as e:

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from typing import Any, Callable, Protocol, Sequence
 
 from missionctl.diagnostics import BadInput
-from missionctl.robots.base import OperatorEvent, Pose
+from missionctl.robots.base import OperatorEvent, Pose, Robot
 from missionctl.robots.clock import Clock, WallClock
 from missionctl.robots.nomad.codec import (IR_NO_RETURN, SONAR_NO_ECHO, STATE_REPLY_OPS, Command, Frame,
                                            FrameError, FrameReader, Op, PositionData, State, StateMask,
@@ -164,10 +164,10 @@ class NomadServer:
 
     def __init__(self, body: Body, *, faults: FaultPlan | None = None, bumper_msb_first: bool = True,
                  zr_duration: float = 0.0, zr_reply_when_done: bool = False, watchdog_resets: str = "motion",
-                 on_event: EventHandler | None = None, clock: Clock | None = None, lockstep: float | None = None):
-        """``clock`` moves the body and times the replies (the wall clock unless told); with ``lockstep``
-        (seconds, on a SteppedClock) robot time moves on that much with each ``vm``, the host's control
-        cycle, and not otherwise."""
+                 on_event: EventHandler | None = None, clock: Clock | None = None, lockstep: bool = False):
+        """``clock`` moves the body and times the replies (the wall clock unless told); in ``lockstep`` (on
+        a SteppedClock) robot time moves on one control tick with each ``vm``, the host's cycle, and not
+        otherwise."""
         self.body = body
         self.faults = faults or FaultPlan()
         self.bumper_msb_first = bumper_msb_first
@@ -395,8 +395,8 @@ class Session:
         server, f = self.server, self.server.faults
         self.last_rx = server.clock.now()
         for frame in ([] if self.hung else self.reader.feed(data)):
-            if server.lockstep is not None and frame.op == Op.VM:
-                server.clock.sleep(server.lockstep)  # the host's control cycle: one tick of robot time
+            if server.lockstep and frame.op == Op.VM:
+                server.clock.sleep(Robot.tick)  # the host's control cycle: one tick of robot time
             now = server.clock.now()
             self.first = now if self.first is None else self.first
             reply, busy = server.handle(frame, now)
