@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
-import time
 from pathlib import Path
 from typing import Iterator
 
@@ -13,6 +12,7 @@ import pytest
 
 from missionctl.diagnostics import RobotFailure
 from missionctl.resources import scenario_path
+from missionctl.robots.clock import SteppedClock
 from missionctl.robots.nomad.driver import NomadConfig, connect
 
 MISSIONCTL = str(Path(sys.executable).with_name("missionctl"))
@@ -46,12 +46,12 @@ def _log_faults(path: Path):  # type: ignore[no-untyped-def]
     return on_fault
 
 
-def test_killed_robot_is_a_failure_within_3_s_and_the_log_is_intact(nomad_sim, tmp_path: Path) -> None:
-    proc, port = nomad_sim("--pty", "--empty")
+def test_killed_robot_is_a_failure_at_the_next_exchange_and_the_log_is_intact(nomad_sim, tmp_path: Path) -> None:
+    proc, port = nomad_sim("--pty", "--empty", "--lockstep")
     assert port.startswith("/dev/")
     log = tmp_path / "run.jsonl"
-    robot = connect(port, 38400, (0.0, 0.0, 0.0), on_fault=_log_faults(log))
-    with pytest.raises(RobotFailure):
+    robot = connect(port, 38400, (0.0, 0.0, 0.0), on_fault=_log_faults(log), clock=SteppedClock())
+    with pytest.raises(RobotFailure, match="lost the link"):
         with robot:
             for i in range(1000):
                 robot.sense()
@@ -59,10 +59,10 @@ def test_killed_robot_is_a_failure_within_3_s_and_the_log_is_intact(nomad_sim, t
                 robot.advance()
                 if i == 5:
                     proc.kill()
-                    killed = time.monotonic()
-    assert time.monotonic() - killed < 3.0
+                    proc.wait()
+    assert robot.now() == pytest.approx(0.6)  # the cycle after the kill
     lines = [json.loads(line) for line in log.read_text().splitlines()]
-    assert lines and lines[-1]["kind"] == "link"
+    assert [x["kind"] for x in lines] == ["link"], "noticed at once, not by the host watchdog"
 
 
 def test_faulty_tcp_link_keeps_the_mission_going_and_logs_faults(nomad_sim, tmp_path: Path) -> None:
@@ -75,7 +75,7 @@ def test_faulty_tcp_link_keeps_the_mission_going_and_logs_faults(nomad_sim, tmp_
         for _ in range(40):
             robot.sense()
             robot.drive(0.2, 0.0)
-        assert robot.pose[0] > 0.05
+        assert 0.05 < robot.pose[0] < 0.9 * 0.2  # nine ticks of 0.2 m/s, less its acceleration
     proc.terminate()
     _, err = proc.communicate(timeout=5)
     kinds = {json.loads(line)["kind"] for line in log.read_text().splitlines()}
@@ -86,14 +86,14 @@ def test_faulty_tcp_link_keeps_the_mission_going_and_logs_faults(nomad_sim, tmp_
 
 
 def test_die_after_disconnects_the_robot(nomad_sim) -> None:
-    proc, port = nomad_sim("--empty", "--die-after", "0.5")
-    t0 = time.monotonic()
+    proc, port = nomad_sim("--empty", "--lockstep", "--die-after", "0.5")
     with pytest.raises(RobotFailure, match="lost the link"):
-        with connect(port, 38400, (0.0, 0.0, 0.0)) as robot:
-            while time.monotonic() - t0 < 5:
+        with connect(port, 38400, (0.0, 0.0, 0.0), clock=SteppedClock()) as robot:
+            for _ in range(100):
                 robot.sense()
                 robot.drive(0.1, 0.0)
                 robot.advance()
+    assert 0.4 - 1e-9 <= robot.now() <= 0.5 + 1e-9  # the robot's 0.5 s: its fifth vm
     assert proc.wait(5) == 0
 
 
@@ -101,6 +101,7 @@ def test_die_after_disconnects_the_robot(nomad_sim) -> None:
     (["--listen", "nonsense"], 1, "--listen expects HOST:PORT"),
     (["--corrupt", "2"], 2, "--corrupt"),
     (["--pty", "--listen", "127.0.0.1:0"], 2, "not both"),
+    (["--lockstep", "--delay", "0.5", "--baud", "9600"], 2, "--lockstep cannot be combined with --delay, --baud"),
 ])
 def test_bad_options_are_clear_errors(args: list[str], code: int, message: str) -> None:
     r = subprocess.run([MISSIONCTL, "nomad-sim", "--empty", *args], capture_output=True, text=True, timeout=20)
@@ -115,11 +116,11 @@ def test_unknown_scenario_is_bad_input() -> None:
 
 @pytest.mark.skipif(not scenario_path("helpers").exists(), reason="the helpers scenario is not shipped yet")
 def test_scenario_world_is_the_body(nomad_sim) -> None:
-    proc, port = nomad_sim("--scenario", "helpers")
-    with connect(port, 38400, (0.0, 0.0, 0.0)) as robot:
+    proc, port = nomad_sim("--scenario", "helpers", "--lockstep")
+    with connect(port, 38400, (0.0, 0.0, 0.0), clock=SteppedClock()) as robot:
         for _ in range(10):
             p = robot.sense()
             robot.drive(0.2, 0.0)
             robot.advance()
         assert any(r < 6.5 for r in p.sonar), "the walls echo"
-        assert robot.pose[0] > 0.05
+        assert 0.05 < robot.pose[0] < 0.9 * 0.2  # nine ticks of 0.2 m/s, less its acceleration
