@@ -361,6 +361,8 @@ def test_operator_commands() -> None:
         parse_command("pres fax_loaded", 0.0)
     with pytest.raises(ValueError, match="unknown place 'office_13'"):
         parse_command("request fax_delivery from office_13", 0.0, PLACES.__getitem__)
+    with pytest.raises(ValueError, match="must be finite"):  # 400 digits are a float's infinity
+        parse_command(f"request fax_delivery from {'9' * 400},1", 0.0)
 
 
 def test_typed_commands_arrive_in_the_percepts(pair: PairedRobot) -> None:

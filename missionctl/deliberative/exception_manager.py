@@ -60,8 +60,8 @@ class Route:
     """A plan as the executive drives it: waypoints (start excluded) and the passages along it.
 
     ``crossings`` pairs each passage with the path length from the start at which
-    it is crossed; ``failure`` says why no plan was made (the robot then goes
-    straight for the goal, as a purely reactive robot would).
+    it is crossed; ``failure`` says why no plan was made (the state then holds
+    the robot still: it does not drive on a guess).
     """
 
     waypoints: list[Point]

@@ -137,6 +137,14 @@ class Planner:
         """Whether the robot's centre may be at ``point`` (in free configuration space)."""
         return self._locate(point) is not None
 
+    def settle(self, point: XY, what: str = "start") -> XY:
+        """Where the plans from ``point`` start: the point, or the nearest free point if it is in the margin.
+
+        PlanningError, naming ``what``, if it is outside the map, inside a wall or
+        an obstacle, or where the robot has no room (so no plan could start there).
+        """
+        return self._settle(point, what)[1]
+
     def door(self, room: str) -> XY:
         """The mid-point of a room's door opening."""
         return places.door(self.floor_map, room)

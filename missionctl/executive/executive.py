@@ -264,6 +264,7 @@ class Executive:
         self._entered_at = 0.0
         self._every_due: list[float] = []
         self._localizing = False
+        self._stranded = False  # this state's plan failed: it holds still (it never drives on a guess)
         self._next_sample = 0.0
         self._touching = False
 
@@ -492,13 +493,13 @@ class Executive:
                 self._leave(p, tr.target, tr.cause)
                 actions()
                 if tr.target != tr.source:  # re-entering a state keeps what it will go back to
-                    self._previous = _Entry(self.current.state.name, self.legs, self._previous)
+                    self._previous = _Entry(self.current.state.name, self._resumable(), self._previous)
                 self._enter(self._runs[tr.target], p)
             return
 
     def _switch(self, target: _StateRun, p: Percepts, cause: str) -> None:
         self._leave(p, target.state.name, cause)
-        self._previous = _Entry(self.current.state.name, self.legs, self._previous)
+        self._previous = _Entry(self.current.state.name, self._resumable(), self._previous)
         self._enter(target, p)
 
     def _leave(self, p: Percepts, to: str, cause: str) -> None:
@@ -513,7 +514,7 @@ class Executive:
         self._entered_at = p.t
         self.C.state_entered()
         self._every_due = [period for period, _ in run.every]
-        self._localizing = False
+        self._localizing = self._stranded = False
         self.legs = None
         if run.goal is not None:
             if resume is not None:
@@ -544,6 +545,10 @@ class Executive:
                                        run.assemblage.avoidance(self.C, self.M, p))
         self._follow(route, p, goal)
 
+    def _resumable(self) -> Legs | None:
+        """The legs to go back to in this state: none if its plan failed (it plans again when it is back)."""
+        return None if self._stranded else self.legs
+
     def _blocked(self) -> frozenset[int]:
         """Portals the current stays' replans closed: a fresh plan in the same stay keeps out of them too."""
         return frozenset(b.portal for b in self.deliberative.blocked())
@@ -553,6 +558,7 @@ class Executive:
         self.legs = Legs(route.waypoints, run.state.behavior.leg_tolerance, route.length, route.crossings)
         self.C.waypoint = self.legs.waypoint
         self.monitor.reset(p.t)
+        self._stranded = route.failure is not None
         if route.failure:
             self.stream.emit(p.t, "fault", kind="plan", detail=route.failure, state=run.state.name)
         self.stream.emit(p.t, "plan", state=run.state.name, goal=[round(goal[0], 3), round(goal[1], 3)],
@@ -570,7 +576,7 @@ class Executive:
             if self.legs.follow(C.x, C.y, self.deliberative.sees):
                 C.waypoint = self.legs.waypoint
             self.monitor.observe(p.t, self.legs.remaining(C.x, C.y))
-        if self._localizing:
+        if self._localizing or self._stranded:
             self.robot.drive(0.0, 0.0)
             return
         assemblage = self.current.assemblage

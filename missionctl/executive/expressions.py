@@ -147,7 +147,8 @@ def compile_reads(e: ast.Expr, motivations: frozenset[str]) -> Callable[[Any, An
     """A closure ``f(C, M, P)`` giving what condition ``e`` reads: its motivations, percepts and percept calls.
 
     Keys are as the condition prints (``homesickness``, ``at_goal(fax_room, 0.5 m)``);
-    motivations are their exact decimals, other numbers are rounded to 1e-4.
+    motivations are their exact decimals, other numbers are rounded to 1e-4, and
+    a number that is not finite (the distance to an object never seen) is None.
     """
     from missionctl.language.printer import format_expr
 
@@ -175,7 +176,7 @@ def compile_reads(e: ast.Expr, motivations: frozenset[str]) -> Callable[[Any, An
                   dict(_GLOBALS))
 
     def reads(C: Any, M: Any, P: Any) -> dict[str, Any]:
-        return {k: v if k in exact_keys or not isinstance(v, float) else round(v, 4)
+        return {k: v if k in exact_keys or not isinstance(v, float) else round(v, 4) if math.isfinite(v) else None
                 for k, v in zip(keys, values(C, M, P))}
 
     return reads

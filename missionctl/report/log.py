@@ -18,13 +18,18 @@ from missionctl.executive.events import Event
 
 
 class JsonlLog:
-    """A listener that appends every event to a file."""
+    """A listener that appends every event to a file.
+
+    Every line is JSON: a NaN or an infinity is refused (ValueError) rather
+    than written as a token no JSON reader takes; the events carry null (or a
+    fault) where a value is not finite.
+    """
 
     def __init__(self, path: Path | str) -> None:
         self._file: IO[str] = open(path, "w", encoding="utf-8", buffering=1)
 
     def __call__(self, event: Event) -> None:
-        self._file.write(json.dumps(event.record(), separators=(",", ":")) + "\n")
+        self._file.write(json.dumps(event.record(), separators=(",", ":"), allow_nan=False) + "\n")
 
     def close(self) -> None:
         self._file.close()

@@ -18,6 +18,7 @@ unknown name.
 
 from __future__ import annotations
 
+import math
 import queue
 import re
 import threading
@@ -62,7 +63,10 @@ def parse_command(text: str, t: float, resolve: Resolver | None = None) -> Opera
 def _place(text: str, resolve: Resolver | None) -> Point:
     m = _POINT.match(text)
     if m:
-        return (float(m.group(1)), float(m.group(2)))
+        x, y = float(m.group(1)), float(m.group(2))
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise ValueError(f"the point {text.strip()!r} is out of range: x and y must be finite numbers of metres")
+        return (x, y)
     if resolve is None:
         raise ValueError(f"no map to look up the place {text!r}; give x,y in metres")
     try:
