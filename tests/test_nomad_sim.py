@@ -102,7 +102,7 @@ def test_die_after_disconnects_the_robot(nomad_sim) -> None:
     (["--corrupt", "2"], 2, "--corrupt"),
     (["--pty", "--listen", "127.0.0.1:0"], 2, "not both"),
     (["--lockstep", "--delay", "0.5", "--baud", "9600"], 2, "--lockstep cannot be combined with --delay, --baud"),
-])
+], ids=["bad listen", "bad probability", "pty and listen", "lockstep and timing"])
 def test_bad_options_are_clear_errors(args: list[str], code: int, message: str) -> None:
     r = subprocess.run([MISSIONCTL, "nomad-sim", "--empty", *args], capture_output=True, text=True, timeout=20)
     assert r.returncode == code and message in r.stderr and "Traceback" not in r.stderr

@@ -56,13 +56,13 @@ class Traced:
 
 
 @pytest.mark.parametrize("start, message", [
-    ("nan,1,0", "must be finite numbers"),
-    ("1e400,1,0", "must be finite numbers"),
-    ("1,1,inf", "must be finite numbers"),
-    ("500,500", "start (500.00, 500.00) is outside map 'two_rooms'"),
-    ("6,1", "start (6.00, 1.00) is inside a wall"),
-    ("0.1,0.1", "has no room for the robot"),
-    ("hme", "did you mean 'home'"),
+    pytest.param("nan,1,0", "must be finite numbers", id="nan"),
+    pytest.param("1e400,1,0", "must be finite numbers", id="1e400"),
+    pytest.param("1,1,inf", "must be finite numbers", id="infinite heading"),
+    pytest.param("500,500", "start (500.00, 500.00) is outside map 'two_rooms'", id="outside the map"),
+    pytest.param("6,1", "start (6.00, 1.00) is inside a wall", id="in a wall"),
+    pytest.param("0.1,0.1", "has no room for the robot", id="no room"),
+    pytest.param("hme", "did you mean 'home'", id="misspelt place"),
 ])
 def test_a_bad_start_is_refused_before_the_port_is_opened(tmp_path: Path, start: str, message: str) -> None:
     (tmp_path / "m.cdl").write_text(GO_EAST)
@@ -190,3 +190,10 @@ def test_the_log_refuses_a_number_that_is_not_json(tmp_path: Path) -> None:
     finally:
         log.close()
     assert (tmp_path / "run.jsonl").read_text().count("\n") == 1
+
+
+def test_lockstep_and_a_speed_are_not_both_given(tmp_path: Path) -> None:
+    (tmp_path / "m.cdl").write_text(GO_EAST)
+    r = CliRunner().invoke(main, ["run", "--robot", "nomad", "--port", "/dev/no-such-robot", "--map", str(TWO_ROOMS),
+                                  "--lockstep", "--speed", "10", str(tmp_path / "m.cdl")])
+    assert r.exit_code == 2 and "give --speed or --lockstep, not both" in r.output
