@@ -19,7 +19,7 @@ import pytest
 
 from missionctl.diagnostics import BadInput, RobotFailure
 from missionctl.robots.clock import SteppedClock
-from missionctl.robots.nomad.codec import Op, encode_command
+from missionctl.robots.nomad.codec import Op
 from missionctl.robots.nomad.driver import NomadConfig, connect
 from missionctl.robots.nomad.link import NdirectLink
 from missionctl.robots.nomad.operator import ScriptedEvents, TerminalInput, parse_command
@@ -27,7 +27,7 @@ from missionctl.robots.nomad.server import GREETING as server_greeting
 from missionctl.robots.nomad.server import (FaultPlan, KinematicBody, NomadServer, PtyChannel, listen,
                                             serve_tcp)
 
-from ndirect_pair import HostPort, PairedRobot  # noqa: E402
+from ndirect_pair import HostPort, PairedRobot
 
 FAST = NomadConfig(reply_timeout=0.3)
 

@@ -103,6 +103,7 @@ def start_pose(floor_map: Any, text: str) -> tuple[float, float, float]:
     from missionctl.deliberative.planner import PlanningError, planner_for
     from missionctl.diagnostics import BadInput, did_you_mean
 
+    pose: tuple[float, float, float]
     if text in floor_map.places:
         pose = floor_map.places[text].pose
     else:

@@ -399,8 +399,8 @@ class Session:
                 server.clock.sleep(Robot.tick)  # the host's control cycle: one tick of robot time
             now = server.clock.now()
             self.first = now if self.first is None else self.first
-            reply, busy = server.handle(frame, now)
-            reply = server._inject(reply)
+            answer, busy = server.handle(frame, now)
+            reply = server._inject(answer)
             if reply is None:
                 continue
             due = now + busy + f.delay
