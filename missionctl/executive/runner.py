@@ -92,22 +92,36 @@ def _world_of(robot: Any) -> dict[str, Any]:
 
 
 def start_pose(floor_map: Any, text: str) -> tuple[float, float, float]:
-    """``--start``: a place of the map (its heading, else 0) or ``x,y,heading_deg``."""
+    """``--start``: a place of the map (its heading, else 0) or ``x,y,heading_deg``, where the robot can stand.
+
+    BadInput for anything else: not numbers, numbers that are not finite, or a
+    pose outside the map, inside a wall or an obstacle, or with no room for the
+    robot (no plan could start from it, and the robot must not move on a guess).
+    """
     import math
 
+    from missionctl.deliberative.planner import PlanningError, planner_for
     from missionctl.diagnostics import BadInput, did_you_mean
 
+    pose: tuple[float, float, float]
     if text in floor_map.places:
-        return floor_map.places[text].pose
-    parts = text.split(",")
+        pose = floor_map.places[text].pose
+    else:
+        try:
+            x, y, *rest = (float(v) for v in text.split(","))
+            if len(rest) > 1:
+                raise ValueError
+        except ValueError:
+            raise BadInput.at(f"--start: expected a place of the map or x,y,heading_deg, got '{text}'",
+                              hint=did_you_mean(text, floor_map.places)) from None
+        if not all(math.isfinite(v) for v in (x, y, *rest)):
+            raise BadInput.at(f"--start: x, y and the heading must be finite numbers, got '{text}'")
+        pose = (x, y, math.radians(rest[0]) if rest else 0.0)
     try:
-        x, y, *rest = (float(v) for v in parts)
-        if len(rest) > 1:
-            raise ValueError
-    except ValueError:
-        raise BadInput.at(f"--start: expected a place of the map or x,y,heading_deg, got '{text}'",
-                          hint=did_you_mean(text, floor_map.places)) from None
-    return (x, y, math.radians(rest[0]) if rest else 0.0)
+        planner_for(floor_map).settle(pose[:2])
+    except PlanningError as e:
+        raise BadInput.at(f"--start: {e.diagnostics[0].message}", hint=e.diagnostics[0].hint) from None
+    return pose
 
 
 @dataclass
@@ -134,7 +148,7 @@ def prepare_run(mission_path: Path, map_path: Path, start: str, libs: Iterable[P
 
 
 def run_on_robot(prepared: PreparedRun, port: str, baud: int, *,
-                 events_path: Path | None = None, operator_stream: Any = None, speed: float = 1.0,
+                 events_path: Path | None = None, operator_stream: Any = None, clock: Any = None,
                  listeners: Iterable[Listener] = (), on_operator_error: Any = None,
                  operator: Any = None) -> dict[str, Any]:
     """Run a mission on a Nomad 200 until a terminal state; the robot is stopped on every way out.
@@ -142,13 +156,12 @@ def run_on_robot(prepared: PreparedRun, port: str, baud: int, *,
     Link faults become ``fault`` events on the stream; a dead link raises
     RobotFailure after the robot was told to stop, with the log intact.
     ``operator`` (an OperatorInput: the console) is polled beside the terminal
-    or the events file.
+    or the events file. ``clock`` keeps mission time (robots.clock: the wall
+    clock unless a rehearsal says otherwise).
     """
-    import dataclasses
-
     from missionctl.diagnostics import RobotFailure
     from missionctl.executive.executive import Executive
-    from missionctl.robots.nomad.driver import NomadConfig, connect, sigterm_exits
+    from missionctl.robots.nomad.driver import connect, sigterm_exits
     from missionctl.robots.nomad.operator import Merged, ScriptedEvents, TerminalInput
 
     mission, floor_map = prepared.mission, prepared.floor_map
@@ -160,16 +173,14 @@ def run_on_robot(prepared: PreparedRun, port: str, baud: int, *,
         typed = Merged(typed, operator)
     summary = Summary(mission.name, None)
     stream = EventStream([*listeners, summary])
-    clock = {"robot": None}
+    connected: list[Any] = []  # the robot, once connect() has returned: its mission time stamps the faults
 
     def on_fault(kind: str, detail: str) -> None:
-        robot = clock["robot"]
-        stream.emit(robot.now() if robot is not None else 0.0, "fault", kind=kind, detail=detail)
+        stream.emit(connected[0].now() if connected else 0.0, "fault", kind=kind, detail=detail)
 
-    config = dataclasses.replace(NomadConfig(), time_scale=speed)
     with sigterm_exits(), connect(port, baud, prepared.start, on_fault=on_fault, operator=typed,
-                                  config=config) as robot:
-        clock["robot"] = robot
+                                  clock=clock) as robot:
+        connected.append(robot)
         try:
             Executive(mission, robot, stream, planner=prepared.planner, places=places_of(floor_map)).run(None)
         except RobotFailure as e:
