@@ -12,16 +12,12 @@ import math
 from collections import Counter
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
-from typing import Any, Callable, Iterable
+from typing import Any, Callable, Collection, Iterable
 
-#: outcomes that count as the mission succeeding (the paper counts returning home after giving up)
-SUCCESS = ("delivered", "returned_home")
-#: a run that timed out this far (m) from where it believed it was was lost to dead reckoning: more than the
-#: clearance of the office's 0.9 m doors for the robot's 0.46 m (0.22 m a side), so it aimed at a door jamb
-LOST_POSE_ERROR = 0.2
-#: a run that "returned home" this far (m) from where it believed it was stopped outside the 3.5 x 4 m charging
-#: room (in 200 fax_trials runs such errors fall in two clusters: up to 1.34 m, and from 2.28 m)
-ARRIVED_ELSEWHERE = 1.5
+#: the ending of a run that reached no terminal state within the scenario's duration (the executive's name)
+TIMEOUT = "timeout"
+#: a failure's cause when the run shows the robot lost to its odometry (docs/trials.md)
+DEAD_RECKONING = "dead reckoning"
 
 
 def run_seed(base: int, i: int) -> int:
@@ -31,37 +27,81 @@ def run_seed(base: int, i: int) -> int:
     return int(np.random.SeedSequence([base & 0xFFFFFFFF, i]).generate_state(1)[0] & 0x7FFFFFFF)
 
 
-_PREPARED: dict[tuple[str, str], Any] = {}
+def endings(mission: Any) -> tuple[str, ...]:
+    """The outcomes a mission names (``outcome NAME;``), or, for one that names none, its terminal states (a run
+    that enters one having named no outcome ends with the state's name)."""
+    return tuple(mission.outcomes) or tuple(s.name for s in mission.states if s.terminal)
+
+
+def success_of(prepared: Any) -> tuple[str, ...]:
+    """The outcomes that count as success: the scenario's ``success`` list, checked against the mission, or by
+    default the mission's ``endings``."""
+    from missionctl.diagnostics import BadInput, Diagnostic, did_you_mean
+
+    mission = prepared.mission
+    known = endings(mission)
+    anywhere = (*dict.fromkeys([*known, *(s.name for s in mission.states if s.terminal)]), TIMEOUT)
+    listed = prepared.scenario.success
+    if listed is None:
+        return known
+    errors = [Diagnostic(f"success: '{name}' is not an outcome of mission {mission.name}", span,
+                         hint=did_you_mean(name, anywhere) or f"its outcomes: {', '.join(anywhere)}")
+              for name, span in listed if name not in anywhere]
+    if errors:
+        raise BadInput(errors)
+    return tuple(name for name, _ in listed)
+
+
+_PREPARED: dict[tuple[str, str], tuple[Any, tuple[str, ...]]] = {}
+
+
+def _prepared(scenario: str, overrides: str) -> tuple[Any, tuple[str, ...]]:
+    """The scenario prepared once per process, with its success outcomes."""
+    from missionctl.executive.runner import prepare
+
+    key = (scenario, overrides)
+    if key not in _PREPARED:
+        prepared = prepare(scenario, overrides=overrides)
+        _PREPARED[key] = prepared, success_of(prepared)
+    return _PREPARED[key]
 
 
 def run_one(scenario: str, seed: int, overrides: str = "") -> dict[str, Any]:
     """One run, as a row of the table. Scenario preparation is cached per worker process."""
-    from missionctl.executive.runner import prepare, simulate
+    from missionctl.executive.runner import simulate
 
-    key = (scenario, overrides)
-    if key not in _PREPARED:
-        _PREPARED[key] = prepare(scenario, overrides=overrides)
-    s = simulate(_PREPARED[key], seed)
-    return {"seed": seed, "outcome": s["outcome"], "sim_time": s["sim_time"], "pose_error": s["pose_error"]}
-
-
-def succeeded(row: dict[str, Any]) -> bool:
-    """Whether a run is one of the paper's successes: a delivery (the requester took the fax), or home for real."""
-    if row["outcome"] == "returned_home":
-        return (row["pose_error"] or 0.0) <= ARRIVED_ELSEWHERE
-    return row["outcome"] in SUCCESS
+    prepared, success = _prepared(scenario, overrides)
+    s = simulate(prepared, seed)
+    return {"seed": seed, "outcome": s["outcome"], "sim_time": s["sim_time"], "pose_error": s["pose_error"],
+            **judge(s, success)}
 
 
-def failure_cause(row: dict[str, Any]) -> str:
-    """Why a failed run failed, in the paper's terms where possible.
+def missed(goal: dict[str, Any]) -> bool:
+    """Whether a goal believed reached was truly missed by dead reckoning: the robot truly outside the goal's
+    tolerance, its belief off by more than that tolerance (so not a near miss at the tolerance's edge)."""
+    return goal["distance"] > goal["tolerance"] and goal["error"] > goal["tolerance"]
 
-    Dead reckoning shows two ways: stuck at a door it cannot find (a timeout with the belief off by more than a
-    door's clearance), or "home" somewhere else.
+
+def judge(summary: dict[str, Any], success: Collection[str]) -> dict[str, Any]:
+    """Success or the cause of failure of a run, from its own summary (docs/trials.md, "Outcomes").
+
+    A success outcome fails as dead reckoning when the goal believed reached as it was named was truly
+    missed (``returned_home`` named at home, but the robot is elsewhere). A timeout is dead reckoning when a
+    goal believed reached on the way was missed, or when at the end the belief is off by more than the
+    tolerance of every goal the robot still pursued: it could not arrive. ``lost`` is that goal, the evidence.
     """
-    error = row["pose_error"] or 0.0
-    if (row["outcome"] == "timeout" and error > LOST_POSE_ERROR) or row["outcome"] == "returned_home":
-        return "dead reckoning"
-    return row["outcome"]
+    arrivals, outcome = summary["arrivals"], summary["outcome"]
+    if outcome in success:
+        lost = next((a for a in arrivals if a["t"] == summary["outcome_t"] and missed(a)), None)
+        return {"success": lost is None, "failure": None if lost is None else DEAD_RECKONING, "lost": lost}
+    if outcome == TIMEOUT:
+        pursued = summary["pursued"]
+        lost = next((a for a in arrivals if missed(a)), None)
+        if lost is None and pursued and all(g["error"] > g["tolerance"] for g in pursued):
+            lost = {"t": summary["sim_time"], "state": None, **max(pursued, key=lambda g: g["tolerance"])}
+        if lost is not None:
+            return {"success": False, "failure": DEAD_RECKONING, "lost": lost}
+    return {"success": False, "failure": outcome, "lost": None}
 
 
 def wilson(successes: int, n: int, z: float = 1.959964) -> tuple[float, float]:
@@ -77,11 +117,12 @@ def wilson(successes: int, n: int, z: float = 1.959964) -> tuple[float, float]:
 
 @dataclass(frozen=True)
 class Table:
-    """The outcome of a batch."""
+    """The outcome of a batch: its rows, judged (``judge``), and the outcomes that counted as success."""
 
     scenario: str
     seed: int
     rows: tuple[dict[str, Any], ...]
+    success: tuple[str, ...] = ()
 
     @property
     def outcomes(self) -> dict[str, int]:
@@ -89,34 +130,39 @@ class Table:
 
     @property
     def successes(self) -> int:
-        return sum(succeeded(r) for r in self.rows)
+        return sum(r["success"] for r in self.rows)
 
     @property
     def success_rate(self) -> float:
         return self.successes / len(self.rows) if self.rows else 0.0
 
     @property
+    def won(self) -> dict[str, int]:
+        """Successful runs by outcome: every success outcome, those no run had too."""
+        got = Counter(r["outcome"] for r in self.rows if r["success"])
+        return {name: got.get(name, 0) for name in dict.fromkeys([*self.success, *sorted(got)])}
+
+    @property
     def failures(self) -> dict[str, int]:
-        return dict(sorted(Counter(failure_cause(r) for r in self.rows if not succeeded(r)).items()))
+        """Failed runs by cause: dead reckoning, the timeout, or the outcome the mission named."""
+        return dict(sorted(Counter(r["failure"] for r in self.rows if not r["success"]).items()))
 
     def json(self) -> dict[str, Any]:
         lo, hi = wilson(self.successes, len(self.rows))
         return {"scenario": self.scenario, "seed": self.seed, "runs": len(self.rows), "outcomes": self.outcomes,
-                "success_rate": round(self.success_rate, 4), "ci95": [round(lo, 4), round(hi, 4)],
-                "failures": self.failures, "per_run": list(self.rows)}
+                "success": list(self.success), "successes": self.won, "success_rate": round(self.success_rate, 4),
+                "ci95": [round(lo, 4), round(hi, 4)], "failures": self.failures, "per_run": list(self.rows)}
 
 
 def run_batch(scenario: str, runs: int, seed: int = 0, *, workers: int | None = None, dask: str | None = None,
               overrides: str = "", progress: Callable[[dict[str, Any]], None] | None = None) -> Table:
     """``runs`` seeded runs of ``scenario``: in process, on local processes, or on a Dask cluster."""
-    from missionctl.executive.runner import prepare
-
     # bad input fails here, once, with a clear message; in-process runs (1 worker, Dask threads) reuse it
-    _PREPARED[(scenario, overrides)] = prepare(scenario, overrides=overrides)
+    _, success = _prepared(scenario, overrides)
     seeds = [run_seed(seed, i) for i in range(runs)]
     order = {s: i for i, s in enumerate(seeds)}
     rows = sorted(_execute(scenario, seeds, workers, dask, overrides, progress), key=lambda r: order[r["seed"]])
-    return Table(scenario, seed, tuple(rows))
+    return Table(scenario, seed, tuple(rows), success)
 
 
 def _execute(scenario: str, seeds: list[int], workers: int | None, dask: str | None, overrides: str,

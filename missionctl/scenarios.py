@@ -74,6 +74,9 @@ class Scenario:
     localization: str  # none | operator | map (the sonar particle filter: robots/localization.py)
     localization_delay: float = LOCALIZATION_DELAY
     sonar_period: float = SONAR_PERIOD
+    #: the outcomes that count as success in a batch, each with where it is written (None: the outcomes the
+    #: mission names; checked against the mission by ``batch.success_of``, docs/trials.md)
+    success: tuple[tuple[str, Span | None], ...] | None = None
 
 
 #: how a scenario's messages name its parts
@@ -136,7 +139,9 @@ def load_scenario(name_or_path: str, overrides: str = "") -> Scenario:
                            length=s.length) for s in model.sounds),
         events=tuple(ScheduledEvent(at=e.at, kind="request" if e.request else "button",
                                     name=e.request or e.button or "", place=e.from_) for e in model.events),
-        localization=model.localization, localization_delay=model.localization_delay, sonar_period=r.sonar_period)
+        localization=model.localization, localization_delay=model.localization_delay, sonar_period=r.sonar_period,
+        success=None if model.success is None else tuple(
+            (name, doc.span(("success", i))) for i, name in enumerate(model.success)))
 
 
 def _is_file(path: Path) -> bool:
@@ -252,6 +257,21 @@ def _route(value: Any, info: ValidationInfo) -> tuple[tuple[float, float], ...]:
         except Invalid as e:
             raise Invalid(e.message, e.hint, at=(i,)) from None
     return tuple(out)
+
+
+def _outcomes(value: Any) -> tuple[str, ...]:
+    """``success:``: a list of distinct outcome names (which the mission has is for ``batch`` to say)."""
+    if not isinstance(value, (list, tuple)) or not value:
+        raise Invalid(f"{{what}} must be a list of outcome names, such as [delivered, returned_home], got "
+                      f"{describe(value)}")
+    seen: list[str] = []
+    for i, v in enumerate(value):
+        if not isinstance(v, str) or not v.strip():
+            raise Invalid(f"{{what}} must list outcome names, got {describe(v)}", at=(i,))
+        if v.strip() in seen:
+            raise Invalid(f"{{what}}: '{v.strip()}' is listed twice", at=(i,))
+        seen.append(v.strip())
+    return tuple(seen)
 
 
 def _clock(value: Any) -> float:
@@ -412,6 +432,7 @@ class ScenarioDocument(_Part):
     events: list[EventPart] = []
     localization: Annotated[str, Choice(LOCALIZATION_MODES, "localization")] = "none"
     localization_delay: Annotated[float, Duration] = LOCALIZATION_DELAY
+    success: Annotated[tuple[str, ...], PlainValidator(_outcomes)] | None = None
 
     @model_validator(mode="after")
     def _consistent(self) -> "ScenarioDocument":

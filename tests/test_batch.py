@@ -3,12 +3,19 @@
 from __future__ import annotations
 
 import json
+import math
 
 import pytest
+import yaml
 from click.testing import CliRunner
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from missionctl.batch import Comparison, Table, failure_cause, run_batch, run_seed, wilson
+from missionctl.batch import DEAD_RECKONING, Comparison, Table, judge, run_batch, run_seed, wilson
 from missionctl.cli import main
+from missionctl.deliberative.generate import office_data
+from missionctl.executive.events import Event
+from missionctl.report.summary import Summary
 
 # short trials: a normal fax run ends in 180-250 s, so 300 s still shows deliveries and returns home
 SHORT = "duration=300"
@@ -16,8 +23,8 @@ RUNS = 3
 
 
 def rows(successes: int, failures: int) -> tuple[dict, ...]:
-    won = [{"seed": i, "outcome": "delivered", "sim_time": 200.0, "pose_error": 0.1} for i in range(successes)]
-    lost = [{"seed": -i - 1, "outcome": "timeout", "sim_time": 600.0, "pose_error": 0.8} for i in range(failures)]
+    won = [{"seed": i, "outcome": "delivered", "success": True, "failure": None} for i in range(successes)]
+    lost = [{"seed": -i - 1, "outcome": "timeout", "success": False, "failure": "timeout"} for i in range(failures)]
     return tuple(won + lost)
 
 
@@ -43,12 +50,84 @@ def test_comparison_calls_30_percent_against_2_percent_significant_and_7_against
     assert not close.significant and close.p_value > 0.5
 
 
-def test_a_timeout_lost_at_a_door_is_a_dead_reckoning_failure_and_home_in_the_wrong_place_too():
-    assert failure_cause({"outcome": "timeout", "pose_error": 0.6}) == "dead reckoning"
-    assert failure_cause({"outcome": "timeout", "pose_error": 0.05}) == "timeout"
-    wrong_home = {"seed": 1, "outcome": "returned_home", "sim_time": 300.0, "pose_error": 2.5}
-    table = Table("t", 0, (wrong_home,) + rows(1, 0))
-    assert table.successes == 1 and table.failures == {"dead reckoning": 1}
+def summary_of(*events: tuple[float, str, dict]) -> dict:
+    """The summary a run with these events would have."""
+    listener = Summary("t", 0)
+    for t, kind, data in events:
+        listener(Event(t, kind, data))
+    return listener.data
+
+
+def arrive(t: float, goal, tolerance: float, belief, truth, state: str = "GiveUp") -> tuple[float, str, dict]:
+    """The trigger of an AtGoal believed reached at ``belief``, the robot truly at ``truth``."""
+    return (t, "trigger", {"name": "AtGoal(home)", "state": state, "goals": [{"goal": list(goal), "tolerance": tolerance}],
+                           "belief": [*belief, 0.0], "pose": [*truth, 0.0]})
+
+
+def end(t: float, outcome: str, belief=(0.0, 0.0), truth=(0.0, 0.0), goals=()) -> tuple[float, str, dict]:
+    extra = {"goals": [{"goal": list(g), "tolerance": tol} for g, tol in goals], "belief": [*belief, 0.0],
+             "pose": [*truth, 0.0]} if goals else {}
+    return (t, "end", {"outcome": outcome, "sim_time": t, "ticks": 10 * t, "motivations": {},
+                       "pose_error": round(math.dist(belief, truth), 4), **extra})
+
+
+PAPER = ("delivered", "returned_home")
+
+
+def test_home_believed_but_truly_elsewhere_is_a_dead_reckoning_failure_and_a_near_miss_is_not():
+    home = (2.0, 2.0)
+    lost = summary_of(arrive(300.0, home, 0.5, (2.45, 2.0), (3.5, 2.5)), (300.0, "outcome", {"name": "returned_home"}),
+                      end(300.0, "returned_home", (2.45, 2.0), (3.5, 2.5)))
+    verdict = judge(lost, PAPER)
+    assert verdict["success"] is False and verdict["failure"] == DEAD_RECKONING
+    assert verdict["lost"]["distance"] == pytest.approx(1.58, abs=0.01) and verdict["lost"]["state"] == "GiveUp"
+    # at the tolerance's edge, 0.15 m off: truly 0.6 m from home, but the belief's error is no dead reckoning
+    edge = summary_of(arrive(300.0, home, 0.5, (2.45, 2.0), (2.6, 2.0)), (300.0, "outcome", {"name": "returned_home"}),
+                      end(300.0, "returned_home", (2.45, 2.0), (2.6, 2.0)))
+    assert judge(edge, PAPER) == {"success": True, "failure": None, "lost": None}
+
+
+def test_a_delivery_stands_though_the_robot_then_got_lost_on_the_way_home():
+    s = summary_of((150.0, "outcome", {"name": "delivered"}), arrive(200.0, (2.0, 2.0), 0.5, (2.4, 2.0), (5.0, 2.0)),
+                   end(200.0, "delivered", (2.4, 2.0), (5.0, 2.0)))
+    assert judge(s, PAPER)["success"] is True
+
+
+def test_a_timeout_is_dead_reckoning_when_the_robot_believed_a_false_arrival_or_could_no_longer_arrive():
+    fax = (24.0, 8.0)
+    announced_elsewhere = summary_of(arrive(100.0, fax, 1.0, (24.9, 8.0), (27.0, 8.5), "DeliverFax"),
+                                     end(600.0, "timeout", (24.9, 8.0), (27.0, 8.5)))
+    assert judge(announced_elsewhere, PAPER)["failure"] == DEAD_RECKONING
+    off = summary_of(end(600.0, "timeout", (10.0, 5.0), (10.0, 5.8), goals=[(fax, 0.5)]))
+    assert judge(off, PAPER)["failure"] == DEAD_RECKONING and judge(off, PAPER)["lost"]["tolerance"] == 0.5
+    stuck = summary_of(end(600.0, "timeout", (10.0, 5.0), (10.0, 5.3), goals=[(fax, 0.5)]))
+    assert judge(stuck, PAPER) == {"success": False, "failure": "timeout", "lost": None}
+
+
+def test_an_outcome_that_is_no_success_is_a_failure_by_its_name():
+    s = summary_of((80.0, "outcome", {"name": "gave_up"}), end(90.0, "gave_up"))
+    assert judge(s, PAPER) == {"success": False, "failure": "gave_up", "lost": None}
+
+
+points = st.tuples(st.floats(-20, 20), st.floats(-20, 20))
+
+
+@settings(max_examples=300, deadline=None)
+@given(goal=points, tolerance=st.floats(0.1, 2.0), bearing=st.floats(0, 2 * math.pi), inside=st.floats(0, 1),
+       truth=points)
+def test_dead_reckoning_needs_both_a_true_miss_and_a_belief_off_by_more_than_the_tolerance(goal, tolerance, bearing,
+                                                                                           inside, truth):
+    r = inside * tolerance  # the belief is within the tolerance: the goal is believed reached
+    belief = (goal[0] + r * math.cos(bearing), goal[1] + r * math.sin(bearing))
+    belief, truth = tuple(round(v, 3) for v in belief), tuple(round(v, 3) for v in truth)
+    s = summary_of(arrive(50.0, goal, tolerance, belief, truth), (50.0, "outcome", {"name": "returned_home"}),
+                   end(50.0, "returned_home", belief, truth))
+    verdict = judge(s, PAPER)
+    truly, error = math.dist(truth, goal), math.dist(truth, belief)
+    if truly <= tolerance - 2e-3 or error <= tolerance - 2e-3:
+        assert verdict["success"]  # truly there, or off by less than the goal asks: never lost
+    if truly > 2 * tolerance + 2e-3:
+        assert verdict["failure"] == DEAD_RECKONING  # outside by more than the goal's whole tolerance: always lost
 
 
 def test_run_seeds_depend_on_the_batch_seed_and_the_run_alone():
@@ -103,3 +182,98 @@ def test_a_bad_variant_is_bad_input_not_a_traceback():
                                        "--compare", "localisation=map", "localization=none"])
     assert result.exit_code == 1
     assert "localization" in result.output
+
+
+FETCH_OR_ROUND = """import "standard.cdl";
+
+// A new user's mission: fetch a parcel from an office, or, when nobody hands it over, do a round instead.
+mission FetchOrRound {{
+    start state Idle: Stop();
+    state Fetch: GoTo({office});
+    state Ask: Stop() {{ on enter {{ say "May I have the parcel?"; }} }}
+    state Bring: GoTo(home);
+    state Round: GoTo(corridor_e);
+    terminal state Fetched: Stop() {{ on enter {{ outcome fetched; }} }}
+    terminal state RoundDone: Stop() {{ on enter {{ outcome round_done; }} }}
+
+    Idle -> Fetch when request(parcel);
+    Fetch -> Ask when AtGoal({office});
+    Ask -> Bring when button(parcel_given);
+    Ask -> Round when time_in_state > 10 s;
+    Bring -> Fetched when AtGoal(home);
+    Round -> RoundDone when AtGoal(corridor_e);
+}}
+"""
+
+
+def new_user(tmp_path, rooms: int, seed: int, success: str = "", odometry: str = "") -> str:
+    """A generated office, the mission above to one of its offices, and a scenario: the file to give batch."""
+    office = f"office_{rooms}"
+    (tmp_path / "office.yaml").write_text(yaml.safe_dump(office_data(rooms, seed=seed)))
+    (tmp_path / "fetch.cdl").write_text(FETCH_OR_ROUND.format(office=office))
+    (tmp_path / "fetch.yaml").write_text(
+        "map: office.yaml\nmission: fetch.cdl\nduration: 200 s\n"
+        f"robot: {{start: home{', odometry: ' + odometry if odometry else ''}}}\n"
+        f"people:\n  - {{name: keeper, at: {office}, button: parcel_given, response: 2 s, present: 0.5}}\n"
+        f"events:\n  - {{at: 1 s, request: parcel, from: {office}}}\n" + success)
+    return str(tmp_path / "fetch.yaml")
+
+
+@pytest.mark.parametrize("rooms, seed", [(3, 11), (5, 4)])
+def test_a_new_users_own_outcomes_are_counted_as_that_mission_names_them(tmp_path, rooms, seed):
+    scenario = new_user(tmp_path, rooms, seed)
+    table = run_batch(scenario, 6, seed, workers=1)
+    assert table.success == ("fetched", "round_done")  # the mission's outcomes, as it names them
+    # the keeper was there in some runs, not in others: both outcomes happen, and both are successes
+    assert list(table.won) == ["fetched", "round_done"] and min(table.won.values()) >= 1 and table.successes >= 3
+    for r in table.rows:  # the others: too slow for 200 s, or truly not where the robot believed it arrived
+        assert r["success"] or r["failure"] in ("timeout", DEAD_RECKONING)
+    result = CliRunner().invoke(main, ["batch", "--scenario", scenario, "--runs", "6", "--seed", str(seed),
+                                       "--workers", "1"])
+    assert result.exit_code == 0, result.output
+    assert "success: fetched" in result.output and "success: round_done" in result.output
+    assert f"success rate {table.successes}/6" in result.output
+
+
+def test_a_scenario_says_which_outcomes_succeed_and_the_others_are_failures_by_name(tmp_path):
+    table = run_batch(new_user(tmp_path, 3, 11, success="success: [fetched]\n"), 6, 11, workers=1)
+    assert table.won == {"fetched": table.outcomes["fetched"]}
+    assert table.failures["round_done"] == table.outcomes["round_done"] >= 1
+
+
+def test_an_unknown_success_outcome_is_bad_input_at_its_place_with_a_suggestion(tmp_path):
+    scenario = new_user(tmp_path, 3, 11, success="success: [fetched, round_dun]\n")
+    result = CliRunner().invoke(main, ["batch", "--scenario", scenario, "--runs", "2", "--workers", "1"])
+    assert result.exit_code == 1
+    assert "fetch.yaml:9:20: error: success: 'round_dun' is not an outcome of mission FetchOrRound" in result.output
+    assert "did you mean 'round_done'?" in result.output and "Traceback" not in result.output
+    listed = new_user(tmp_path, 3, 11, success="success: fetched\n")
+    result = CliRunner().invoke(main, ["batch", "--scenario", listed, "--runs", "2", "--workers", "1"])
+    assert result.exit_code == 1 and "success must be a list of names" in result.output
+
+
+def test_with_perfect_odometry_no_run_is_lost_and_with_a_wild_drift_the_run_says_where(tmp_path):
+    (tmp_path / "perfect").mkdir(), (tmp_path / "wild").mkdir()
+    perfect = run_batch(new_user(tmp_path / "perfect", 5, 4, odometry="{distance_sigma: 0, heading_sigma_deg: 0, "
+                                                          "drift_deg_per_m: 0}"), 4, 4, workers=1)
+    assert DEAD_RECKONING not in perfect.failures and perfect.successes >= 3
+    wild = run_batch(new_user(tmp_path / "wild", 5, 4, odometry="{drift_deg_per_m: 3}"), 4, 4, workers=1)
+    lost = [r for r in wild.rows if r["failure"] == DEAD_RECKONING]
+    assert lost, wild.rows
+    for r in lost:  # the evidence: the robot was truly outside the goal, its belief off by more than the goal asks
+        assert r["lost"]["error"] > r["lost"]["tolerance"]
+
+
+def test_the_log_says_where_the_robot_believed_and_truly_was_as_each_goal_was_believed_reached(tmp_path):
+    log = tmp_path / "run.jsonl"
+    result = CliRunner().invoke(main, ["sim", "--scenario", new_user(tmp_path, 4, 2), "--seed", "3", "--log",
+                                       str(log), "--quiet"])
+    assert result.exit_code == 0, result.output
+    lines = [json.loads(x) for x in log.read_text().splitlines()]
+    arrivals = [x for x in lines if x["type"] == "trigger" and x["name"].startswith("AtGoal")]
+    assert arrivals and all(set(x) >= {"goals", "belief", "pose"} for x in arrivals)
+    for x in arrivals:
+        (g,) = x["goals"]
+        assert math.dist(x["belief"][:2], g["goal"]) <= g["tolerance"] + 1e-3
+    others = [x for x in lines if x["type"] == "trigger" and not x["name"].startswith("AtGoal")]
+    assert others and not any("goals" in x for x in others)  # a button or a time names no goal

@@ -215,7 +215,8 @@ class _StateRun:
     assemblage: Assemblage
     goal: Evaluator | None
     exceptions: list[tuple[F.ExceptionRule, Evaluator, Callable[[], None], Callable[[], dict[str, Any]]]]
-    transitions: list[tuple[F.Transition, Evaluator, Callable[[], None], Callable[[], dict[str, Any]]]]
+    transitions: list[tuple[F.Transition, Evaluator, Callable[[], None], Callable[[], dict[str, Any]],
+                            Callable[[], list[dict[str, Any]]]]]
     reactions: list[tuple[F.Reaction, Evaluator, Callable[[], None]]]
     every: list[tuple[float, Callable[[], None]]]
     on_enter: Callable[[], None]
@@ -320,8 +321,8 @@ class Executive:
             goal=self._expr(s.behavior.planned_goal) if s.behavior.planned_goal is not None else None,
             exceptions=[(e, self._expr(e.condition), self._effects(e.effects, f" in exception {e.name}"),
                          self._reads(e.condition)) for e in applies],
-            transitions=[(t, self._expr(t.condition), self._transition_actions(t), self._reads(t.condition))
-                         for t in self.fsa.transitions_from(name)],
+            transitions=[(t, self._expr(t.condition), self._transition_actions(t), self._reads(t.condition),
+                          self._goals(t.condition)) for t in self.fsa.transitions_from(name)],
             reactions=[(r, self._expr(r.condition), self._actions(r.actions, f"reaction {r.label}"))
                        for r in s.reactions],
             every=[(period, self._actions(acts, f"every {period:g} s in {name}")) for period, acts in s.every],
@@ -349,6 +350,27 @@ class Executive:
 
         return reads
 
+    def _goals(self, condition: ast.Expr) -> Callable[[], list[dict[str, Any]]]:
+        """The AtGoals a condition reads, evaluated now: each goal and its tolerance.
+
+        Logged where a goal is believed reached (``trigger``) or still pursued (``end``), beside the belief and
+        the truth, so a run's own log says whether the robot was truly where it believed it arrived.
+        """
+        calls = [(self._expr(c.args[0]), self._expr(c.args[1])) for c in _at_goal_calls(condition)]
+
+        def goals() -> list[dict[str, Any]]:
+            C, M, P = self.C, self.M, self.C.percepts
+            found = [(goal(C, M, P), float(tol(C, M, P))) for goal, tol in calls]
+            return [{"goal": [round(x, 3), round(y, 3)], "tolerance": round(tol, 4)} for (x, y), tol in found]
+
+        return goals
+
+    def _where(self, p: Percepts, goals: list[dict[str, Any]]) -> dict[str, Any]:
+        """An event's say of goals: the goals, the belief, and (as in ``sample``) the true pose where it is known."""
+        if not goals:
+            return {}
+        return {"goals": goals, "belief": _pose(p.pose), **({"pose": _pose(p.true_pose)} if p.true_pose else {})}
+
     # ------------------------------------------------------------------ run
     def run(self, duration: float | None = None) -> RunResult:
         """Tick until a terminal state is entered or ``duration`` of mission time has passed."""
@@ -372,9 +394,10 @@ class Executive:
         self._sample(p, force=True)
         outcome = self.outcome or ("timeout" if not self.done else self.current.state.name)
         error = math.dist(p.pose[:2], p.true_pose[:2]) if p.true_pose else None
+        pursued = [] if self.done else [g for *_, goals in self.current.transitions for g in goals()]
         self.stream.emit(p.t, "end", outcome=outcome, sim_time=round(p.t, 3), ticks=self.ticks,
                          state=self.current.state.name, motivations=self.M.decimals(),
-                         pose_error=None if error is None else round(error, 4))
+                         pose_error=None if error is None else round(error, 4), **self._where(p, pursued))
         return RunResult(outcome, p.t, self.ticks)
 
     def _update(self, p: Percepts) -> None:
@@ -473,7 +496,7 @@ class Executive:
 
     def _take_transition(self, p: Percepts) -> None:
         C, M = self.C, self.M
-        for tr, cond, actions, reads in self.current.transitions:
+        for tr, cond, actions, reads, goals in self.current.transitions:
             if not cond(C, M, p):
                 continue
             if tr.target == "previous" and self._previous is None:
@@ -482,7 +505,7 @@ class Executive:
             for kind, sym in tr.consumes:
                 C.consume(kind, sym)
             self.stream.emit(p.t, "trigger", name=tr.cause, state=tr.source, condition=format_expr(tr.condition),
-                             values=values, source=tr.span.short if tr.span else None)
+                             values=values, source=tr.span.short if tr.span else None, **self._where(p, goals()))
             if tr.target == "previous":
                 back = self._previous
                 self._leave(p, back.state, tr.cause)
@@ -607,6 +630,20 @@ class Executive:
         truth = p.true_pose or p.pose
         self.stream.emit(p.t, "sample", state=self.current.state.name, pose=_pose(truth), belief=_pose(p.pose),
                          motivations=self.M.decimals())
+
+
+def _at_goal_calls(e: ast.Expr) -> list[ast.Call]:
+    """The ``at_goal(goal, tolerance)`` calls in an expression (the compiler has filled in the tolerance)."""
+    match e:
+        case ast.Call(func="at_goal"):
+            return [e]
+        case ast.Call(args=args):
+            return [c for a in args for c in _at_goal_calls(a)]
+        case ast.Unary(operand=o):
+            return _at_goal_calls(o)
+        case ast.Binary(left=l, right=r):
+            return _at_goal_calls(l) + _at_goal_calls(r)
+    return []
 
 
 def _pose(pose: tuple[float, float, float]) -> list[float]:

@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-from collections import Counter
 from contextlib import contextmanager
 from typing import Any, Callable, Iterator
 
-from missionctl.batch import SUCCESS, Comparison, Table, succeeded, wilson
+from missionctl.batch import Comparison, Table, wilson
 
 
 @contextmanager
@@ -25,7 +24,8 @@ def progress_bar(total: int, label: str, enabled: bool = True) -> Iterator[Calla
 
 
 def batch_table(t: Table) -> None:
-    """The paper's kind of table: successes by outcome, failures by cause, the success rate and its interval."""
+    """The paper's kind of table: successes by outcome, failures by cause (dead reckoning, the timeout, or the
+    mission's other outcomes by name), the success rate and its interval."""
     from rich.console import Console
     from rich.table import Table as RichTable
 
@@ -35,9 +35,8 @@ def batch_table(t: Table) -> None:
     table.add_column("outcome")
     table.add_column("runs", justify="right")
     table.add_column("share", justify="right")
-    won = Counter(r["outcome"] for r in t.rows if succeeded(r))
-    for outcome in SUCCESS:
-        table.add_row(f"success: {outcome}", str(won.get(outcome, 0)), f"{won.get(outcome, 0) / n:.0%}")
+    for outcome, count in t.won.items():
+        table.add_row(f"success: {outcome}", str(count), f"{count / n:.0%}")
     for cause, count in t.failures.items():
         table.add_row(f"failure: {cause}", str(count), f"{count / n:.0%}")
     table.add_row("total", str(n), "100%", style="bold")
@@ -57,8 +56,8 @@ def comparison_table(c: Comparison, labels: list[str]) -> None:
     table.add_column("")
     for label in labels:
         table.add_column(label, justify="right")
-    won = [Counter(r["outcome"] for r in t.rows if succeeded(r)) for t in (c.a, c.b)]
-    for outcome in SUCCESS:
+    won = (c.a.won, c.b.won)
+    for outcome in dict.fromkeys([*won[0], *won[1]]):
         table.add_row(f"success: {outcome}", *(str(w.get(outcome, 0)) for w in won))
     for cause in sorted(set(c.a.failures) | set(c.b.failures)):
         table.add_row(f"failure: {cause}", str(c.a.failures.get(cause, 0)), str(c.b.failures.get(cause, 0)))

@@ -23,3 +23,5 @@ people:
 events:
   - {at: 5 s, request: fax_delivery, from: office_12}
 localization: none                   # as in the paper; `localization=map` is the future work
+# The paper's successes: the fax delivered, or home after giving up (docs/trials.md, "Outcomes").
+success: [delivered, returned_home]
