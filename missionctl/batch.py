@@ -12,7 +12,7 @@ import math
 from collections import Counter
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
-from typing import Any, Callable, Collection, Iterable
+from typing import Any, Callable, Collection, Iterable, Iterator
 
 #: the ending of a run that reached no terminal state within the scenario's duration (the executive's name)
 TIMEOUT = "timeout"
@@ -173,24 +173,90 @@ def _execute(scenario: str, seeds: list[int], workers: int | None, dask: str | N
         return row
 
     if dask:
+        rows = _on_dask(dask, scenario, seeds, overrides)
+    elif workers == 1 or len(seeds) == 1:
+        rows = (run_one(scenario, s, overrides) for s in seeds)
+    else:
+        rows = _on_processes(workers, scenario, seeds, overrides)
+    for row in rows:
+        yield report(row)
+
+
+#: how long to wait for a Dask scheduler to answer before saying it cannot be reached
+DASK_CONNECT = "5s"
+
+
+def _on_dask(address: str, scenario: str, seeds: list[int], overrides: str) -> Iterator[dict[str, Any]]:
+    """The runs on a Dask cluster; an address that is wrong or answers nothing is bad input."""
+    from missionctl.diagnostics import BadInput
+
+    try:
         from distributed import Client, as_completed
-
-        with Client(dask, timeout="10s") as client:
-            futures = client.map(run_one, [scenario] * len(seeds), seeds, [overrides] * len(seeds), pure=False)
+    except ImportError:
+        raise BadInput.at("--dask needs the dask extra: pip install 'missionctl[dask]'") from None
+    try:
+        client = Client(address, timeout=DASK_CONNECT)
+    except (OSError, ValueError, TypeError) as e:  # unreachable (OSError, TimeoutError), malformed (ValueError)
+        raise BadInput.at(f"--dask {address}: no Dask scheduler there ({e})",
+                          hint="give the scheduler's address, such as tcp://host:8786") from None
+    with client:
+        futures = client.map(run_one, [scenario] * len(seeds), seeds, [overrides] * len(seeds), pure=False)
+        try:
             for f in as_completed(futures):
-                yield report(f.result())
-        return
-    if workers == 1 or len(seeds) == 1:
-        for s in seeds:
-            yield report(run_one(scenario, s, overrides))
-        return
-    from concurrent.futures import as_completed as done
-    import multiprocessing
+                yield f.result()
+        finally:
+            client.cancel(futures)  # interrupted: the queued runs are dropped, not left to the cluster
 
-    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+
+def _on_processes(workers: int | None, scenario: str, seeds: list[int], overrides: str) -> Iterator[dict[str, Any]]:
+    """The runs on spawned local processes; however this ends (done, Ctrl-C, SIGTERM, an error), no worker
+    outlives it and no queued run starts after it."""
+    import multiprocessing
+    from concurrent.futures import as_completed
+
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                               initializer=_worker_start)
+    try:
         futures = [pool.submit(run_one, scenario, s, overrides) for s in seeds]
-        for f in done(futures):
-            yield report(f.result())
+        for f in as_completed(futures):
+            yield f.result()
+    except BaseException:
+        _terminate(pool)
+        raise
+    pool.shutdown()
+
+
+def _terminate(pool: ProcessPoolExecutor) -> None:
+    """End a pool's workers now, mid-run, and drop the queued runs (Python 3.14's ``terminate_workers``)."""
+    stop = getattr(pool, "terminate_workers", None)
+    if stop is not None:
+        stop()
+        return
+    for process in list(getattr(pool, "_processes", {}).values()):
+        process.terminate()
+    pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _worker_start() -> None:
+    """In each worker: Ctrl-C is the batch's to handle (a terminal sends it to the worker too), and a worker
+    whose batch process died (even by SIGKILL) exits rather than run on as an orphan."""
+    import multiprocessing
+    import signal
+    import threading
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    parent = multiprocessing.parent_process()
+    if parent is not None and parent.sentinel is not None:
+        threading.Thread(target=_exit_with, args=(parent.sentinel,), name="parent-watch", daemon=True).start()
+
+
+def _exit_with(sentinel: int) -> None:
+    """Block until the parent process has gone, then leave at once."""
+    import os
+    from multiprocessing.connection import wait
+
+    wait([sentinel])
+    os._exit(1)
 
 
 @dataclass(frozen=True)

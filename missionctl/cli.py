@@ -18,14 +18,65 @@ import click
 
 from missionctl import __version__
 from missionctl.diagnostics import BadInput, RobotFailure
+from missionctl.shutdown import INTERRUPTED, signals_unwind
+
+
+class Output(click.Path):
+    """A file a command writes: checked before any work starts (``_check_outputs``), so an unwritable place is
+    a clear error at once (exit 1) rather than after a whole simulation. ``folder_ok``: a folder may be given
+    (written into), and missing folders are made."""
+
+    def __init__(self, folder_ok: bool = False) -> None:
+        super().__init__(path_type=Path)
+        self.folder_ok = folder_ok
+
+
+def _check_outputs(params: list[click.Parameter], values: dict[str, Any]) -> None:
+    """Each given ``Output`` can be written: its folder exists (or can be made) and takes a new file, or it is a
+    file that can be written. Tried for real (a temporary file), so read-only disks and /proc count too."""
+    for param in params:
+        path = values.get(param.name or "")
+        if isinstance(param.type, Output) and path is not None:
+            try:
+                _writable(path, param.type.folder_ok)
+            except OSError as e:
+                raise BadInput.at(f"{max(param.opts, key=len)} {path}: cannot write there: {e.strerror or e}") \
+                    from None
+            except ValueError as e:
+                raise BadInput.at(f"{max(param.opts, key=len)} {path}: {e}") from None
+
+
+def _writable(path: Path, folder_ok: bool) -> None:
+    """Raise OSError or ValueError (the reason) unless ``path`` can be written."""
+    import tempfile
+
+    if path.is_dir() and not folder_ok:
+        raise ValueError("is a folder, not a file")
+    folder = path if path.is_dir() else path.parent
+    while folder_ok and not folder.exists() and folder != folder.parent:  # missing folders will be made
+        folder = folder.parent
+    if not folder.exists():
+        raise ValueError(f"no folder {folder}")
+    if not folder.is_dir():
+        raise ValueError(f"{folder} is not a folder")
+    if path.is_file():
+        open(path, "ab").close()  # append mode: tried, not truncated
+    elif folder_ok:
+        tempfile.TemporaryFile(dir=folder).close()
+    else:  # the name itself may be refused (too long, say): a file by that name, made and removed
+        path.touch(exist_ok=False)
+        path.unlink()
 
 
 def _reports_errors(fn: Callable[..., Any]) -> Callable[..., Any]:
-    """Turn library errors into messages and exit codes, never tracebacks."""
+    """Turn library errors into messages and exit codes, never tracebacks; check the outputs before the work."""
 
     @functools.wraps(fn)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         try:
+            ctx = click.get_current_context(silent=True)
+            if ctx is not None and ctx.command is not None:
+                _check_outputs(ctx.command.params, kwargs)
             return fn(*args, **kwargs)
         except BadInput as e:
             for d in e.diagnostics:
@@ -37,7 +88,10 @@ def _reports_errors(fn: Callable[..., Any]) -> Callable[..., Any]:
         except RobotFailure as e:
             click.echo(f"robot failure: {e}", err=True)
             sys.exit(3)
-        except (click.exceptions.Exit, click.ClickException, KeyboardInterrupt, SystemExit):
+        except KeyboardInterrupt:  # Ctrl-C: whatever the command started has been stopped on the way here
+            click.echo("interrupted", err=True)
+            sys.exit(INTERRUPTED)
+        except (click.exceptions.Exit, click.ClickException, SystemExit):
             raise
         except BrokenPipeError:  # `missionctl ... | head`: the reader has gone, nothing more to say
             sys.stderr.close()
@@ -96,7 +150,7 @@ def _load_map(path: Path) -> Any:
 @_lib_option
 @click.option("--format", "fmt", type=click.Choice(["text", "json", "dot", "mermaid"]), default="text",
               show_default=True)
-@click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path), help="Write here, not stdout.")
+@click.option("-o", "--output", type=Output(), help="Write here, not stdout.")
 @_reports_errors
 def compile_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...], fmt: str, output: Path | None) -> None:
     """Compile MISSION to its FSA (text, json, dot or mermaid)."""
@@ -162,7 +216,7 @@ def check_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...], time
 @click.option("--from", "start", required=True, help="A place of the map or x,y in metres.")
 @click.option("--to", "goal", required=True, help="A place of the map or x,y in metres.")
 @click.option("--json", "as_json", is_flag=True, help="Print the plan as JSON.")
-@click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), help="Draw map, regions, graph and path.")
+@click.option("--plot", type=Output(), help="Draw map, regions, graph and path.")
 @_reports_errors
 def plan_cmd(map_path: Path, start: str, goal: str, as_json: bool, plot: Path | None) -> None:
     """Plan a path between two places of a floor plan."""
@@ -187,7 +241,7 @@ def plan_cmd(map_path: Path, start: str, goal: str, as_json: bool, plot: Path | 
 @main.command("map")
 @click.argument("map_path", metavar="MAP", type=click.Path(dir_okay=False, path_type=Path), callback=_shipped_map)
 @click.option("--json", "as_json", is_flag=True, help="Print the map as JSON (missionctl-map/1).")
-@click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), help="Draw the map with its names.")
+@click.option("--plot", type=Output(), help="Draw the map with its names.")
 @_reports_errors
 def map_cmd(map_path: Path, as_json: bool, plot: Path | None) -> None:
     """Show a map (a map file or a MissionLab overlay): walls, doors, rooms, places, bounds, warnings."""
@@ -205,7 +259,7 @@ def map_cmd(map_path: Path, as_json: bool, plot: Path | None) -> None:
 
 @main.command("import")
 @click.argument("source", metavar="FILE", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("-o", "--output", type=click.Path(path_type=Path),
+@click.option("-o", "--output", type=Output(folder_ok=True),
               help="Where to write: a file when the import gives one file, else a directory (made if missing).")
 @click.option("--mission", type=click.Path(dir_okay=False, path_type=Path),
               help="For a command file: the mission (of ours) its robots run, instead of their own.")
@@ -273,9 +327,9 @@ def _console(where: str | None, hold: bool, mission: Any, floor_map: Any, pace: 
 @main.command("sim")
 @click.option("--scenario", required=True, help="A shipped scenario name or a scenario file.")
 @click.option("--seed", type=int, help="Overrides the scenario's seed.")
-@click.option("--log", "log_path", type=click.Path(dir_okay=False, path_type=Path), help="JSONL event log.")
-@click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), help="Motivations over time (Fig. 7).")
-@click.option("--trajectory", type=click.Path(dir_okay=False, path_type=Path), help="Map and paths (Fig. 3).")
+@click.option("--log", "log_path", type=Output(), help="JSONL event log.")
+@click.option("--plot", type=Output(), help="Motivations over time (Fig. 7).")
+@click.option("--trajectory", type=Output(), help="Map and paths (Fig. 3).")
 @click.option("--without", "without", multiple=True, metavar="NAME",
               help="Leave out a process, reaction, trigger's effects or exception (repeatable): a what-if run.")
 @click.option("--json", "as_json", is_flag=True, help="Print the run's summary as JSON.")
@@ -328,7 +382,7 @@ def sim_cmd(scenario: str, seed: int | None, log_path: Path | None, plot: Path |
     elif pace is not None:
         on_tick = lambda world: pace(world.t)  # noqa: E731
     try:
-        with console or contextlib.nullcontext(), live or contextlib.nullcontext():
+        with signals_unwind(), console or contextlib.nullcontext(), live or contextlib.nullcontext():
             summary = simulate(prepared, seed, listeners, operator=console.input if console else None,
                                on_tick=on_tick, without=without)
     finally:
@@ -363,8 +417,8 @@ def _draw(recorder: Any, fig7: Path | None, trajectory: Path | None, floor_map: 
 
 @main.command("plot")
 @click.argument("log_path", metavar="LOG.jsonl", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--fig7", type=click.Path(dir_okay=False, path_type=Path), help="Motivations over time (Fig. 7).")
-@click.option("--trajectory", type=click.Path(dir_okay=False, path_type=Path), help="Map and paths (Fig. 3).")
+@click.option("--fig7", type=Output(), help="Motivations over time (Fig. 7).")
+@click.option("--trajectory", type=Output(), help="Map and paths (Fig. 3).")
 @_map_option
 @_reports_errors
 def plot_cmd(log_path: Path, fig7: Path | None, trajectory: Path | None, map_path: Path | None) -> None:
@@ -437,7 +491,7 @@ def diff_cmd(log_a: Path, log_b: Path, as_json: bool) -> None:
               callback=_shipped_map, help="Floor plan: a map file, a MissionLab .ovl, or a shipped map's name.")
 @click.option("--start", default="home", show_default=True, help="PLACE or x,y,heading_deg")
 @click.argument("mission", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--log", "log_path", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--log", "log_path", type=Output(), help="JSONL event log.")
 @click.option("--events", "events_path", type=click.Path(dir_okay=False, path_type=Path),
               help="Scripted operator commands instead of the terminal.")
 @_lib_option
@@ -595,10 +649,11 @@ def batch_cmd(scenario: str | None, runs: int, seed: int, workers: int | None, d
     if not variants:
         variants = [(scenario, "")]
     tables = []
-    for name, overrides in variants:
-        with progress_bar(runs, f"{name} {overrides}".strip(), enabled=not as_json) as advance:
-            tables.append(run_batch(name, runs, seed, workers=workers, dask=dask_address, overrides=overrides,
-                                    progress=advance))
+    with signals_unwind():  # SIGTERM, SIGHUP: the workers are ended on the way out, as on Ctrl-C
+        for name, overrides in variants:
+            with progress_bar(runs, f"{name} {overrides}".strip(), enabled=not as_json) as advance:
+                tables.append(run_batch(name, runs, seed, workers=workers, dask=dask_address, overrides=overrides,
+                                        progress=advance))
     if compare:
         result = Comparison(*tables)
         if as_json:
