@@ -1,7 +1,8 @@
 """The ``missionctl`` command line: thin click commands over the library.
 
-Each command parses its options, calls one library function and maps errors
-to exit codes (0 ok, 1 bad input, 2 usage, 3 robot failure). Heavy modules
+Each command parses its options, checks the files it is to write, calls one
+library function and maps errors to exit codes (0 ok, 1 bad input, 2 usage,
+3 robot failure, 70 internal error, 130 Ctrl-C). Heavy modules
 (numpy, shapely, matplotlib) are imported inside the commands that use them,
 so ``missionctl --help`` starts fast.
 """

@@ -60,8 +60,9 @@ def summary_of(*events: tuple[float, str, dict]) -> dict:
 
 def arrive(t: float, goal, tolerance: float, belief, truth, state: str = "GiveUp") -> tuple[float, str, dict]:
     """The trigger of an AtGoal believed reached at ``belief``, the robot truly at ``truth``."""
-    return (t, "trigger", {"name": "AtGoal(home)", "state": state, "goals": [{"goal": list(goal), "tolerance": tolerance}],
-                           "belief": [*belief, 0.0], "pose": [*truth, 0.0]})
+    goals = [{"goal": list(goal), "tolerance": tolerance}]
+    return (t, "trigger", {"name": "AtGoal(home)", "state": state, "goals": goals, "belief": [*belief, 0.0],
+                           "pose": [*truth, 0.0]})
 
 
 def end(t: float, outcome: str, belief=(0.0, 0.0), truth=(0.0, 0.0), goals=()) -> tuple[float, str, dict]:
