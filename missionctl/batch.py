@@ -9,8 +9,10 @@ the same whether it ran on one core, on several, or on a Dask cluster.
 from __future__ import annotations
 
 import math
+import signal
 from collections import Counter
 from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any, Callable, Collection, Iterable, Iterator
 
@@ -214,10 +216,15 @@ def _on_processes(workers: int | None, scenario: str, seeds: list[int], override
     import multiprocessing
     from concurrent.futures import as_completed
 
+    from multiprocessing import resource_tracker
+
+    with _terminal_signals_held():  # it ignores Ctrl-C and SIGTERM, not a hang-up, and its successor would
+        resource_tracker.ensure_running()  # complain of every semaphore: it too is born with the signals held
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
                                initializer=_worker_start)
     try:
-        futures = [pool.submit(run_one, scenario, s, overrides) for s in seeds]
+        with _terminal_signals_held():  # submitting spawns the workers: they are born with the signals held
+            futures = [pool.submit(run_one, scenario, s, overrides) for s in seeds]
         for f in as_completed(futures):
             yield f.result()
     except BaseException:
@@ -237,14 +244,36 @@ def _terminate(pool: ProcessPoolExecutor) -> None:
     pool.shutdown(wait=True, cancel_futures=True)
 
 
+#: what a terminal sends a whole process group (Ctrl-C, the session hanging up): the batch's to handle, not
+#: the workers', which the batch then ends (SIGTERM stays theirs: it is how a pool ends its workers)
+_TERMINAL_SIGNALS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGHUP") if hasattr(signal, name))
+
+
+@contextmanager
+def _terminal_signals_held() -> Iterator[None]:
+    """Hold the terminal's signals back in this thread while workers are spawned. A child inherits the mask,
+    so it is born with them held until ``_worker_start`` ignores them: one arriving in between would kill it
+    mid-import, with a traceback. Those held here are delivered when the block ends."""
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _TERMINAL_SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
 def _worker_start() -> None:
-    """In each worker: Ctrl-C is the batch's to handle (a terminal sends it to the worker too), and a worker
-    whose batch process died (even by SIGKILL) exits rather than run on as an orphan."""
+    """In each worker: the terminal's signals are the batch's to handle, and a worker whose batch process died
+    (even by SIGKILL) exits rather than run on as an orphan."""
     import multiprocessing
-    import signal
     import threading
 
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    for s in _TERMINAL_SIGNALS:
+        signal.signal(s, signal.SIG_IGN)  # one held since the worker was born is dropped with it
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, _TERMINAL_SIGNALS)
     parent = multiprocessing.parent_process()
     if parent is not None and parent.sentinel is not None:
         threading.Thread(target=_exit_with, args=(parent.sentinel,), name="parent-watch", daemon=True).start()

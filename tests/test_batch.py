@@ -198,7 +198,7 @@ mission FetchOrRound {{
     terminal state RoundDone: Stop() {{ on enter {{ outcome round_done; }} }}
 
     Idle -> Fetch when request(parcel);
-    Fetch -> Ask when AtGoal({office});
+    Fetch -> Ask when AtGoal({office}, 1 m);  // the keeper stands there
     Ask -> Bring when button(parcel_given);
     Ask -> Round when time_in_state > 10 s;
     Bring -> Fetched when AtGoal(home);
@@ -250,7 +250,7 @@ def test_an_unknown_success_outcome_is_bad_input_at_its_place_with_a_suggestion(
     assert "did you mean 'round_done'?" in result.output and "Traceback" not in result.output
     listed = new_user(tmp_path, 3, 11, success="success: fetched\n")
     result = CliRunner().invoke(main, ["batch", "--scenario", listed, "--runs", "2", "--workers", "1"])
-    assert result.exit_code == 1 and "success must be a list of names" in result.output
+    assert result.exit_code == 1 and "fetch.yaml:9:10: error: success must be a list of outcome names" in result.output
 
 
 def test_with_perfect_odometry_no_run_is_lost_and_with_a_wild_drift_the_run_says_where(tmp_path):

@@ -111,7 +111,8 @@ def two_workers(proc: subprocess.Popen) -> list[int]:
     ("SIGINT to the batch process", 130),
     ("Ctrl-C in its terminal (SIGINT to the process group)", 130),
     ("SIGTERM to the batch process", 128 + signal.SIGTERM),
-    ("SIGHUP to the batch process (the ssh session dropped)", 128 + signal.SIGHUP),
+    ("SIGHUP to the batch process", 128 + signal.SIGHUP),
+    ("SIGHUP to the process group (the ssh session dropped)", 128 + signal.SIGHUP),
 ])
 def test_a_signal_to_batch_ends_its_workers_at_once_and_leaves_no_process(how, code):
     sig = {"SIGINT": signal.SIGINT, "Ctrl-C": signal.SIGINT, "SIGTERM": signal.SIGTERM,
