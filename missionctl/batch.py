@@ -100,7 +100,7 @@ def judge(summary: dict[str, Any], success: Collection[str]) -> dict[str, Any]:
         pursued = summary["pursued"]
         lost = next((a for a in arrivals if missed(a)), None)
         if lost is None and pursued and all(g["error"] > g["tolerance"] for g in pursued):
-            lost = {"t": summary["sim_time"], "state": None, **max(pursued, key=lambda g: g["tolerance"])}
+            lost = {"t": summary["sim_time"], **max(pursued, key=lambda g: g["tolerance"])}
         if lost is not None:
             return {"success": False, "failure": DEAD_RECKONING, "lost": lost}
     return {"success": False, "failure": outcome, "lost": None}

@@ -68,7 +68,7 @@ def arrive(t: float, goal, tolerance: float, belief, truth, state: str = "GiveUp
 def end(t: float, outcome: str, belief=(0.0, 0.0), truth=(0.0, 0.0), goals=()) -> tuple[float, str, dict]:
     extra = {"goals": [{"goal": list(g), "tolerance": tol} for g, tol in goals], "belief": [*belief, 0.0],
              "pose": [*truth, 0.0]} if goals else {}
-    return (t, "end", {"outcome": outcome, "sim_time": t, "ticks": 10 * t, "motivations": {},
+    return (t, "end", {"outcome": outcome, "sim_time": t, "ticks": 10 * t, "motivations": {}, "state": "GoToFaxRoom",
                        "pose_error": round(math.dist(belief, truth), 4), **extra})
 
 
@@ -100,7 +100,9 @@ def test_a_timeout_is_dead_reckoning_when_the_robot_believed_a_false_arrival_or_
                                      end(600.0, "timeout", (24.9, 8.0), (27.0, 8.5)))
     assert judge(announced_elsewhere, PAPER)["failure"] == DEAD_RECKONING
     off = summary_of(end(600.0, "timeout", (10.0, 5.0), (10.0, 5.8), goals=[(fax, 0.5)]))
-    assert judge(off, PAPER)["failure"] == DEAD_RECKONING and judge(off, PAPER)["lost"]["tolerance"] == 0.5
+    assert judge(off, PAPER)["failure"] == DEAD_RECKONING
+    assert judge(off, PAPER)["lost"] == {"t": 600.0, "state": "GoToFaxRoom", "goal": [24.0, 8.0], "tolerance": 0.5,
+                                         "distance": 14.172, "error": 0.8}
     stuck = summary_of(end(600.0, "timeout", (10.0, 5.0), (10.0, 5.3), goals=[(fax, 0.5)]))
     assert judge(stuck, PAPER) == {"success": False, "failure": "timeout", "lost": None}
 

@@ -50,7 +50,7 @@ class Summary:
             if self.data["outcome_t"] is None:  # the ending is a terminal state's name, or the timeout
                 self.data["outcome_t"] = d["sim_time"]
             if "pose" in d:
-                self.data["pursued"] = _judged(d)
+                self.data["pursued"] = [{"state": d["state"], **g} for g in _judged(d)]
 
 
 def _judged(d: dict[str, Any]) -> list[dict[str, Any]]:
