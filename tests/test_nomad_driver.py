@@ -310,8 +310,9 @@ def test_unusable_port_is_bad_input() -> None:
 
 _DRIVER = textwrap.dedent("""
     import sys
-    from missionctl.robots.nomad.driver import connect, sigterm_exits
-    with sigterm_exits(), connect(sys.argv[1], 38400, (0.0, 0.0, 0.0)) as robot:
+    from missionctl.robots.nomad.driver import connect
+    from missionctl.shutdown import signals_unwind
+    with signals_unwind(), connect(sys.argv[1], 38400, (0.0, 0.0, 0.0)) as robot:
         robot.sense()
         robot.drive(0.3, 0.0)
         print("driving", flush=True)

@@ -161,7 +161,8 @@ def run_on_robot(prepared: PreparedRun, port: str, baud: int, *,
     """
     from missionctl.diagnostics import RobotFailure
     from missionctl.executive.executive import Executive
-    from missionctl.robots.nomad.driver import connect, sigterm_exits
+    from missionctl.robots.nomad.driver import connect
+    from missionctl.shutdown import signals_unwind
     from missionctl.robots.nomad.operator import Merged, ScriptedEvents, TerminalInput
 
     mission, floor_map = prepared.mission, prepared.floor_map
@@ -178,7 +179,7 @@ def run_on_robot(prepared: PreparedRun, port: str, baud: int, *,
     def on_fault(kind: str, detail: str) -> None:
         stream.emit(connected[0].now() if connected else 0.0, "fault", kind=kind, detail=detail)
 
-    with sigterm_exits(), connect(port, baud, prepared.start, on_fault=on_fault, operator=typed,
+    with signals_unwind(), connect(port, baud, prepared.start, on_fault=on_fault, operator=typed,
                                   clock=clock) as robot:
         connected.append(robot)
         try:

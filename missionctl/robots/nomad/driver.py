@@ -34,6 +34,7 @@ from missionctl.robots.nomad.codec import (IR_NO_RETURN, SONAR_NO_ECHO, STATE_RE
 from missionctl.robots.nomad.link import NdirectLink
 from missionctl.robots.nomad.odometry import INCH, OdometryFrame, registers_pose, to_tenth_deg, to_tenth_inch
 from missionctl.robots.synchro import MAX_SPEED, MAX_TURN, steer_command
+from missionctl.shutdown import ENDING
 
 SONAR_BEARINGS = tuple(i * math.pi / 8 for i in range(16))
 #: the longest text one ``tk`` frame carries comfortably
@@ -272,34 +273,6 @@ def connect(port: str, baud: int, start_pose: Pose, *, bumper_msb_first: bool = 
     return NomadRobot.set_up(link, start_pose, config=config, operator=operator, clock=clock, time_of_day=time_of_day)
 
 
-#: the signals that end a run as SIGTERM does: SIGHUP is the terminal going away (an ssh connection dropped)
-_TERMINATING = (signal.SIGTERM, signal.SIGHUP)
-
-
-@contextmanager
-def sigterm_exits() -> Iterator[None]:
-    """Within the block, SIGTERM and SIGHUP raise SystemExit(128 + signal) so ``with robot:`` unwinds and sends st.
-
-    Only the main thread receives signals; elsewhere this does nothing.
-    The previous handlers come back on exit: nothing stays installed.
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-
-    def terminate(signum: int, frame: object) -> None:
-        for s in _TERMINATING:  # a second signal must not cut the shutdown short
-            signal.signal(s, signal.SIG_IGN)
-        raise SystemExit(128 + signum)
-
-    previous = {s: signal.signal(s, terminate) for s in _TERMINATING}
-    try:
-        yield
-    finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler)
-
-
 @contextmanager
 def _signals_deferred() -> Iterator[None]:
     """Hold Ctrl-C, SIGTERM and SIGHUP back while the robot is being stopped, then deliver them."""
@@ -308,7 +281,7 @@ def _signals_deferred() -> Iterator[None]:
         return
     caught: list[int] = []
     previous = {}
-    for s in (signal.SIGINT, *_TERMINATING):
+    for s in (signal.SIGINT, *ENDING):
         if signal.getsignal(s) is not None:
             previous[s] = signal.signal(s, lambda signum, frame: caught.append(signum))
     try:
