@@ -146,9 +146,11 @@ def passable(fm, avoid: tuple[float, float, float, float] | None, a, b) -> bool:
     return all(jamb_push(math.dist(*fm.rooms[d].door), sphere, margin, gain) < move for d in doors)
 
 
-def one(fm, start, goal, optimal: float, kwargs: str, seed: int) -> tuple[bool, int, float, float, float]:
+def one(fm, start, goal, optimal: float, kwargs: str, seed: int,
+        odometry: OdometryModel = EXACT) -> tuple[bool, int, float, float, float]:
+    """One run of the P2P mission: (arrived, contacts, metres, time ratio, deg/m)."""
     fsa = compile_source(mission(goal, kwargs))
-    robot = Tracked(World(fm, start, seed=seed, odometry=EXACT))
+    robot = Tracked(World(fm, start, seed=seed, odometry=odometry))
     summary = Summary("bench", seed)
     places = {n: (p.x, p.y) for n, p in fm.places.items()}
     limit = 3 * optimal / BASE_SPEED + 60

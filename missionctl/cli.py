@@ -168,14 +168,15 @@ def compile_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...], fm
             raise BadInput.at(f"cannot write {output}: {e.strerror}") from None
 
 
-def _compiled(mission: Path, map_path: Path | None, libs: tuple[Path, ...]) -> tuple[Any, Any, Any]:
-    """The FSA and, with a map, its plan preview (the same planning for compile and check) and the map;
-    warnings echoed."""
+def _compiled(mission: Path, map_path: Path | None, libs: tuple[Path, ...],
+              start: str | tuple[float, ...] = "home") -> tuple[Any, Any, Any]:
+    """The FSA and, with a map, its plan preview from ``start`` (the same planning for compile and check) and the
+    map; warnings echoed."""
     from missionctl.compiler import compile_file, plan_preview
 
     floor_map = _load_map(map_path) if map_path is not None else None
     fsa = compile_file(mission, libs, floor_map)
-    preview = plan_preview(fsa, floor_map) if floor_map is not None else None
+    preview = plan_preview(fsa, floor_map, start) if floor_map is not None else None
     for w in (*fsa.warnings, *(preview.warnings if preview is not None else ())):
         click.echo(w.render(), err=True)
     return fsa, preview, floor_map
@@ -187,27 +188,40 @@ def _compiled(mission: Path, map_path: Path | None, libs: tuple[Path, ...]) -> t
 @_lib_option
 @click.option("--timeline", is_flag=True,
               help="Also say when each motivated condition can become true in its state (docs/timeline.md).")
+@click.option("--scenario", help="With --timeline: when the operator events come, the map and the start, from this "
+                                 "scenario (a shipped name or a file).")
 @click.option("--json", "as_json", is_flag=True, help="With --timeline: print the timeline as JSON.")
 @_reports_errors
-def check_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...], timeline: bool, as_json: bool) -> None:
+def check_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...], timeline: bool, scenario: str | None,
+              as_json: bool) -> None:
     """Report the errors and warnings of MISSION, nothing else (with --timeline, its motivational timeline)."""
-    fsa, preview, floor_map = _compiled(mission, map_path, libs)
+    if (as_json or scenario) and not timeline:
+        raise click.UsageError(f"{'--json' if as_json else '--scenario'} goes with --timeline")
+    events = None
+    start: str | tuple[float, ...] = "home"  # runs and scenarios start at `home` unless told otherwise
+    if scenario is not None:
+        from missionctl.scenarios import load_scenario
+
+        sc = load_scenario(scenario)
+        map_path, start = map_path or sc.map_path, sc.start
+        events = {}
+        for e in sc.events:
+            events[(e.kind, e.name)] = (*events.get((e.kind, e.name), ()), e.at)
+    fsa, preview, floor_map = _compiled(mission, map_path, libs, start)
     n = len(fsa.warnings) + (len(preview.warnings) if preview is not None else 0)
     if timeline:
         import json
 
         from missionctl.compiler.timeline import render, timeline as analyse
 
-        heading = None  # runs and scenarios start at `home` unless told otherwise
-        if floor_map is not None and "home" in floor_map.places:
-            heading = floor_map.places["home"].pose[2]
-        result = analyse(fsa, preview.legs if preview is not None else None, heading)
+        heading = start[2] if not isinstance(start, str) else (
+            floor_map.places[start].pose[2] if floor_map is not None and start in floor_map.places else None)
+        result = analyse(fsa, preview.legs if preview is not None else None, heading,
+                         events={k: tuple(sorted(v)) for k, v in events.items()} if events is not None else None)
         click.echo(json.dumps(result.json(), indent=2) if as_json else render(result))
         for w in result.warnings:
             click.echo(w.render(), err=True)
         n += len(result.warnings)
-    elif as_json:
-        raise click.UsageError("--json goes with --timeline")
     click.echo(f"{mission}: ok" + (f", {n} warning{'s' if n > 1 else ''}" if n else ""), err=True)
 
 

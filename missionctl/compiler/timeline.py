@@ -73,15 +73,22 @@ class _Conj:
     bounds: tuple[tuple[str, int, int], ...] = ()
     in_state: tuple[float, float] = (0.0, INF)  # time_in_state between these
     travel: bool = False  # holds once the state's travel is over
-    percept: bool = False  # an atom the text cannot decide
+    may: float = -INF  # mission time from which it may hold (an operator event not yet come cannot)
+    sure: float = -INF  # mission time from which it surely holds; INF: never sure (a percept the text cannot decide)
 
 
-def _dnf(e: ast.Expr, motivations: frozenset[str], goal: ast.Expr | None, negate: bool = False) -> list[_Conj]:
+#: when each operator event's percept (``request(NAME)``, ``button(NAME)``) may and surely holds, in mission time
+Pending = dict[tuple[str, str], tuple[float, float]]
+
+
+def _dnf(e: ast.Expr, motivations: frozenset[str], goal: ast.Expr | None, pending: Pending,
+         negate: bool = False) -> list[_Conj]:
     """``e`` (negated when ``negate``) as a list of conjunctions, of which any one makes it true."""
     if isinstance(e, ast.Unary) and e.op == "not":
-        return _dnf(e.operand, motivations, goal, not negate)
+        return _dnf(e.operand, motivations, goal, pending, not negate)
     if isinstance(e, ast.Binary) and e.op in ("and", "or"):
-        left, right = _dnf(e.left, motivations, goal, negate), _dnf(e.right, motivations, goal, negate)
+        left, right = (_dnf(e.left, motivations, goal, pending, negate),
+                       _dnf(e.right, motivations, goal, pending, negate))
         if (e.op == "or") != negate:
             return left + right
         return [_meet(a, b) for a in left for b in right][:256]
@@ -101,7 +108,11 @@ def _dnf(e: ast.Expr, motivations: frozenset[str], goal: ast.Expr | None, negate
     if (goal is not None and isinstance(e, ast.Call) and e.func == "at_goal" and e.args and e.args[0] == goal
             and not negate):
         return [_Conj(travel=True)]
-    return [_Conj(percept=True)]
+    if (isinstance(e, ast.Call) and e.func in ("request", "button") and e.args and isinstance(e.args[0], ast.Name)
+            and (e.func, e.args[0].id) in pending and not negate):
+        may, sure = pending[(e.func, e.args[0].id)]
+        return [_Conj(may=may, sure=sure)]
+    return [_Conj(sure=INF)]
 
 
 _FLIP = {"<": ">", ">": "<", "<=": ">=", ">=": "<=", "==": "==", "!=": "!="}
@@ -127,21 +138,28 @@ def _meet(a: _Conj, b: _Conj) -> _Conj:
         bounds[name] = (max(was[0], lo), min(was[1], hi))
     return _Conj(tuple((n, lo, hi) for n, (lo, hi) in bounds.items()),
                  (max(a.in_state[0], b.in_state[0]), min(a.in_state[1], b.in_state[1])),
-                 a.travel or b.travel, a.percept or b.percept)
+                 a.travel or b.travel, max(a.may, b.may), max(a.sure, b.sure))
 
 
-def _can(dnf: list[_Conj], box: Box, tau: float, travel: tuple[float, float]) -> bool:
-    """Whether some run with values in ``box`` at ``tau`` in the state makes the condition true."""
+def _can(dnf: list[_Conj], box: Box, tau: float, travel: tuple[float, float], t: tuple[float, float]) -> bool:
+    """Whether some run with values in ``box`` at ``tau`` in a state entered at mission time in ``t`` makes the
+    condition true."""
     return any(all(box[n][0] <= hi and lo <= box[n][1] for n, lo, hi in c.bounds)
                and c.in_state[0] - _EPS <= tau <= c.in_state[1] + _EPS
-               and (not c.travel or tau >= travel[0] - _EPS) for c in dnf)
+               and (not c.travel or tau >= travel[0] - _EPS) and t[1] + tau >= c.may - _EPS for c in dnf)
 
 
-def _must(dnf: list[_Conj], box: Box, tau: float, travel: tuple[float, float]) -> bool:
+def _operator_times(c: _Conj, t: tuple[float, float]) -> tuple[float, ...]:
+    """When, in a state entered at mission time in ``t``, an operator event of ``c`` may and surely has come
+    (those that are finite)."""
+    return tuple(x for x in (c.may - t[1] if math.isfinite(c.may) else INF, c.sure - t[0]) if math.isfinite(x))
+
+
+def _must(dnf: list[_Conj], box: Box, tau: float, travel: tuple[float, float], t: tuple[float, float]) -> bool:
     """Whether every run with values in ``box`` at ``tau`` makes the condition true."""
-    return any(not c.percept and all(lo <= box[n][0] and box[n][1] <= hi for n, lo, hi in c.bounds)
+    return any(all(lo <= box[n][0] and box[n][1] <= hi for n, lo, hi in c.bounds)
                and c.in_state[0] - _EPS <= tau <= c.in_state[1] + _EPS
-               and (not c.travel or tau >= travel[1] - _EPS) for c in dnf)
+               and (not c.travel or tau >= travel[1] - _EPS) and t[0] + tau >= c.sure - _EPS for c in dnf)
 
 
 # ---------------------------------------------------------------- writers
@@ -328,10 +346,13 @@ class Prediction:
     entry: Box
     exact: list[str] = field(default_factory=list)  # thresholds the motivation can meet exactly
     span: Span | None = None
+    #: (earliest, latest) when every trip takes its nominal time; None: the state is not reached then, or never
+    expected: tuple[float, float | None] | None = None
 
     def json(self) -> dict[str, Any]:
         return {"at": self.at, "text": self.text, "state": self.state, "earliest": _r(self.earliest),
-                "latest": _r(self.latest), "on_entry": self.on_entry, "never": self.never,
+                "latest": _r(self.latest), "expected": None if self.expected is None else [_r(x) for x in self.expected],
+                "on_entry": self.on_entry, "never": self.never,
                 "entry": {m: [decimal(lo), decimal(hi)] for m, (lo, hi) in self.entry.items()},
                 "met_exactly": self.exact}
 
@@ -360,120 +381,175 @@ def _r(x: float | None) -> float | None:
 
 # ---------------------------------------------------------------- the analysis
 @dataclass(frozen=True)
+class Leg:
+    """A planned path as the travel model sees it: how long it is and how much the robot turns on it."""
+
+    length: float  # m
+    spin: float  # degrees turned on the spot before setting off, from the way the robot faced
+    corners: float  # degrees turned at the path's corners, while driving
+    heading: float  # rad: the way the robot faces on arriving
+
+
+@dataclass(frozen=True)
 class TravelModel:
     """How long a planned state takes to reach its goal, from its planned path.
 
     Nominally the path's length at the speed the executive drives MoveToGoal
-    (``speed``, the executive's BASE_SPEED), plus ``turn_cost`` seconds for each
-    degree the path turns (the synchro drive slows while it turns its wheels).
-    The interval is from ``length / fastest`` (the executive's speed limit: a
-    bound) to ``nominal x slow + margin``. ``turn_cost``, ``slow`` and ``margin``
-    are calibration: bench/travel_model.py fits and checks them on GoTo runs in
-    generated offices (96 % of them inside it), not on the fax
-    mission.
+    (``speed``, the executive's BASE_SPEED), plus ``spin_cost`` seconds for each
+    degree the robot turns on the spot before it sets off and ``corner_cost``
+    for each degree it turns at a corner (the synchro drive turns its wheels in
+    place at first; at a corner it also slows, translating with cos^2 of the
+    heading error, and carries on). The interval is from ``nominal x low``
+    (never below ``length / fastest``, the executive's speed limit: a bound) to
+    ``nominal x high``. ``spin_cost``, ``corner_cost``, ``low`` and ``high`` are
+    calibration: bench/travel_model.py fits them on standard GoTo runs between
+    random places of generated offices without pillars, with a scenario's
+    default odometry noise (not on the fax mission); it checks them on held-out
+    offices and on the fax mission's trips in the shipped office.
     """
 
     fastest: float = 0.5  # m/s: the executive's MAX_SPEED
     speed: float = 0.45  # m/s: the executive's BASE_SPEED
-    turn_cost: float = 0.08  # s per degree of turning: calibration
-    slow: float = 1.45  # calibration
-    margin: float = 10.0  # s: calibration
+    spin_cost: float = 0.019  # s per degree turned on the spot: calibration (bench/travel_model.py)
+    corner_cost: float = 0.05  # s per degree turned at corners: calibration (bench/travel_model.py)
+    low: float = 0.83  # measured / nominal, its 2.5 %: calibration (bench/travel_model.py)
+    high: float = 1.4  # measured / nominal, its 97.5 %: calibration (bench/travel_model.py)
 
-    def time(self, length: float, turning: float) -> tuple[float, float, float]:
-        """(shortest, nominal, longest) time in s for a path of ``length`` m turning ``turning`` degrees."""
-        nominal = length / self.speed + self.turn_cost * turning
-        return (length / self.fastest, nominal, nominal * self.slow + self.margin)
+    def time(self, leg: Leg) -> tuple[float, float, float]:
+        """(shortest, nominal, longest) time in s for the robot to drive ``leg``."""
+        nominal = leg.length / self.speed + self.spin_cost * leg.spin + self.corner_cost * leg.corners
+        return (max(leg.length / self.fastest, nominal * self.low), nominal, nominal * self.high)
 
     @staticmethod
-    def geometry(points: list[tuple[float, float]], heading: float | None) -> tuple[float, float, float]:
-        """(length m, turning degrees, final heading rad) of a path from a robot facing ``heading``.
-
-        With ``heading`` None the robot is taken to face its first leg already.
-        """
-        length = turning = 0.0
+    def geometry(points: list[tuple[float, float]], heading: float | None) -> Leg:
+        """The leg through ``points`` of a robot facing ``heading`` (None: facing its first leg already)."""
+        length = spin = corners = 0.0
         for a, b in zip(points, points[1:]):
             if math.dist(a, b) < 1e-9:
                 continue
             d = math.atan2(b[1] - a[1], b[0] - a[0])
+            turn = abs(math.degrees(math.remainder(d - heading, 2 * math.pi))) if heading is not None else 0.0
+            if length == 0.0:
+                spin = turn
+            else:
+                corners += turn
             length += math.dist(a, b)
-            if heading is not None:
-                turning += abs(math.degrees(math.remainder(d - heading, 2 * math.pi)))
             heading = d
-        return length, turning, heading if heading is not None else 0.0
+        return Leg(length, spin, corners, heading if heading is not None else 0.0)
+
+
+#: a scenario's operator events: (``"request"`` | ``"button"``, NAME) -> the mission times they come at
+Schedule = dict[tuple[str, str], tuple[float, ...]]
+#: how many of each operator event a path has consumed so far, sorted
+Consumed = tuple[tuple[tuple[str, str], int], ...]
 
 
 def timeline(fsa: FSA, legs: dict[str, list[tuple[float, float]]] | None = None, heading: float | None = None,
-             travel: TravelModel = TravelModel(), start: tuple[str, Entry] | None = None) -> Timeline:
+             travel: TravelModel = TravelModel(), start: tuple[str, Entry] | None = None,
+             events: Schedule | None = None) -> Timeline:
     """The motivational timeline of a compiled mission.
 
     ``legs`` (``planned_legs``) time its planned states, the first from a robot
     facing ``heading`` (the start place's); ``start`` begins the analysis in a
     given state entered as given (what a run has shown), not at the start state.
+    ``events`` are a scenario's operator events: a request comes only when the
+    scenario sends it, a button is pressed by then at the latest (people may
+    press buttons at other times too). Each prediction's ``expected`` is the
+    same analysis with every trip taking its nominal time.
     """
-    return _Analysis(fsa, legs or {}, heading, travel).run(start)
+    result = _Analysis(fsa, legs or {}, heading, travel, events).run(start)
+    nominal = _Analysis(fsa, legs, heading, travel, events, nominal=True).run(start) if legs else result
+    expected = {(c.state, c.at): c for c in nominal.conditions}
+    for c in result.conditions:
+        e = expected.get((c.state, c.at))
+        c.expected = None if e is None or e.earliest is None else (e.earliest, e.latest)
+    return result
 
 
 def travel_times(legs: dict[str, list[tuple[float, float]]], heading: float | None,
-                 travel: TravelModel) -> dict[str, tuple[float, float]]:
-    """Each planned state's (shortest, longest) time to its goal; a path that starts where another ends
+                 travel: TravelModel) -> dict[str, tuple[float, float, float]]:
+    """Each planned state's (shortest, nominal, longest) time to its goal; a path that starts where another ends
     starts facing the way that one arrived."""
     arriving: dict[tuple[float, float], float] = {}
     for points in legs.values():
-        arriving[tuple(points[-1])] = TravelModel.geometry(points, None)[2]
-    out = {}
-    for state, points in legs.items():
-        facing = arriving.get(tuple(points[0]), heading)
-        length, turning, _ = TravelModel.geometry(points, facing)
-        lo, _, hi = travel.time(length, turning)
-        out[state] = (lo, hi)
-    return out
+        arriving[tuple(points[-1])] = TravelModel.geometry(points, None).heading
+    return {state: travel.time(TravelModel.geometry(points, arriving.get(tuple(points[0]), heading)))
+            for state, points in legs.items()}
 
 
 class _Analysis:
     def __init__(self, fsa: FSA, legs: dict[str, list[tuple[float, float]]], heading: float | None,
-                 travel: TravelModel):
+                 travel: TravelModel, events: Schedule | None, nominal: bool = False):
         self.fsa = fsa
         self.names = frozenset(m.name for m in fsa.motivations)
         self.ranges = {m.name: (fixed(m.lo), fixed(m.hi)) for m in fsa.motivations}
-        self.travel = travel_times(legs, heading, travel)
+        self.travel = {s: (nom, nom) if nominal else (lo, hi)
+                       for s, (lo, nom, hi) in travel_times(legs, heading, travel).items()}
+        self.events = events
         self.entries: dict[str, Entry] = {}
         self.found: dict[tuple[str, int], list[_Seen]] = {}
         self.paths = 0
         self.stopped = False
-        self.exits = {s.name: self._exits(s) for s in fsa.states}
+        self._exit_cache: dict[tuple[str, Consumed], list[tuple[Transition | ExceptionRule, list[_Conj],
+                                                                 str | None]]] = {}
+
+    def _pending(self, consumed: Consumed) -> Pending:
+        """When each operator event's percept may and surely hold, after the path has consumed ``consumed``.
+
+        A request is pending from the scenario's next one on (none left: never);
+        a button press may come from a person at any time, and surely has by the
+        scenario's next press. Without a scenario, every operator event may come
+        at any time and none surely does.
+        """
+        if self.events is None:
+            return {}
+        used = dict(consumed)
+        out: Pending = {}
+        for (kind, name), times in self.events.items():
+            n = used.get((kind, name), 0)
+            nxt = times[n] if n < len(times) else INF
+            out[(kind, name)] = (nxt, nxt) if kind == "request" else (-INF, nxt)
+        for kind, name in (c for r in (*self.fsa.transitions, *self.fsa.exceptions) for c in r.consumes):
+            out.setdefault((kind, name), (INF, INF) if kind == "request" else (-INF, INF))
+        return out
 
     # the exits of a state, in the executive's order: exceptions first, then transitions in file order
-    def _exits(self, s: State) -> list[tuple[Transition | ExceptionRule, list[_Conj], str | None]]:
+    def exits(self, s: State, consumed: Consumed) -> list[tuple[Transition | ExceptionRule, list[_Conj], str | None]]:
+        key = (s.name, consumed)
+        if key in self._exit_cache:
+            return self._exit_cache[key]
         out: list[tuple[Transition | ExceptionRule, list[_Conj], str | None]] = []
         goal = s.behavior.planned_goal if s.name in self.travel else None
+        pending = self._pending(consumed)
         if not s.terminal:
             for x in self.fsa.exceptions:
                 if s.name not in self.fsa.guarded(x):
                     continue
                 for target in dict.fromkeys(st.target for st in x.strategies if st.kind == "state"):
                     if target != s.name:  # each state its chain may send the robot to
-                        out.append((x, _dnf(x.condition, self.names, goal), target))
+                        out.append((x, _dnf(x.condition, self.names, goal, pending), target))
             for t in self.fsa.transitions_from(s.name):
-                out.append((t, _dnf(t.condition, self.names, goal), t.target))
+                out.append((t, _dnf(t.condition, self.names, goal, pending), t.target))
+        self._exit_cache[key] = out
         return out
 
     def run(self, given: tuple[str, Entry] | None) -> Timeline:
         if given is not None:
-            self.visit(self.fsa.state(given[0]), given[1], [given[0]])
+            self.visit(self.fsa.state(given[0]), given[1], [given[0]], ())
         else:
             start = self.fsa.start
             entry = Entry((0.0, 0.0), {m.name: (fixed(m.initial),) * 2 for m in self.fsa.motivations},
                           {m.name: (0, frozenset({fixed(m.initial)})) for m in self.fsa.motivations})
-            self.visit(start, self._jump(entry, start.on_enter), [start.name])
+            self.visit(start, self._jump(entry, start.on_enter), [start.name], ())
         return Timeline(self.entries, *self._predictions())
 
-    def visit(self, state: State, entry: Entry, path: list[str]) -> None:
+    def visit(self, state: State, entry: Entry, path: list[str], consumed: Consumed) -> None:
         self.paths += 1
         if self.paths > MAX_PATHS:
             self.stopped = True
             return
         self.entries[state.name] = entry.hull(self.entries[state.name]) if state.name in self.entries else entry
-        exits = self.exits[state.name]
+        exits = self.exits(state, consumed)
         travel = self.travel.get(state.name, (INF, INF))
         writers = _writers(self.fsa, state)
         reacting = _reaction_writes(self.fsa, state)
@@ -495,7 +571,10 @@ class _Analysis:
                 box = _refine(box, dnf[0])
             t = (entry.t[0] + earliest, entry.t[1] + leave)
             jumps = self._jumps(state, rule, nxt)
-            self.visit(nxt, self._jump(Entry(t, box, lat), jumps), [*path, target])
+            used = dict(consumed)
+            for c in rule.consumes:
+                used[c] = used.get(c, 0) + 1
+            self.visit(nxt, self._jump(Entry(t, box, lat), jumps), [*path, target], tuple(sorted(used.items())))
 
     def _jumps(self, state: State, rule: Transition | ExceptionRule, nxt: State) -> list[ast.Action]:
         if isinstance(rule, ExceptionRule):
@@ -550,10 +629,10 @@ class _Analysis:
         for e in events:
             times.update((e.start, e.end))
         for c in dnf or ():
-            times.update(x for x in c.in_state if not math.isinf(x))
+            times.update(x for x in (*c.in_state, *_operator_times(c, entry.t)) if not math.isinf(x))
             if c.travel:
                 times.update(x for x in travel if not math.isinf(x))
-        return sorted(x for x in times if x <= until + _EPS), events
+        return sorted(x for x in times if 0.0 <= x <= until + _EPS), events
 
     def _settled(self, writers: list[_Writer]) -> float:
         """A time in the state after which nothing new happens: every motivation has reached its end or its cycle."""
@@ -570,7 +649,8 @@ class _Analysis:
     def _first(self, dnf: list[_Conj], entry: Entry, writers: list[_Writer], reacting: list[ast.Assign],
                travel: tuple[float, float]) -> tuple[float | None, float | None, list[Box]]:
         """(earliest, latest, the boxes looked at) of a condition in a state entered as ``entry``."""
-        until = self._settled(writers) + max((x for c in dnf for x in (*c.in_state, *(travel if c.travel else ()))
+        until = self._settled(writers) + max((x for c in dnf for x in (*c.in_state, *(travel if c.travel else ()),
+                                                                        *_operator_times(c, entry.t))
                                               if not math.isinf(x)), default=0.0)
         times, events = self._times(entry, writers, dnf, travel, until)
         earliest = latest = None
@@ -578,9 +658,9 @@ class _Analysis:
         for tau in times:
             box = self._box(entry, events, reacting, tau)
             trace.append(box)
-            if earliest is None and _can(dnf, box, tau, travel):
+            if earliest is None and _can(dnf, box, tau, travel, entry.t):
                 earliest = tau
-            if _must(dnf, box, tau, travel):
+            if _must(dnf, box, tau, travel, entry.t):
                 latest = tau
                 break
         return earliest, latest, trace
@@ -632,7 +712,7 @@ class _Analysis:
         conditions: list[Prediction] = []
         warnings: list[Diagnostic] = []
         for (state, i), runs in self.found.items():
-            rule = self.exits[state][i][0]
+            rule = self.exits(self.fsa.state(state), ())[i][0]
             earliest = min((r.earliest for r in runs if r.earliest is not None), default=None)
             latest = None if any(r.latest is None for r in runs) else max(r.latest for r in runs)
             entry = {m: (min(r.entry[m][0] for r in runs), max(r.entry[m][1] for r in runs)) for m in runs[0].entry}
@@ -716,6 +796,13 @@ def _num(v: float) -> str:
     return format(v, ".9g")
 
 
+def _span(lo: float, hi: float | None) -> str:
+    """``lo`` to ``hi`` seconds as a person reads them: one time, an interval, or open-ended (to a tenth)."""
+    if hi is None:
+        return f"from {round(lo, 1):g} s"
+    return f"{round(lo, 1):g} s" if hi - lo < _EPS else f"{round(lo, 1):g} s to {round(hi, 1):g} s"
+
+
 def render(tl: Timeline) -> str:
     """The timeline as text: each reachable state's entry, then its conditions."""
     lines = []
@@ -734,10 +821,8 @@ def render(tl: Timeline) -> str:
             elif c.on_entry:
                 says = "already holds on entry"
             else:
-                first = f"{c.earliest:g} s"
-                says = (f"becomes true {first}" if c.latest is not None and abs(c.latest - c.earliest) < _EPS
-                        else f"becomes true {first} to {c.latest:g} s" if c.latest is not None
-                        else f"can become true from {first}")
-                says += " after entering"
+                says = f"{'becomes' if c.latest is not None else 'can become'} true {_span(c.earliest, c.latest)} after entering"
+                if c.expected is not None and c.expected != (c.earliest, c.latest):
+                    says += f", expected {_span(*c.expected)}"
             lines.append(f"  {c.at}  {c.text}: {says}")
     return "\n".join(lines)
