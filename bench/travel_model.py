@@ -22,7 +22,7 @@ The baseline, measured on the same runs: the model as it was fitted before
 navigation was reworked (0.08 s/deg however the robot turns, [length / 0.5 m/s,
 nominal x 1.45 + 10 s]).
 
-    python bench/travel_model.py [--pairs 60] [--seeds 8]
+    python bench/travel_model.py [--pairs 60] [--seeds 8] [--exact]
 """
 
 from __future__ import annotations
@@ -39,7 +39,7 @@ from missionctl.deliberative.planner import PlanningError, planner_for
 from missionctl.executive.executive import BASE_SPEED
 from missionctl.executive.runner import prepare, simulate
 from missionctl.robots.sim.odometry import OdometryModel
-from navigation import MAPS, one  # the same GoTo runs on generated offices as bench/navigation.py
+from navigation import EXACT, MAPS, one  # the same GoTo runs on generated offices as bench/navigation.py
 
 ROOMS = 20
 
@@ -62,7 +62,7 @@ def calibrated(kind: str) -> bool:
     return "pillars" not in kind
 
 
-def runs(seed0: int, pairs: int) -> list[Row]:
+def runs(seed0: int, pairs: int, odometry: OdometryModel) -> list[Row]:
     """(map kind, leg, measured time) of standard GoTo runs between random places of generated offices (the runs
     that arrived; the others are counted and printed)."""
     rows = []
@@ -81,7 +81,7 @@ def runs(seed0: int, pairs: int) -> list[Row]:
             chosen += 1
             heading = float(rng.uniform(-math.pi, math.pi))
             arrived, _, _, ratio, _ = one(fm, (a.x, a.y, heading), (b.x, b.y), plan.length, "",
-                                          seed=seed0 * 10 + 1000 * k + chosen, odometry=OdometryModel())
+                                          seed=seed0 * 10 + 1000 * k + chosen, odometry=odometry)
             if not arrived:
                 failed += 1
                 continue
@@ -155,9 +155,11 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--pairs", type=int, default=60, help="start/goal pairs per map kind, each of the two sets")
     ap.add_argument("--seeds", type=int, default=8, help="seeds of each fax scenario")
+    ap.add_argument("--exact", action="store_true", help="exact odometry: navigation alone, no drifting belief")
     args = ap.parse_args()
+    odometry = EXACT if args.exact else OdometryModel()
     t0 = time.perf_counter()
-    fit = runs(200, args.pairs)
+    fit = runs(200, args.pairs, odometry)
     cal = [r for r in fit if calibrated(r[0])]
     spin, corner, low, high = calibrate(cal)
     model = TravelModel()
@@ -168,7 +170,7 @@ def main() -> None:
           f"nominal x {model.low}), nominal x {model.high}]; before: 0.08 s/deg, "
           f"[length / {BEFORE.fastest} m/s, nominal x 1.45 + 10 s]")
     table("calibration offices (seeds 200+k)", fit, model)
-    table("held-out offices (seeds 300+k)", runs(300, args.pairs), model)
+    table("held-out offices (seeds 300+k)", runs(300, args.pairs, odometry), model)
     fax = fax_runs(args.seeds)
     table(f"out of sample, the fax mission's planned states in the shipped office (no_helpers and helpers, seeds "
           f"0-{args.seeds - 1})", fax, model)

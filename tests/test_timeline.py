@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import re
 from pathlib import Path
 
@@ -49,11 +50,12 @@ def entered(events: list[Event], state: str) -> float:
 
 
 def test_the_give_up_is_predicted_in_a_window_that_holds_the_simulated_one(no_helpers):
-    """From the text and the map alone: homesickness > 0.76 in WaitInCorridor, 0-60 s after entering.
+    """From the text and the map alone: homesickness > 0.76 in WaitInCorridor, 10-60 s after entering.
 
     The window is wide because the text does not say how long the trips take (the
     travel model's interval) nor when the request comes (which sets how long the
-    robot asks for help before it is frustrated); the simulated give-up lies in it.
+    robot asks for help before it is frustrated, and the phase of the reset
+    homesickness against the processes' 10 s); the simulated give-up lies in it.
     """
     _, tl = fax_timeline()
     give_up = condition(tl, "WaitInCorridor", "homesickness > 0.76")
@@ -124,7 +126,7 @@ def test_check_timeline_json_has_the_documented_shape():
     doc = json.loads(result.stdout)
     assert set(doc) >= {"conditions", "warnings"}
     for c in doc["conditions"]:
-        assert set(c) >= {"at", "text", "state", "earliest", "latest", "on_entry", "never"}
+        assert set(c) >= {"at", "text", "state", "earliest", "latest", "expected", "on_entry", "never"}
         assert re.fullmatch(r"[\w.]+\.cdl:\d+:\d+", c["at"])
     assert {c["state"] for c in doc["conditions"]} >= {"AskForHelp", "WaitInCorridor"}
     sound = next(c for c in doc["conditions"] if c["state"] == "GoToFaxRoom")
@@ -133,15 +135,92 @@ def test_check_timeline_json_has_the_documented_shape():
         assert set(w) == {"at", "message"}
 
 
-def test_the_travel_model_times_a_path_from_its_length_and_turns():
+def test_the_travel_model_prices_turning_on_the_spot_and_at_corners_apart():
     model = TravelModel()
-    length, turning, heading = TravelModel.geometry([(0, 0), (4, 0), (4, 3)], 3.14159265)
-    assert (length, round(turning)) == (7.0, 270) and round(heading, 6) == round(1.5707963, 6)
-    lo, nominal, hi = model.time(length, turning)
-    assert lo == 7.0 / 0.5 and lo < nominal < hi
+    leg = TravelModel.geometry([(0, 0), (4, 0), (4, 3)], math.pi)  # facing west: half a turn, then a corner
+    assert (leg.length, round(leg.spin), round(leg.corners)) == (7.0, 180, 90)
+    assert math.isclose(leg.heading, math.pi / 2)
+    lo, nominal, hi = model.time(leg)
+    assert math.isclose(nominal, 7.0 / model.speed + 180 * model.spin_cost + 90 * model.corner_cost)
+    assert (lo, hi) == (model.low * nominal, model.high * nominal)
+    assert model.time(TravelModel.geometry([(0, 0), (10, 0)], None))[0] == 10 / 0.5  # the speed limit binds
     from missionctl.executive.executive import BASE_SPEED, MAX_SPEED
 
     assert (model.speed, model.fastest) == (BASE_SPEED, MAX_SPEED)  # the executive's own speeds
+
+
+REQUESTED = """motivation m = 0;
+process Rise every 10 s { m += 0.1; }
+mission Errand {
+    start state Idle;
+    state Wait;
+    terminal state Done;
+    Idle -> Wait when request(go) { m = 0; }
+    Wait -> Done when m > 0.25;
+}
+"""
+
+
+def test_a_scenarios_request_time_makes_the_entry_and_the_prediction_exact(tmp_path):
+    """Without a scenario the request may come at any time, so the first firing after it is anywhere in a period;
+    with the scenario's request at 13 s, Wait is entered at 13 s and m passes 0.25 at 40 s, as the simulator says."""
+    fsa = compile_source(REQUESTED, "errand.cdl")
+    free = condition(timeline(fsa), "Wait", "m > 0.25")
+    assert (free.earliest, free.latest) == (20.0, 30.0)
+    told = timeline(fsa, events={("request", "go"): (13.0,)})
+    assert told.entries["Wait"].t == (13.0, 13.0)
+    at = condition(told, "Wait", "m > 0.25")
+    assert at.earliest == at.latest == at.expected[0] == 27.0
+    (tmp_path / "errand.cdl").write_text(REQUESTED)
+    (tmp_path / "errand.yaml").write_text(yaml.safe_dump({
+        "name": "errand", "map": str(DATA / "sim_room.yaml"), "mission": "errand.cdl", "tick": f"{TICK} s",
+        "duration": "60 s", "robot": {"start": "home"}, "events": [{"at": "13 s", "request": "go"}]}))
+    events: list[Event] = []
+    simulate(prepare(str(tmp_path / "errand.yaml")), None, [events.append])
+    assert entered(events, "Done") - entered(events, "Wait") == pytest.approx(27.0, abs=TICK)
+    assert "Wait" not in timeline(fsa, events={}).entries  # a request the scenario never sends never comes
+
+
+def test_without_the_request_time_no_expected_give_up_can_be_within_a_period_of_every_run():
+    """Why `expected` needs the scenario: with every trip at its nominal time, the request's phase against the
+    processes' 10 s moves the give-up by most of a period, and a late request (frustration gone by the fax room)
+    makes the robot ask 15 s longer; over request times the expected give-up spans more than a period."""
+    office = load_map(OFFICE)
+    fsa = compile_file(FAX, floor_map=office)
+    legs, heading = planned_legs(fsa, office), office.places["home"].pose[2]
+    expected = {at: condition(timeline(fsa, legs, heading, events={("request", "fax_delivery"): (at,)}),
+                              "WaitInCorridor", "homesickness > 0.76").expected for at in (0.1, 9.9, 50.0)}
+    assert all(lo == hi for lo, hi in expected.values())
+    spread = max(lo for lo, _ in expected.values()) - min(lo for lo, _ in expected.values())
+    assert spread > 10.0, expected
+    free = condition(fax_timeline()[1], "WaitInCorridor", "homesickness > 0.76")
+    assert free.expected[0] <= min(lo for lo, _ in expected.values()) and \
+        max(lo for lo, _ in expected.values()) <= free.expected[1]  # the text alone: a window holding them all
+
+
+#: no_helpers' seeds the give-up is checked on: odometry noise varies the trips
+SEEDS = range(8)
+
+
+def test_with_the_scenarios_request_time_the_expected_give_up_is_within_a_process_period_of_the_simulated():
+    """The must-show: `check --timeline --scenario no_helpers` expects the give-up 43 s after reaching the corridor
+    (every trip at its nominal time, the request at the scenario's 5 s); each seed's simulated give-up is within a
+    process period (10 s) of it. Seed 7 never reaches the corridor (the robot stops at the fax room's door, its
+    belief drifted), so it has no give-up to compare."""
+    result = CliRunner().invoke(main, ["check", "--timeline", str(FAX), "--scenario", "no_helpers", "--json"])
+    assert result.exit_code == 0, result.output
+    give_up = next(c for c in json.loads(result.stdout)["conditions"] if c["state"] == "WaitInCorridor")
+    expected, same = give_up["expected"]
+    assert expected == same and give_up["earliest"] <= expected <= give_up["latest"]
+    prepared = prepare("no_helpers", overrides="duration=300 s")  # home by 240 s, or stuck for good
+    waited = {}
+    for seed in SEEDS:
+        events: list[Event] = []
+        simulate(prepared, seed, [events.append])
+        if any(e.type == "transition" and e.data["to"] == "GiveUp" for e in events):
+            waited[seed] = entered(events, "GiveUp") - entered(events, "WaitInCorridor")
+    assert len(waited) >= len(SEEDS) - 1 and 1 in waited  # the scenario's own seed among them
+    assert {s: w for s, w in waited.items() if abs(w - expected) > 10.0 + 1e-6} == {}, (expected, waited)
 
 
 # ---- generated missions: only processes write, so the prediction is exact

@@ -182,10 +182,7 @@ class _Event:
     start: float
     end: float
     writer: _Writer
-
-    @property
-    def exact(self) -> bool:
-        return self.end - self.start < _EPS
+    exact: bool  # known to the tick
 
 
 def _writers(fsa: FSA, state: State) -> list[_Writer]:
@@ -225,14 +222,19 @@ def _first_firing(t: tuple[float, float], period: float) -> tuple[float, float]:
     return ((jb + 1) * period - b, (ja + 1) * period - a)
 
 
-def _events(writers: list[_Writer], t: tuple[float, float], until: float) -> list[_Event]:
-    out: list[_Event] = []
+def _events(writers: list[_Writer], t: tuple[float, float], until: float) -> dict[str, list[_Event]]:
+    """The writers' firings up to ``until`` in the state, by the motivation they write, in order of their start."""
+    out: dict[str, list[_Event]] = {}
+    n = 0
     for w in writers:
         lo, hi = _first_firing(t, w.period) if w.grid else (w.period, w.period)
         k = 0
-        while lo + k * w.period <= until + _EPS and len(out) < MAX_EVENTS:
-            out.append(_Event(lo + k * w.period, hi + k * w.period, w))
+        while lo + k * w.period <= until + _EPS and n < MAX_EVENTS:
+            out.setdefault(w.target, []).append(_Event(lo + k * w.period, hi + k * w.period, w, hi - lo < _EPS))
             k += 1
+            n += 1
+    for mine in out.values():
+        mine.sort(key=lambda e: e.start)
     return out
 
 
@@ -263,7 +265,9 @@ def _bound(x: int, events: list[_Event], tau: float, lo: int, hi: int, upper: bo
     """
     scheduled = []
     unknown_from = INF
-    for e in events:
+    for e in events:  # in order of their start
+        if e.start > tau + _EPS:
+            break
         w = e.writer
         if w.value is None or (w.op == "=" and not e.exact):
             if e.start <= tau + _EPS:
@@ -364,10 +368,13 @@ class Timeline:
     entries: dict[str, Entry]
     conditions: list[Prediction]
     warnings: list[Diagnostic]
+    #: the mission time each state is entered at when every trip takes its nominal time (states reached then)
+    expected: dict[str, tuple[float, float]] = field(default_factory=dict)
 
     def json(self) -> dict[str, Any]:
         return {
             "states": {s: {"t": [_r(e.t[0]), _r(e.t[1])],
+                           "expected": [_r(x) for x in self.expected[s]] if s in self.expected else None,
                            "motivations": {m: [decimal(lo), decimal(hi)] for m, (lo, hi) in e.box.items()}}
                        for s, e in self.entries.items()},
             "conditions": [c.json() for c in self.conditions],
@@ -463,6 +470,7 @@ def timeline(fsa: FSA, legs: dict[str, list[tuple[float, float]]] | None = None,
     for c in result.conditions:
         e = expected.get((c.state, c.at))
         c.expected = None if e is None or e.earliest is None else (e.earliest, e.latest)
+    result.expected = {s: e.t for s, e in nominal.entries.items()}
     return result
 
 
@@ -602,11 +610,11 @@ class _Analysis:
         return Entry(entry.t, box, lat)
 
     # ---- the values in a state over time
-    def _box(self, entry: Entry, events: list[_Event], reacting: list[ast.Assign], tau: float) -> Box:
+    def _box(self, entry: Entry, events: dict[str, list[_Event]], reacting: list[ast.Assign], tau: float) -> Box:
         box: Box = {}
         for m, (lo, hi) in entry.box.items():
             lo_r, hi_r = self.ranges[m]
-            mine = [e for e in events if e.writer.target == m]
+            mine = events.get(m, [])
             box[m] = (_bound(lo, mine, tau, lo_r, hi_r, False), _bound(hi, mine, tau, lo_r, hi_r, True))
         if tau > _EPS:
             for a in reacting:  # a reaction may have run any number of times by now
@@ -622,11 +630,11 @@ class _Analysis:
         return box
 
     def _times(self, entry: Entry, writers: list[_Writer], dnf: list[_Conj] | None, travel: tuple[float, float],
-               until: float) -> tuple[list[float], list[_Event]]:
+               until: float) -> tuple[list[float], dict[str, list[_Event]]]:
         """The times in the state at which something can change, up to ``until``, and the firings by then."""
         events = _events(writers, entry.t, until)
         times = {0.0}
-        for e in events:
+        for e in (e for mine in events.values() for e in mine):
             times.update((e.start, e.end))
         for c in dnf or ():
             times.update(x for x in (*c.in_state, *_operator_times(c, entry.t)) if not math.isinf(x))
@@ -812,6 +820,9 @@ def render(tl: Timeline) -> str:
     for state, entry in tl.entries.items():
         t0, t1 = entry.t
         when = f"at {t0:g} s" if t1 - t0 < _EPS else f"at {t0:g}-{t1:g} s" if not math.isinf(t1) else f"from {t0:g} s"
+        nominal = tl.expected.get(state)
+        if nominal is not None and nominal != entry.t:
+            when += f" (expected {_span(nominal[0], nominal[1] if not math.isinf(nominal[1]) else None)})"
         values = ", ".join(f"{m} {_num(decimal(lo))}" + (f"..{_num(decimal(hi))}" if hi != lo else "")
                            for m, (lo, hi) in entry.box.items())
         lines.append(f"{state}: entered {when}; {values}")
