@@ -280,3 +280,11 @@ def test_with_only_processes_writing_the_predicted_earliest_time_is_the_simulate
         assert state in taken, text
         assert abs(taken[state] - t_in - c.earliest) <= TICK + 1e-6, text
         t_in = taken[state]
+
+
+def test_check_scenario_goes_with_timeline_and_a_wrong_name_is_a_clear_error():
+    alone = CliRunner().invoke(main, ["check", str(FAX), "--scenario", "no_helpers"])
+    assert alone.exit_code == 2 and "--scenario goes with --timeline" in alone.output
+    wrong = CliRunner().invoke(main, ["check", "--timeline", str(FAX), "--scenario", "no_helper"])
+    assert wrong.exit_code == 1 and "no scenario named 'no_helper'" in wrong.output
+    assert "no_helpers" in wrong.output and "Traceback" not in wrong.output  # did you mean

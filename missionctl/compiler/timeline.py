@@ -355,7 +355,8 @@ class Prediction:
 
     def json(self) -> dict[str, Any]:
         return {"at": self.at, "text": self.text, "state": self.state, "earliest": _r(self.earliest),
-                "latest": _r(self.latest), "expected": None if self.expected is None else [_r(x) for x in self.expected],
+                "latest": _r(self.latest),
+                "expected": None if self.expected is None else [_r(x) for x in self.expected],
                 "on_entry": self.on_entry, "never": self.never,
                 "entry": {m: [decimal(lo), decimal(hi)] for m, (lo, hi) in self.entry.items()},
                 "met_exactly": self.exact}
@@ -517,7 +518,8 @@ class _Analysis:
             n = used.get((kind, name), 0)
             nxt = times[n] if n < len(times) else INF
             out[(kind, name)] = (nxt, nxt) if kind == "request" else (-INF, nxt)
-        for kind, name in (c for r in (*self.fsa.transitions, *self.fsa.exceptions) for c in r.consumes):
+        rules: list[Transition | ExceptionRule] = [*self.fsa.transitions, *self.fsa.exceptions]
+        for kind, name in (c for r in rules for c in r.consumes):
             out.setdefault((kind, name), (INF, INF) if kind == "request" else (-INF, INF))
         return out
 
@@ -827,12 +829,13 @@ def render(tl: Timeline) -> str:
                            for m, (lo, hi) in entry.box.items())
         lines.append(f"{state}: entered {when}; {values}")
         for c in by_state.get(state, []):
-            if c.never:
+            if c.earliest is None:  # never
                 says = "never holds"
             elif c.on_entry:
                 says = "already holds on entry"
             else:
-                says = f"{'becomes' if c.latest is not None else 'can become'} true {_span(c.earliest, c.latest)} after entering"
+                says = (f"{'becomes' if c.latest is not None else 'can become'} true {_span(c.earliest, c.latest)} "
+                        "after entering")
                 if c.expected is not None and c.expected != (c.earliest, c.latest):
                     says += f", expected {_span(*c.expected)}"
             lines.append(f"  {c.at}  {c.text}: {says}")
