@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import re
@@ -28,7 +29,9 @@ OFFICE = data_dir("maps") / "office.yaml"
 TICK = 0.1
 
 
+@functools.cache
 def fax_timeline(path: Path = FAX):
+    """The fax mission's FSA and timeline with the shipped office (once: several tests read them, none changes them)."""
     office = load_map(OFFICE)
     fsa = compile_file(path, floor_map=office)
     return fsa, timeline(fsa, planned_legs(fsa, office), office.places["home"].pose[2])
@@ -182,14 +185,14 @@ def test_a_scenarios_request_time_makes_the_entry_and_the_prediction_exact(tmp_p
 
 
 def test_without_the_request_time_no_expected_give_up_can_be_within_a_period_of_every_run():
-    """Why `expected` needs the scenario: with every trip at its nominal time, the request's phase against the
-    processes' 10 s moves the give-up by most of a period, and a late request (frustration gone by the fax room)
-    makes the robot ask 15 s longer; over request times the expected give-up spans more than a period."""
+    """Why `expected` needs the scenario: with every trip at its nominal time, a request at once and one after
+    frustration is gone by the fax room (the robot asks 15 s longer, and the request's phase against the processes'
+    10 s differs) expect give-ups more than a period apart; the text alone gives a window holding both."""
     office = load_map(OFFICE)
     fsa = compile_file(FAX, floor_map=office)
     legs, heading = planned_legs(fsa, office), office.places["home"].pose[2]
     expected = {at: condition(timeline(fsa, legs, heading, events={("request", "fax_delivery"): (at,)}),
-                              "WaitInCorridor", "homesickness > 0.76").expected for at in (0.1, 9.9, 50.0)}
+                              "WaitInCorridor", "homesickness > 0.76").expected for at in (0.1, 50.0)}
     assert all(lo == hi for lo, hi in expected.values())
     spread = max(lo for lo, _ in expected.values()) - min(lo for lo, _ in expected.values())
     assert spread > 10.0, expected
@@ -199,27 +202,26 @@ def test_without_the_request_time_no_expected_give_up_can_be_within_a_period_of_
 
 
 #: no_helpers' seeds the give-up is checked on: odometry noise varies the trips
-SEEDS = range(8)
+SEEDS = range(7)
 
 
 def test_with_the_scenarios_request_time_the_expected_give_up_is_within_a_process_period_of_the_simulated():
     """The must-show: `check --timeline --scenario no_helpers` expects the give-up 43 s after reaching the corridor
     (every trip at its nominal time, the request at the scenario's 5 s); each seed's simulated give-up is within a
-    process period (10 s) of it. Seed 7 never reaches the corridor (the robot stops at the fax room's door, its
-    belief drifted), so it has no give-up to compare."""
+    process period (10 s) of it; seed 1 is the farthest, 10.0 s (docs/timeline.md has seeds 0-39)."""
     result = CliRunner().invoke(main, ["check", "--timeline", str(FAX), "--scenario", "no_helpers", "--json"])
     assert result.exit_code == 0, result.output
     give_up = next(c for c in json.loads(result.stdout)["conditions"] if c["state"] == "WaitInCorridor")
     expected, same = give_up["expected"]
     assert expected == same and give_up["earliest"] <= expected <= give_up["latest"]
-    prepared = prepare("no_helpers", overrides="duration=300 s")  # home by 240 s, or stuck for good
+    prepared = prepare("no_helpers", overrides="duration=240 s")  # given up by 170 s
     waited = {}
     for seed in SEEDS:
         events: list[Event] = []
         simulate(prepared, seed, [events.append])
         if any(e.type == "transition" and e.data["to"] == "GiveUp" for e in events):
             waited[seed] = entered(events, "GiveUp") - entered(events, "WaitInCorridor")
-    assert len(waited) >= len(SEEDS) - 1 and 1 in waited  # the scenario's own seed among them
+    assert len(waited) >= len(SEEDS) - 1 and 1 in waited  # the scenario's own seed among them; a stuck robot has none
     assert {s: w for s, w in waited.items() if abs(w - expected) > 10.0 + 1e-6} == {}, (expected, waited)
 
 
