@@ -31,10 +31,13 @@ What it assumes, in the order it matters (docs/timeline.md says it for users):
   that is not a constant (a circadian rhythm) may be any value in the range
   once it may have run.
 - Conditions are read atom by atom: ``m OP constant`` (exact, in fixed point),
-  ``time_in_state OP duration``, and, with a map, ``AtGoal`` of the state's own
-  planned goal, which holds after the state's travel time (``TravelModel``).
-  Any other atom (percepts, operator events, a motivation against another)
+  ``time_in_state OP duration``, with a map ``AtGoal`` of the state's own
+  planned goal, which holds after the state's travel time (``TravelModel``),
+  and with a scenario's events ``request(NAME)`` (from the scenario's next
+  request on) and ``button(NAME)`` (surely by its next press). Any other atom
+  (percepts, operator events of no scenario, a motivation against another)
   may hold at any time and is never sure to.
+- ``expected`` is the same analysis again with every trip at its nominal time.
 """
 
 from __future__ import annotations
@@ -525,12 +528,12 @@ class _Analysis:
 
     # the exits of a state, in the executive's order: exceptions first, then transitions in file order
     def exits(self, s: State, consumed: Consumed) -> list[tuple[Transition | ExceptionRule, list[_Conj], str | None]]:
-        key = (s.name, consumed)
+        key = (s.name, consumed if self.events is not None else ())  # without a scenario, nothing is consumed
         if key in self._exit_cache:
             return self._exit_cache[key]
         out: list[tuple[Transition | ExceptionRule, list[_Conj], str | None]] = []
         goal = s.behavior.planned_goal if s.name in self.travel else None
-        pending = self._pending(consumed)
+        pending = self._pending(key[1])
         if not s.terminal:
             for x in self.fsa.exceptions:
                 if s.name not in self.fsa.guarded(x):
