@@ -12,11 +12,13 @@ duration: 600 s                      # a normal run takes 180-250 s
 clock: "09:00"
 robot:
   start: home                        # always the same start
-  # Calibrated (docs/trials.md) so that about 30 % of 200 runs fail from dead reckoning
-  # without map localization: 1 cm/sqrt(m) along the track, 0.35 deg/sqrt(m) of random
-  # heading error and a systematic heading drift of 0.1 deg/m, which over the ~50 m of a
-  # delivery often puts the robot off by more than a door's 0.22 m clearance.
-  odometry: {distance_sigma: 0.01, heading_sigma_deg: 0.35, drift_deg_per_m: 0.1}
+  # Calibration, to the paper's 3 failures in 10 (docs/trials.md): about 30 % of 200 runs
+  # fail from dead reckoning without map localization (31.5 % at seed 2004, with today's
+  # navigation and dead reckoning judged from the run). 1 cm/sqrt(m) along the track,
+  # 0.35 deg/sqrt(m) of random heading error and a systematic drift of 0.05 deg/m (it was
+  # 0.1 when failures were counted by a fixed 1.5 m threshold): over the ~50 m of a
+  # delivery that often puts the belief further off than the AtGoal tolerance.
+  odometry: {distance_sigma: 0.01, heading_sigma_deg: 0.35, drift_deg_per_m: 0.05}
 people:
   - {name: person1, at: office_12, picks_up: true, response: 3 s}                # the requester
   - {name: person2, at: [23.8, 8.6], helps: true, response: 15 s, present: 0.5}  # in the fax room, or not
