@@ -4,10 +4,17 @@ Targets (issue 2): fax mission < 30 ms (median of 50, in process), 5,000 lines
 < 1 s, `missionctl --help` < 0.25 s wall. Each figure is printed with a
 baseline measured in the same run: parsing and import resolution alone for
 the compiles, a bare `python -c pass` for the command's start-up.
+
+`python bench/compile_speed.py --against REV` measures what a change costs:
+the same compiles (CPU time) with this tree's library and with revision REV's
+(exported with `git archive`), in alternating processes, so both see the same
+machine load; it prints the medians side by side.
 """
 
 from __future__ import annotations
 
+import json
+import os
 import statistics
 import subprocess
 import sys
@@ -83,7 +90,47 @@ def typical_mission(lines: int) -> str:
     return "\n".join(out) + "\n"
 
 
+def cpu_figures() -> dict[str, float]:
+    """CPU ms of the three compiles (fax, typical and dense 5,000 lines), for ``--against``."""
+    compile_file(FAX)
+    out = {"fax mission": median_ms(lambda: compile_file(FAX), 50, time.process_time)}
+    with tempfile.TemporaryDirectory() as tmp:
+        for label, make in (("typical", typical_mission), ("dense", generated_mission)):
+            big = Path(tmp) / f"{label}.cdl"
+            big.write_text(make(5000), encoding="utf-8")
+            compile_file(big)
+            out[f"5,000-line {label}"] = median_ms(lambda: compile_file(big), 5, time.process_time)
+    return out
+
+
+def against(rev: str, rounds: int = 4) -> None:
+    """This tree's compiles against revision ``rev``'s, alternating processes; medians of ``rounds`` each."""
+    root = Path(__file__).resolve().parents[1]
+    with tempfile.TemporaryDirectory() as tmp:
+        archive = subprocess.run(["git", "-C", str(root), "archive", rev], capture_output=True, check=True).stdout
+        subprocess.run(["tar", "-x", "-C", tmp], input=archive, check=True)
+        trees = {rev: tmp, "this tree": str(root)}
+        got: dict[str, list[dict[str, float]]] = {name: [] for name in trees}
+        for _ in range(rounds):
+            for name, tree in trees.items():
+                env = {**os.environ, "PYTHONPATH": tree}
+                out = subprocess.run([sys.executable, __file__, "--cpu-figures"], env=env, capture_output=True,
+                                     text=True, check=True).stdout
+                got[name].append(json.loads(out))
+    for figure in got[rev][0]:
+        before = statistics.median(r[figure] for r in got[rev])
+        after = statistics.median(r[figure] for r in got["this tree"])
+        print(f"{figure} compile, CPU: {rev} {before:.2f} ms, this tree {after:.2f} ms "
+              f"({100 * (after - before) / before:+.1f} %), medians of {rounds} alternating processes")
+
+
 def main() -> None:
+    if sys.argv[1:2] == ["--cpu-figures"]:
+        print(json.dumps(cpu_figures()))
+        return
+    if sys.argv[1:2] == ["--against"]:
+        against(sys.argv[2])
+        return
     compile_file(FAX)  # warm: the grammar is analysed once per process
     fax = median_ms(lambda: compile_file(FAX), 50)
     fax_parse = median_ms(lambda: load_program(FAX), 50)
