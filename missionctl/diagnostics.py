@@ -14,6 +14,10 @@ from pathlib import Path
 from typing import Iterable, Sequence
 
 
+#: the longest part of a source line a message shows: longer lines are cut around the caret
+SHOWN_WIDTH = 160
+
+
 @dataclass(frozen=True)
 class Span:
     """A place in a source file: 1-based line and column, end exclusive."""
@@ -56,12 +60,21 @@ class Diagnostic:
             line = _source_line(self.span, sources)
         if line is not None and self.span is not None:
             text = line.rstrip("\n").expandtabs(1)
-            width = 1
+            col, width = self.span.col, 1
             if self.span.end_col and (self.span.end_line in (None, self.span.line)):
-                width = max(1, self.span.end_col - self.span.col)
-            width = min(width, max(1, len(text) - self.span.col + 1))
+                width = max(1, self.span.end_col - col)
+            width = min(width, max(1, len(text) - col + 1))
+            if len(text) > SHOWN_WIDTH:  # a window of a long line, so a 10 MB line is not printed whole
+                start = max(0, min(col - 1 - SHOWN_WIDTH // 4, len(text) - SHOWN_WIDTH))
+                more = start + SHOWN_WIDTH < len(text)
+                text, col = text[start:start + SHOWN_WIDTH], col - start
+                width = min(width, SHOWN_WIDTH - col + 1)
+                if start:
+                    text, col = "..." + text, col + 3
+                if more:
+                    text += "..."
             out.append(f"    {text}")
-            out.append("    " + " " * (self.span.col - 1) + "^" * width)
+            out.append("    " + " " * (col - 1) + "^" * width)
         if self.hint:
             out.append(f"    {self.hint}")
         return "\n".join(out)

@@ -5,13 +5,21 @@ Spans never take part in equality, so ``parse(format(ast)) == ast`` is the
 round-trip property. Expression nodes are shared with the compiled FSA (the
 compiler inlines trigger and assemblage parameters into them), so there is one
 expression vocabulary and one printer.
+
+Every expression knows its ``depth`` and ``size`` from the moment it is built
+(from its parts', one step), and one beyond the language's limits cannot be
+built at all (``limits.TooComplex``): the parser and the compiler's inlining
+both build bottom-up, so no walker of expressions ever meets one too deep to
+recurse through or too large to finish.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Iterable
 
 from missionctl.diagnostics import Span
+from missionctl.language.limits import MAX_DEPTH, MAX_SIZE, TooComplex
 from missionctl.units import UNITS
 
 
@@ -35,7 +43,24 @@ class Node:
 
 # ----------------------------------------------------------------- expressions
 class Expr(Node):
-    """Base of expressions."""
+    """Base of expressions; a leaf's depth and size are 1, a composite's are set as it is built."""
+
+    depth = 1
+    size = 1
+
+
+def _measure(node: Expr, parts: Iterable[Expr]) -> None:
+    """Give a composite ``node`` its depth and size from its ``parts``; TooComplex beyond the limits."""
+    depth = size = 1
+    for p in parts:
+        if p.depth >= depth:
+            depth = p.depth + 1
+        size += p.size
+    if depth > MAX_DEPTH or size > MAX_SIZE:
+        raise TooComplex(node, depth, size)
+    d = node.__dict__  # a frozen dataclass: these are not fields (never compared), so set them directly
+    d["depth"] = depth
+    d["size"] = size
 
 
 @dataclass(frozen=True)
@@ -74,6 +99,9 @@ class PointLit(Expr):
     x: Expr
     y: Expr
 
+    def __post_init__(self) -> None:
+        _measure(self, (self.x, self.y))
+
 
 @dataclass(frozen=True)
 class Call(Expr):
@@ -83,11 +111,18 @@ class Call(Expr):
     args: tuple[Expr, ...] = ()
     kwargs: tuple[tuple[str, Expr], ...] = ()
 
+    def __post_init__(self) -> None:
+        if self.args or self.kwargs:
+            _measure(self, (*self.args, *(v for _, v in self.kwargs)))
+
 
 @dataclass(frozen=True)
 class Unary(Expr):
     op: str  # "-" | "not"
     operand: Expr
+
+    def __post_init__(self) -> None:
+        _measure(self, (self.operand,))
 
 
 @dataclass(frozen=True)
@@ -95,6 +130,9 @@ class Binary(Expr):
     op: str  # + - * / < <= > >= == != and or
     left: Expr
     right: Expr
+
+    def __post_init__(self) -> None:
+        _measure(self, (self.left, self.right))
 
 
 @dataclass(frozen=True)

@@ -6,11 +6,14 @@ give rule positions to an embedded Transformer, so the grammar keeps every
 token and the spans are built here from the tokens' own positions. Syntax
 errors are translated from Lark's terminal names into words ("expected ';'
 or '{'", "expected a state name") with file:line:col; the first is raised as
-``BadInput``.
+``BadInput``. So is the first input beyond the language's limits
+(``language.limits``): an expression nested too deeply or too long, a string
+too long, a number beyond the range of a float.
 """
 
 from __future__ import annotations
 
+import math
 import re
 import threading
 from functools import cache
@@ -21,6 +24,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedTok
 
 from missionctl.diagnostics import BadInput, Diagnostic, Span, did_you_mean
 from missionctl.language import ast
+from missionctl.language.limits import LIMITS_HINT, MAX_STRING, TooComplex
 from missionctl.resources import data_dir
 from missionctl.units import UNITS
 
@@ -71,6 +75,8 @@ def parse(text: str, path: str = "<string>") -> ast.Module:
 
     try:
         items = _parser().parse(text, on_error=recover)
+    except TooComplex as e:
+        raise BadInput.at(f"expression {e.message}", e.node.span, hint=LIMITS_HINT) from None
     except UnexpectedInput as e:
         at = len(text) if isinstance(e, UnexpectedToken) and e.token.type == "$END" else _error_offset(e, text)
         if not found or (fresh(at) and len(found) < MAX_SYNTAX_ERRORS):
@@ -158,6 +164,10 @@ def _exprs(children: list[Any]) -> list[Any]:
 
 
 def _unescape(tok: Token) -> str:
+    if len(tok.value) - 2 > MAX_STRING:
+        raise BadInput.at(f"string too long: {len(tok.value) - 2:,} characters, at most {MAX_STRING:,}",
+                          _tok_span(tok), hint=LIMITS_HINT)
+
     def one(m: re.Match[str]) -> str:
         if m.group(1) not in ESCAPES:
             col = tok.column + m.start()
@@ -365,7 +375,12 @@ class _AstBuilder(Transformer[Token, tuple[ast.Item, ...]]):
         (tok,) = c
         m = _NUMBER.fullmatch(tok.value)
         assert m is not None  # the NUMBER terminal guarantees the shape
-        return ast.Number(float(m.group(1)), m.group(2) or None, span=_span(c))
+        number = ast.Number(float(m.group(1)), m.group(2) or None, span=_span(c))
+        if not math.isfinite(number.si):
+            shown = tok.value if len(tok.value) <= 24 else f"{tok.value[:12]}...{tok.value[-8:]}"
+            raise BadInput.at(f"number too large: {shown} is beyond the range of numbers (about 1.8e308 in "
+                              "SI units)", _tok_span(tok), hint=LIMITS_HINT)
+        return number
 
     def string(self, c: list[Any]) -> ast.String:
         (tok,) = c
