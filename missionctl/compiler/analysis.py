@@ -12,6 +12,15 @@ motivation (``DetectSoundMotivated`` reads ``curiosity``) costs nothing to a
 mission that does not use it. Trigger and assemblage parameters are untyped in
 the syntax: each takes the type of its default, or of the first place its body
 uses it (``at_goal(goal, ...)`` makes ``goal`` a point).
+
+It keeps to the language's limits (``language.limits``) as it goes: it counts
+the levels it is inside, the triggers and assemblages it checks on their first
+use included, and knows how deep each one goes written out, so no use nests
+deeper than MAX_DEPTH (nor does the walk); it folds constant arithmetic, so a
+division by a constant zero or a constant that overflows is an error where it
+is written (it would stop every run that reaches it); and it counts the
+transitions ``any`` expands to and the exceptions, which later steps compare
+in pairs.
 """
 
 from __future__ import annotations
@@ -26,6 +35,7 @@ from missionctl.compiler.builtins import BUILTINS, CLASS, ROOM, SAME, SCHEMAS, S
 from missionctl.compiler.types import BOOL, DURATION, NUMBER, POINT, STRING, UNKNOWN, LENGTH, Type
 from missionctl.diagnostics import Diagnostic, Span, did_you_mean
 from missionctl.language import ast
+from missionctl.language.limits import LIMITS_HINT, MAX_DEPTH, MAX_EXCEPTIONS, MAX_TRANSITIONS
 from missionctl.units import dimension
 
 #: what the language calls each kind of declaration, for messages
@@ -182,6 +192,11 @@ class _Checker:
         self.main_path: str = a.program.main.path
         self.checked: set[str] = set()  # triggers / assemblages whose bodies were checked
         self.checking: list[str] = []  # the chain being checked, for cycles
+        self.level = 0  # how many expressions, triggers and assemblages the walk is inside
+        self.deepest = 0  # the deepest level reached since the trigger or assemblage being checked began
+        self.heights: dict[str, int] = {}  # trigger or assemblage -> the levels it adds where it is used
+        self.consts: dict[int, tuple[ast.Expr, float]] = {}  # id -> (node, its value): constant arithmetic
+        self.entered: set[str | None] | None = None  # states something enters (for `previous`), when asked
         self.decl_at: dict[str, Span | None] = {}
         self.lines: dict[str, list[str]] = {}  # path -> its lines, for the source line of a diagnostic
 
@@ -314,6 +329,8 @@ class _Checker:
         self.checked.add(name)
         self.checking.append(name)
         before = len(self.a.diagnostics)
+        entry, outer = self.level, self.deepest
+        self.deepest = entry
         try:
             if name in self.a.triggers:
                 self.trigger(self.a.triggers[name])
@@ -321,11 +338,29 @@ class _Checker:
                 self.assemblage(self.a.assemblages[name])
         finally:
             self.checking.pop()
+        self.heights[name] = self.deepest - entry
+        self.deepest = max(outer, self.deepest)
         if used_at is not None:  # a library declaration: say which use of it brought the error
             self.a.diagnostics[before:] = [
                 replace(d, hint=d.hint or f"in {name}, used at {used_at}")
                 if d.span is not None and d.span.path != used_at.path else d for d in self.a.diagnostics[before:]]
         return True
+
+    def reach(self, name: str, where: Span | None) -> bool:
+        """A use of trigger or assemblage ``name`` here, written out: within MAX_DEPTH? (an error if not)."""
+        level = self.level + self.heights.get(name, 0)
+        if level > MAX_DEPTH:
+            self.error(f"nested too deeply: '{name}' written out here would nest {level} levels deep, more than "
+                       f"{MAX_DEPTH}", where, LIMITS_HINT)
+            return False
+        self.deepest = max(self.deepest, level)
+        return True
+
+    def too_deep(self, span: Span | None) -> None:
+        """The walk reached MAX_DEPTH inside the triggers and assemblages being checked."""
+        chain = self.checking if len(self.checking) <= 6 else [*self.checking[:3], "...", *self.checking[-2:]]
+        self.error(f"nested too deeply: written out, {' -> '.join(chain) or 'this'} nest more than {MAX_DEPTH} "
+                   "levels of operators, calls, triggers and assemblages", span, LIMITS_HINT)
 
     def parameters(self, owner: str, params: tuple[ast.Param, ...], may_plan: bool) -> dict[str, ParamInfo]:
         infos: dict[str, ParamInfo] = {}
@@ -380,10 +415,21 @@ class _Checker:
     def behavior_call(self, call: ast.Call, scope: dict[str, ParamInfo] | None,
                       inside: str | None = None) -> ast.Expr | None:
         """Check a state's behavior or an assemblage member; returns the argument of its planned parameter."""
+        self.level += 1
+        try:
+            return self.behavior(call, scope, inside)
+        finally:
+            self.level -= 1
+
+    def behavior(self, call: ast.Call, scope: dict[str, ParamInfo] | None, inside: str | None) -> ast.Expr | None:
         name = call.func
         where = call.span_of("func") if call.parts.get("func") else call.span
+        if self.level > MAX_DEPTH:
+            self.too_deep(where)
+            return None
+        self.deepest = max(self.deepest, self.level)
         if name in self.a.assemblages and name != inside:
-            if not self.ensure_checked(name, where):
+            if not self.ensure_checked(name, where) or not self.reach(name, where):
                 return None
             params = self.a.params.get(name, {})
             bound = self.arguments(call, list(params), {p: i.param.default is not None for p, i in params.items()})
@@ -473,6 +519,7 @@ class _Checker:
         for extra in starts[1:]:
             self.error(f"a second start state '{extra.name}' ('{starts[0].name}' is the start state): "
                        f"a mission has exactly one", extra.span_of("name"))
+        self.counts(m)
         for s in m.states:
             if s.assemblage is not None:
                 self.behavior_call(s.assemblage, None)
@@ -498,6 +545,25 @@ class _Checker:
         self.settings(m.settings)
         if starts and not any(d.is_error for d in self.a.diagnostics):
             self.graph_warnings(m, starts[0])
+
+    def counts(self, m: ast.MissionDecl) -> None:
+        """At most MAX_TRANSITIONS transitions once ``any`` is expanded, at most MAX_EXCEPTIONS exceptions."""
+        if len(m.exceptions) > MAX_EXCEPTIONS:
+            self.error(f"too many exceptions: {len(m.exceptions):,}, at most {MAX_EXCEPTIONS:,}",
+                       m.exceptions[MAX_EXCEPTIONS].span_of("name"), LIMITS_HINT)
+        others = sum(1 for s in m.states if not s.terminal)
+        count = 0
+        for t in m.transitions:
+            if t.sources == ("any",):
+                target = self.a.states.get(t.target)
+                count += others - (target is not None and not target.terminal)
+            else:
+                count += len(t.sources)
+            if count > MAX_TRANSITIONS:
+                self.error(f"too many transitions: with `any` expanded to every other non-terminal state "
+                           f"({others:,} of them), more than {MAX_TRANSITIONS:,} by this one", t.span,
+                           LIMITS_HINT)
+                return
 
     def settings(self, settings: tuple[ast.Setting, ...]) -> None:
         """Drive settings: known names, once each, speeds; a constant one positive (and within the Nomad's reach)."""
@@ -538,11 +604,12 @@ class _Checker:
             self.error(f"unknown target state '{t.target}'", t.span_of("target"),
                        did_you_mean(t.target, [*self.a.states, "previous"]))
         if t.target == "previous" and t.sources != ("any",) and self.a.mission is not None:
-            entered = {o.target for o in self.a.mission.transitions} | {
-                st.target for x in self.a.mission.exceptions for st in x.strategies}
+            if self.entered is None:
+                self.entered = {o.target for o in self.a.mission.transitions} | {
+                    st.target for x in self.a.mission.exceptions for st in x.strategies}
             for src in t.sources:
                 s = self.a.states.get(src)
-                if s is not None and s.start and src not in entered:
+                if s is not None and s.start and src not in self.entered:
                     self.error(f"'{src}' is the start state and nothing enters it, so it has no previous state",
                                t.span_of("target"))
         self.condition(t.condition, None, "a transition")
@@ -584,18 +651,20 @@ class _Checker:
                 for pred in list(g.predecessors(src)):
                     g.add_edge(src, pred)
         reached = nx.descendants(g, start.name) | {start.name}
+        sources = {src for src, _ in edges}
         for s in m.states:
             if s.name not in reached:
                 self.warn(f"state '{s.name}' is unreachable from the start state '{start.name}'",
                           s.span_of("name"))
-            elif not s.terminal and g.out_degree(s.name) == 0 and not any(src == s.name for src, _ in edges):
+            elif not s.terminal and g.out_degree(s.name) == 0 and s.name not in sources:
                 self.warn(f"state '{s.name}' is a dead end: it is not terminal and nothing leads out of it",
                           s.span_of("name"), f"mark it `terminal state {s.name}` or add a transition from it")
         always: dict[str, ast.Transition] = {}
-        earlier: dict[str, list[ast.Transition]] = {}
+        earlier: dict[tuple[str, ast.Expr], ast.Transition] = {}  # (source, condition) -> the first with it
         for src, t in edges:
             first = always.get(src)
-            same = next((o for o in earlier.get(src, []) if o.condition == t.condition), None)
+            same = earlier.setdefault((src, t.condition), t)
+            same = same if same is not t else None
             if first is not None:
                 self.warn(f"never taken: the transition from '{src}' on line {first.span.line if first.span else '?'}"
                           f" is always true and is tested first", t.span)
@@ -604,7 +673,6 @@ class _Checker:
                           f" has the same condition and is tested first", t.span)
             if const_value(t.condition) is True and first is None:
                 always[src] = t
-            earlier.setdefault(src, []).append(t)
 
     # ------------------------------------------------------------ expressions
     def expect(self, e: ast.Expr, want: Type, scope: dict[str, ParamInfo] | None, what: str) -> Type:
@@ -622,7 +690,23 @@ class _Checker:
         self.error(f"expected {ty.article(want)} for {what}, got {ty.article(got)}", e.span, hint)
 
     def expr(self, e: ast.Expr, scope: dict[str, ParamInfo] | None, hint: Type | None) -> Type:
-        """The type of ``e``; ``hint`` is the type wanted there (places, parameter inference)."""
+        """The type of ``e``; ``hint`` is the type wanted there (places, parameter inference).
+
+        One level deeper: beyond MAX_DEPTH (only triggers and assemblages checked inside each
+        other reach it: the parser refuses deeper text) it goes no further.
+        """
+        self.level += 1
+        if self.level > self.deepest:
+            if self.level > MAX_DEPTH:
+                self.level -= 1
+                self.too_deep(e.span)
+                return UNKNOWN
+            self.deepest = self.level
+        t = self.type_of(e, scope, hint)
+        self.level -= 1
+        return t
+
+    def type_of(self, e: ast.Expr, scope: dict[str, ParamInfo] | None, hint: Type | None) -> Type:
         if isinstance(e, ast.Number):
             return ty.BY_NAME[dimension(e.unit)]
         if isinstance(e, ast.String):
@@ -647,6 +731,9 @@ class _Checker:
             if not (t.is_quantity or t.is_unknown):
                 self.error(f"cannot negate {ty.article(t)}", e.span)
                 return UNKNOWN
+            v = self.value(e.operand)
+            if v is not None:
+                self.consts[id(e)] = (e, -v)
             return t
         if isinstance(e, ast.Binary):
             return self.binary(e, scope, hint)
@@ -687,12 +774,37 @@ class _Checker:
                            f"{'to' if op == '+' else 'from'} {ty.article(lt)}", e.span,
                            self.unit_hint(e.left, e.right, lt, rt))
                 return UNKNOWN
+            self.fold(e)
             return lt
         if not (lt.is_quantity and rt.is_quantity):
             bad = lt if not lt.is_quantity else rt
             self.error(f"cannot {'multiply' if op == '*' else 'divide'} {ty.article(bad)}", e.span)
             return UNKNOWN
+        self.fold(e)
         return ty.product(lt, rt) if op == "*" else ty.quotient(lt, rt)
+
+    def value(self, e: ast.Expr) -> float | None:
+        """The value of a constant quantity (in SI) the walk has met, else None."""
+        if isinstance(e, ast.Number):
+            return e.si
+        if isinstance(e, ast.Name):
+            return math.pi if e.id == "pi" else None
+        known = self.consts.get(id(e))
+        return known[1] if known is not None and known[0] is e else None
+
+    def fold(self, e: ast.Binary) -> None:
+        """Constant arithmetic: its value, or an error where it divides by zero or overflows."""
+        a, b = self.value(e.left), self.value(e.right)
+        if e.op == "/" and b == 0:
+            self.error("division by zero: the divisor is the constant 0", e.right.span,
+                       "every run that evaluates this would stop with a fault")
+        elif a is not None and b is not None:
+            v = _BINARY[e.op](a, b)
+            if math.isfinite(v):
+                self.consts[id(e)] = (e, v)
+            else:
+                self.error(f"the constant {_fmt(a)} {e.op} {_fmt(b)} overflows: numbers reach about 1.8e308",
+                           e.span, "every run that evaluates this would stop with a fault")
 
     def unit_hint(self, left: ast.Expr, right: ast.Expr, lt: Type, rt: Type) -> str | None:
         for side, other in ((left, rt), (right, lt)):
@@ -779,7 +891,7 @@ class _Checker:
         n = c.func
         where = c.span_of("func") if c.parts.get("func") else c.span
         if n in self.a.triggers:
-            if not self.ensure_checked(n, where):
+            if not self.ensure_checked(n, where) or not self.reach(n, where):
                 return BOOL
             params = self.a.params.get(n, {})
             bound = self.arguments(c, list(params), {p: i.param.default is not None for p, i in params.items()})
@@ -864,9 +976,27 @@ class _Checker:
                                arg.span)
             else:
                 self.expect(arg, param.type, scope, what)  # type: ignore[arg-type]
+        if b.name in _FUNCTIONS and c.args and not c.kwargs:
+            self.fold_call(c)
         if b.result is None:
             return same or (NUMBER if b.kind == "function" else UNKNOWN)
         return b.result
+
+    def fold_call(self, c: ast.Call) -> None:
+        """A function of constants: its value, or an error where it overflows (``exp(800)``)."""
+        args = [self.value(a) for a in c.args]
+        if any(v is None for v in args):
+            return
+        try:
+            v = _FUNCTIONS[c.func](*args)
+        except (OverflowError, ValueError, TypeError):
+            v = math.inf
+        if isinstance(v, (int, float)) and math.isfinite(v):
+            self.consts[id(c)] = (c, v)
+        else:
+            limit = " (exp overflows beyond about 709.78)" if c.func == "exp" else ""
+            self.error(f"the constant {c.func}({', '.join(_fmt(a) for a in args)}) overflows{limit}", c.span,
+                       "every run that evaluates this would stop with a fault")
 
 
 _COMPARE = ("<", "<=", ">", ">=", "==", "!=")

@@ -6,20 +6,34 @@ effects gathered onto the transitions they guard), assemblages are flattened
 into weighted primitive motor schemas with their arguments substituted (a
 ``Waypoint()`` where the ``planned`` parameter was), ``any`` is expanded,
 built-in calls get every default filled in positionally, periods are seconds.
+
+Writing triggers out can multiply an expression (a trigger used twice in a
+trigger used twice...) and flattening can multiply schemas; the written-out
+expression cannot grow past the language's limits (``limits.TooComplex``, as
+it is built) nor a behavior past MAX_SCHEMAS, so each such statement is an
+error at its line, and the lowering's work stays bounded.
 """
 
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import Callable, TypeVar
 
 from missionctl.compiler import fsa
 from missionctl.compiler.analysis import Analysis, bind, children, const_value, expanded_transitions
 from missionctl.compiler.builtins import BUILTINS, CLASS, SCHEMAS
+from missionctl.diagnostics import BadInput, Diagnostic, Span
 from missionctl.language import ast
+from missionctl.language.limits import LIMITS_HINT, MAX_SCHEMAS, TooComplex
 from missionctl.language.printer import format_expr
 
 _ONE = ast.Number(1.0)
 Subst = dict[str, ast.Expr]
+T = TypeVar("T")
+
+
+class _TooManySchemas(Exception):
+    """A behavior flattens to more than MAX_SCHEMAS motor schemas."""
 
 
 def lower(a: Analysis) -> fsa.FSA:
@@ -30,13 +44,36 @@ def lower(a: Analysis) -> fsa.FSA:
 class _Lowering:
     def __init__(self, a: Analysis):
         self.a = a
+        self.problems: list[Diagnostic] = []
+
+    def within(self, lower: Callable[[], T], where: Span | None, what: str) -> T | None:
+        """``lower()``, or None and an error at ``where`` when what it writes out is beyond the limits."""
+        try:
+            return lower()
+        except TooComplex as e:
+            self.problems.append(Diagnostic(f"{what}, written out with its triggers and assemblages, is {e.message}",
+                                            where, hint=LIMITS_HINT))
+        except _TooManySchemas:
+            self.problems.append(Diagnostic(f"{what} flattens to more than {MAX_SCHEMAS:,} motor schemas", where,
+                                            hint=LIMITS_HINT))
+        return None
 
     def fsa(self) -> fsa.FSA:
         a, m = self.a, self.a.mission
         assert m is not None
-        states = tuple(self.state(s) for s in m.states)
-        transitions = tuple(self.transition(src, t) for src, t in expanded_transitions(m, a.states))
-        reactions = tuple(self.reaction(r, "") for r in (*a.reactions, *m.reactions))
+        states = tuple(self.within(lambda: self.state(s), s.span_of("name"), f"state {s.name}") for s in m.states)
+        transitions = tuple(self.within(lambda: self.transition(src, t), t.span, "this transition")
+                            for src, t in expanded_transitions(m, a.states))
+        reactions = tuple(self.within(lambda: self.reaction(r, ""), r.span, "this reaction")
+                          for r in (*a.reactions, *m.reactions))
+        processes = tuple(self.within(lambda: self.process(p), p.span_of("name"), f"process {p.name}")
+                          for p in a.processes)
+        exceptions = tuple(self.within(lambda: self.exception(x), x.span_of("name"), f"exception {x.name}")
+                           for x in m.exceptions)
+        settings = tuple(self.within(lambda: (st.name, self.inline(st.value, {}, None)), st.span, "this setting")
+                         for st in m.settings)
+        if self.problems:
+            raise BadInput(list(dict.fromkeys(self.problems)))  # a transition from `any` says so once
         outcomes: dict[str, None] = {}
         for act in _all_actions(a):
             if isinstance(act, ast.Outcome):
@@ -45,17 +82,19 @@ class _Lowering:
             name=m.name,
             source=a.program.main.path,
             motivations=tuple(fsa.Motivation(n, init, lo, hi) for n, (_, init, lo, hi) in a.motivations.items()),
-            processes=tuple(fsa.Process(p.name, float(const_value(p.period) or 0.0), p.during,
-                                        self.actions(p.effects)) for p in a.processes),
-            reactions=reactions,
-            states=states,
-            transitions=transitions,
-            exceptions=tuple(self.exception(x) for x in m.exceptions),
+            processes=processes,  # type: ignore[arg-type]  # none is None: there were no problems
+            reactions=reactions,  # type: ignore[arg-type]
+            states=states,  # type: ignore[arg-type]
+            transitions=transitions,  # type: ignore[arg-type]
+            exceptions=exceptions,  # type: ignore[arg-type]
             places=tuple(a.places),
             outcomes=tuple(outcomes),
-            settings=tuple((st.name, self.inline(st.value, {}, None)) for st in m.settings),
+            settings=settings,  # type: ignore[arg-type]
             warnings=tuple(a.warnings),
         )
+
+    def process(self, p: ast.ProcessDecl) -> fsa.Process:
+        return fsa.Process(p.name, float(const_value(p.period) or 0.0), p.during, self.actions(p.effects))
 
     # ------------------------------------------------------------------ FSA
     def state(self, s: ast.StateDecl) -> fsa.State:
@@ -127,6 +166,8 @@ class _Lowering:
         for member in decl.members:
             w = self.inline(member.weight, inner, None) if member.weight is not None else _ONE
             out += self.schemas(member.call, inner, _times(weight, w), planned, decl.name)
+            if len(out) > MAX_SCHEMAS:
+                raise _TooManySchemas()
         return out
 
     # ---------------------------------------------------------- expressions
@@ -195,7 +236,7 @@ def _times(a: ast.Expr, b: ast.Expr) -> ast.Expr:
         return b
     if b == _ONE:
         return a
-    return ast.Binary("*", a, b)
+    return ast.Binary("*", a, b, span=b.span or a.span)  # a fault in the product is said at the inner weight
 
 
 def _consumes(condition: ast.Expr) -> tuple[tuple[str, str], ...]:
