@@ -110,8 +110,9 @@ def plan_preview(fsa: FSA, floor_map: Any, start: str | tuple[float, ...] = "hom
             goals[state.name] = xy
     legs: dict[str, list[tuple[float, float]]] = {}
     warnings: list[Diagnostic] = []
+    into = _into(fsa)
     for name, goal in goals.items():
-        before = _coming_from(fsa, name, goals)
+        before = _coming_from(fsa, name, goals, into)
         if before == "":
             continue  # the robot comes from a goal known only at run time: no legs to show
         origin, where = (goals[before], f"the goal of state '{before}'") if before else (home, start)
@@ -171,25 +172,36 @@ def _static_goal(goal: Any, floor_map: Any, planner: Any) -> tuple[float, float]
     return None
 
 
-def _coming_from(fsa: FSA, state: str, goals: dict[str, tuple[float, float]]) -> str | None:
+def _into(fsa: FSA) -> dict[str, list[str]]:
+    """The states each state is entered from, by transitions then exceptions, in file order."""
+    into: dict[str, list[str]] = {}
+    for t in fsa.transitions:
+        into.setdefault(t.target, []).append(t.source)
+    for x in fsa.exceptions:
+        for s in x.strategies:
+            if s.kind == "state" and s.target is not None:
+                into.setdefault(s.target, []).extend(fsa.guarded(x))
+    return into
+
+
+def _coming_from(fsa: FSA, state: str, goals: dict[str, tuple[float, float]],
+                 into: dict[str, list[str]]) -> str | None:
     """The nearest planned state with a static goal leading into ``state``, breadth first in file order.
 
     None when no planned state leads in (the robot is still at the start), "" when
     only planned states with goals known at run time do.
 
-    Transitions and exceptions that switch state both lead in. States without a
+    Transitions and exceptions that switch state both lead in (``into``: made once,
+    so a search walks only the edges into the states it visits). States without a
     plan (waiting, asking) are passed through; a planned state whose goal is only
     known at run time ends that branch of the search.
     """
-    edges = [(t.source, t.target) for t in fsa.transitions]
-    edges += [(source, s.target) for x in fsa.exceptions for s in x.strategies if s.kind == "state"
-              for source in fsa.guarded(x)]
     seen, frontier, unknown = {state}, [state], False
     while frontier:
         following = []
         for s in frontier:
-            for source, target in edges:
-                if target != s or source in seen:
+            for source in into.get(s, ()):
+                if source in seen:
                     continue
                 seen.add(source)
                 if source in goals:

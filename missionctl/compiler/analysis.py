@@ -19,8 +19,8 @@ use included, and knows how deep each one goes written out, so no use nests
 deeper than MAX_DEPTH (nor does the walk); it folds constant arithmetic, so a
 division by a constant zero or a constant that overflows is an error where it
 is written (it would stop every run that reaches it); and it counts the
-transitions ``any`` expands to and the exceptions, which later steps compare
-in pairs.
+FSA's edges (``any`` expanded, exceptions once per state they guard) and its
+exceptions, which later steps compare in pairs.
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ from missionctl.compiler.builtins import BUILTINS, CLASS, ROOM, SAME, SCHEMAS, S
 from missionctl.compiler.types import BOOL, DURATION, NUMBER, POINT, STRING, UNKNOWN, LENGTH, Type
 from missionctl.diagnostics import Diagnostic, Span, did_you_mean
 from missionctl.language import ast
-from missionctl.language.limits import LIMITS_HINT, MAX_DEPTH, MAX_EXCEPTIONS, MAX_TRANSITIONS
+from missionctl.language.limits import LIMITS_HINT, MAX_DEPTH, MAX_EDGES, MAX_EXCEPTIONS
 from missionctl.units import dimension
 
 #: what the language calls each kind of declaration, for messages
@@ -547,22 +547,28 @@ class _Checker:
             self.graph_warnings(m, starts[0])
 
     def counts(self, m: ast.MissionDecl) -> None:
-        """At most MAX_TRANSITIONS transitions once ``any`` is expanded, at most MAX_EXCEPTIONS exceptions."""
+        """At most MAX_EXCEPTIONS exceptions, and MAX_EDGES edges: transitions once ``any`` is expanded, and
+        the states each exception guards (every non-terminal one without ``during``)."""
         if len(m.exceptions) > MAX_EXCEPTIONS:
             self.error(f"too many exceptions: {len(m.exceptions):,}, at most {MAX_EXCEPTIONS:,}",
                        m.exceptions[MAX_EXCEPTIONS].span_of("name"), LIMITS_HINT)
+            return
         others = sum(1 for s in m.states if not s.terminal)
         count = 0
-        for t in m.transitions:
-            if t.sources == ("any",):
-                target = self.a.states.get(t.target)
+        for item in m.items:
+            if isinstance(item, ast.Transition) and item.sources == ("any",):
+                target = self.a.states.get(item.target)
                 count += others - (target is not None and not target.terminal)
+            elif isinstance(item, ast.Transition):
+                count += len(item.sources)
+            elif isinstance(item, ast.ExceptionDecl):
+                count += len(item.during) if item.during else others
             else:
-                count += len(t.sources)
-            if count > MAX_TRANSITIONS:
-                self.error(f"too many transitions: with `any` expanded to every other non-terminal state "
-                           f"({others:,} of them), more than {MAX_TRANSITIONS:,} by this one", t.span,
-                           LIMITS_HINT)
+                continue
+            if count > MAX_EDGES:
+                self.error(f"too many transitions and exceptions: with `any` expanded to the other non-terminal "
+                           f"states ({others:,}) and each exception counted once per state it guards, more than "
+                           f"{MAX_EDGES:,} by this one", item.span, LIMITS_HINT)
                 return
 
     def settings(self, settings: tuple[ast.Setting, ...]) -> None:

@@ -16,6 +16,7 @@ argument filled in, positionally.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Iterable, Protocol
 
 from missionctl.diagnostics import Diagnostic, Span
@@ -163,14 +164,39 @@ class FSA:
         return next(s for s in self.states if s.start)
 
     def state(self, name: str) -> State:
-        return next(s for s in self.states if s.name == name)
+        return self._states[name]
 
     def transitions_from(self, name: str) -> tuple[Transition, ...]:
-        return tuple(t for t in self.transitions if t.source == name)
+        return self._transitions_from.get(name, ())
 
     def guarded(self, rule: ExceptionRule) -> tuple[str, ...]:
         """The states ``rule`` guards."""
         return guarded(rule.during, self.states)
+
+    def exceptions_in(self, name: str) -> tuple[ExceptionRule, ...]:
+        """The exceptions that guard state ``name``, in file order."""
+        return self._exceptions_in.get(name, ())
+
+    # Indexes, made once per FSA when first asked: the executive, the timeline and the lints ask these for
+    # every state, and a scan of all transitions or exceptions each time grows with the square of the mission.
+    @cached_property
+    def _states(self) -> dict[str, State]:
+        return {s.name: s for s in self.states}
+
+    @cached_property
+    def _transitions_from(self) -> dict[str, tuple[Transition, ...]]:
+        found: dict[str, list[Transition]] = {}
+        for t in self.transitions:
+            found.setdefault(t.source, []).append(t)
+        return {name: tuple(ts) for name, ts in found.items()}
+
+    @cached_property
+    def _exceptions_in(self) -> dict[str, tuple[ExceptionRule, ...]]:
+        found: dict[str, list[ExceptionRule]] = {}
+        for x in self.exceptions:
+            for name in self.guarded(x):
+                found.setdefault(name, []).append(x)
+        return {name: tuple(xs) for name, xs in found.items()}
 
     def thresholds(self) -> dict[str, set[float]]:
         """The numbers each motivation is compared with in a condition (the dashed lines of Fig. 7)."""

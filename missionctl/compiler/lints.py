@@ -28,10 +28,11 @@ def shadowed_exceptions(fsa: FSA) -> list[Diagnostic]:
     the repair restarts both windows).
     """
     out = []
+    guards = [frozenset(fsa.guarded(x)) for x in fsa.exceptions]  # once each: every pair is compared
     for j, later in enumerate(fsa.exceptions):
-        states = set(fsa.guarded(later))
-        for earlier in fsa.exceptions[:j]:
-            if states and states <= set(fsa.guarded(earlier)) and _fires_first(earlier, later):
+        states = guards[j]
+        for i, earlier in enumerate(fsa.exceptions[:j]):
+            if states and states <= guards[i] and _fires_first(earlier, later):
                 line = earlier.span.line if earlier.span else "?"
                 out.append(Diagnostic(
                     f"never fires: exception '{earlier.name}' (line {line}) guards the same states and fires "

@@ -447,9 +447,7 @@ class _Analysis:
         out: list[tuple[Transition | ExceptionRule, list[_Conj], str | None]] = []
         goal = s.behavior.planned_goal if s.name in self.travel else None
         if not s.terminal:
-            for x in self.fsa.exceptions:
-                if s.name not in self.fsa.guarded(x):
-                    continue
+            for x in self.fsa.exceptions_in(s.name):
                 for target in dict.fromkeys(st.target for st in x.strategies if st.kind == "state"):
                     if target != s.name:  # each state its chain may send the robot to
                         out.append((x, _dnf(x.condition, self.names, goal), target))

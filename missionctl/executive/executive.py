@@ -255,6 +255,8 @@ class Executive:
         self._processes = ProcessScheduler(mission.processes, lambda p: self._actions(p.effects, f"process {p.name}"))
         self._reactions = [(r, self._expr(r.condition), self._actions(r.actions, f"reaction {r.label}"))
                            for r in mission.reactions]
+        self._rules = {x.name: (x, self._expr(x.condition), self._effects(x.effects, f" in exception {x.name}"),
+                                self._reads(x.condition)) for x in mission.exceptions}  # compiled once, shared
         self._runs = {s.name: self._compile_state(s) for s in mission.states}
         self.current: _StateRun = self._runs[mission.start.name]
         self.legs: Legs | None = None
@@ -313,14 +315,12 @@ class Executive:
         return run
 
     def _compile_state(self, s: F.State) -> _StateRun:
-        applies = [e for e in self.fsa.exceptions if s.name in self.fsa.guarded(e)]
         name = s.name
         return _StateRun(
             state=s,
             assemblage=Assemblage(s.behavior, self._expr, self._rng),
             goal=self._expr(s.behavior.planned_goal) if s.behavior.planned_goal is not None else None,
-            exceptions=[(e, self._expr(e.condition), self._effects(e.effects, f" in exception {e.name}"),
-                         self._reads(e.condition)) for e in applies],
+            exceptions=[self._rules[x.name] for x in self.fsa.exceptions_in(name)],
             transitions=[(t, self._expr(t.condition), self._transition_actions(t), self._reads(t.condition),
                           self._goals(t.condition)) for t in self.fsa.transitions_from(name)],
             reactions=[(r, self._expr(r.condition), self._actions(r.actions, f"reaction {r.label}"))

@@ -24,11 +24,12 @@ MAX_SIZE = 10_000
 #: the longest string literal, in characters as written: an import path (Linux's own limit is 4,096) or a
 #: `say` text (4,096 characters take about five minutes to speak)
 MAX_STRING = 4096
-#: the most transitions once `any` is expanded: `any` gives one per non-terminal state, so states x `any`
-#: transitions grow with the square of the file
-MAX_TRANSITIONS = 100_000
-#: the most exceptions of a mission: each is tested every tick, and `check` compares every pair of them
-MAX_EXCEPTIONS = 1000
+#: the most edges of the FSA: transitions once `any` is expanded (one per other non-terminal state) and the
+#: states each exception guards (without `during`, every non-terminal one), so states x `any` transitions or
+#: x exceptions, which grow with the square of the file; the executive compiles a condition for each
+MAX_EDGES = 50_000
+#: the most exceptions of a mission: `check` compares every pair of them
+MAX_EXCEPTIONS = 200
 #: the most primitive motor schemas one state's behavior flattens to: an assemblage of two copies of an
 #: assemblage of two copies... doubles at each level, and every schema runs every tick
 MAX_SCHEMAS = 1000
