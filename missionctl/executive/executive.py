@@ -5,6 +5,12 @@ due; run the reactions whose condition rose; test the current state's
 exceptions, then its transitions in file order, and take the first that holds;
 drive the current assemblage's vector; emit every change on the event stream.
 The executive never prints and never knows which robot it is driving.
+
+A run-time arithmetic fault of the mission (``x / 0``, ``exp(1000)``, a write
+of ``inf`` to a motivation) leaves nothing meaningful to do: the executive
+stops the robot, emits a ``fault`` event with the expression's ``file:line:col``,
+ends the run with outcome ``fault`` (no further actions, no ``on exit``), and
+raises ``MissionFault`` so that ``sim`` and ``run`` exit 1 with the position.
 """
 
 from __future__ import annotations
@@ -22,7 +28,7 @@ from missionctl.diagnostics import BadInput, Diagnostic
 from missionctl.executive import drive
 from missionctl.executive.drive import BASE_SPEED, MAX_SPEED
 from missionctl.executive.events import EventStream
-from missionctl.executive.expressions import Evaluator, compile_effect, compile_expr, compile_reads
+from missionctl.executive.expressions import Evaluator, Fault, compile_effect, compile_expr, compile_reads, fault_of
 from missionctl.executive.legs import Legs
 from missionctl.executive.monitor import ProcessMonitor
 from missionctl.language import ast
@@ -48,6 +54,17 @@ class MissionError(BadInput):
 
     def __init__(self, message: str) -> None:
         super().__init__(Diagnostic(message))
+
+
+class MissionFault(BadInput):
+    """A run-time arithmetic fault of the mission, at its expression; the robot was stopped and the run ended."""
+
+    def __init__(self, fault: Fault, state: str, t: float) -> None:
+        hint = {"division by zero": "a divisor that can be 0 needs a guard: `y != 0 and x / y > 1`, or "
+                                    "`x / max(y, 0.001)`"}.get(fault.message)
+        super().__init__(Diagnostic(f"run-time fault in state {state} at t = {t:.1f} s: {fault.message}; the "
+                                    "robot was stopped and the run ended with outcome fault", fault.span,
+                                    hint=hint))
 
 
 class Context:
@@ -382,14 +399,21 @@ class Executive:
                          motivations=self.M.decimals(),
                          ranges={m.name: [m.lo, m.hi] for m in self.fsa.motivations},
                          thresholds={k: sorted(v) for k, v in self.fsa.thresholds().items()})
-        self._enter(self.current, p)
-        while True:
-            self.tick(p)
-            if self.done or (duration is not None and p.t + 1e-9 >= duration):
-                break
-            self.robot.advance()
-            p = self.robot.sense()
-            self._update(p)
+        fault = None
+        try:
+            self._enter(self.current, p)
+            while True:
+                self.tick(p)
+                if self.done or (duration is not None and p.t + 1e-9 >= duration):
+                    break
+                self.robot.advance()
+                p = self.robot.sense()
+                self._update(p)
+        except (ArithmeticError, ValueError) as error:
+            found = fault_of(error)
+            if found is None:
+                raise  # not the mission's arithmetic: ours
+            fault = self._fault(found, p)
         self.robot.stop()
         self._sample(p, force=True)
         outcome = self.outcome or ("timeout" if not self.done else self.current.state.name)
@@ -398,7 +422,18 @@ class Executive:
         self.stream.emit(p.t, "end", outcome=outcome, sim_time=round(p.t, 3), ticks=self.ticks,
                          state=self.current.state.name, motivations=self.M.decimals(),
                          pose_error=None if error is None else round(error, 4), **self._where(p, pursued))
+        if fault is not None:
+            raise fault
         return RunResult(outcome, p.t, self.ticks)
+
+    def _fault(self, fault: Fault, p: Percepts) -> MissionFault:
+        """The mission cannot go on: stop the robot at once, say where and why, end with outcome ``fault``."""
+        self.robot.stop()
+        state = self.current.state.name
+        self.stream.emit(p.t, "fault", kind="arithmetic", detail=fault.message, state=state,
+                         source=fault.span.short if fault.span else None)
+        self.outcome, self.done = "fault", True
+        return MissionFault(fault, state, p.t)
 
     def _update(self, p: Percepts) -> None:
         self.C.update(p, self.robot.radius, self.robot.sonar_bearings)

@@ -10,16 +10,26 @@ expression is made only of motivations and constants, by ``+``, ``-``,
 negation and integer multiples (``homesickness > 0.76``, ``anger > frustration``,
 ``curiosity += 0.045``), it is compiled in those integers, so it is exact; any
 other expression reads a motivation as its decimal, a float.
+
+Each closure is compiled under its expression's ``file:line:col`` (its code's
+file name, and a name in its globals), so when evaluating it fails at run time
+(``x / 0``, ``exp(1000)``, a write of ``inf``), ``fault_of`` finds in the error's
+traceback which expression of the mission it was, at no cost on the way there.
+The language's limits keep the source of every expression far below what
+Python's compiler refuses (200 nested brackets: each level of an expression
+adds one, the code around it three).
 """
 
 from __future__ import annotations
 
 import math
-from typing import Any, Callable
+import traceback
+from typing import Any, Callable, NamedTuple
 
-from missionctl.compiler.analysis import const_value
+from missionctl.compiler.analysis import children, const_value
+from missionctl.diagnostics import Span
 from missionctl.language import ast
-from missionctl.motivation.vector import SCALE, fixed
+from missionctl.motivation.vector import SCALE, NotFinite, fixed
 
 Evaluator = Callable[[Any, dict[str, float], Any], Any]
 
@@ -130,17 +140,65 @@ def _reads(e: ast.Expr, motivations: frozenset[str]) -> bool:
 
 _COMPARE = ("<", "<=", ">", ">=", "==", "!=")
 _GLOBALS = {"_m": math, "_clamp": _clamp, "_fixed": fixed, "__builtins__": {"abs": abs, "min": min, "max": max}}
+#: the name, in a compiled expression's globals, of where the expression was written
+_WHERE = "__mission_span__"
+
+
+def _compile(code: str, e: ast.Expr) -> Any:
+    """``eval(code)`` under ``e``'s position, which ``fault_of`` reads back from a traceback."""
+    where = _where(e)
+    namespace = {**_GLOBALS, _WHERE: where}
+    return eval(compile(code, str(where) if where else "<mission>", "eval"), namespace)
+
+
+def _where(e: ast.Expr) -> Span | None:
+    """Where ``e`` was written: its span, or its first part's (the compiler's products of weights have none)."""
+    stack = [e]
+    while stack:
+        x = stack.pop()
+        if x.span is not None:
+            return x.span
+        stack.extend(reversed(list(children(x))))
+    return None
+
+
+class Fault(NamedTuple):
+    """A run-time arithmetic fault of the mission: what went wrong, in which expression."""
+
+    message: str
+    span: Span | None
+
+
+def fault_of(error: BaseException) -> Fault | None:
+    """The mission's fault ``error`` is, if a compiled expression raised it (itself, or through ``fixed``
+    refusing what it computed); None when it came from anywhere else (a bug of ours, not the mission's)."""
+    if not isinstance(error, (ArithmeticError, ValueError)):
+        return None
+    frames = [frame for frame, _ in traceback.walk_tb(error.__traceback__)]
+    if frames and frames[-1].f_code is fixed.__code__:
+        frames.pop()
+    if not frames or _WHERE not in frames[-1].f_globals:
+        return None
+    if isinstance(error, ZeroDivisionError):
+        what = "division by zero"
+    elif isinstance(error, NotFinite):
+        what = f"a motivation cannot be written: {error}"
+    elif isinstance(error, OverflowError):
+        what = "a result beyond the range of numbers, about 1.8e308"
+    else:
+        what = f"a function outside its domain ({error})"
+    return Fault(what, frames[-1].f_globals[_WHERE])
 
 
 def compile_expr(e: ast.Expr, motivations: frozenset[str]) -> Evaluator:
     """A closure ``f(C, M, P)`` computing ``e``."""
-    return eval(f"lambda C, M, P: {source(e, motivations)}", dict(_GLOBALS))
+    return _compile(f"lambda C, M, P: {source(e, motivations)}", e)
 
 
 def compile_effect(value: ast.Expr, motivations: frozenset[str]) -> Evaluator:
     """A closure ``f(C, M, P)`` computing the operand of a motivation effect, in units of 1e-9."""
     code = exact(value, motivations) or f"_fixed({source(value, motivations)})"
-    return eval(f"lambda C, M, P: {code}", dict(_GLOBALS))
+    return _compile(f"lambda C, M, P: {code}", value)
 
 
 def compile_reads(e: ast.Expr, motivations: frozenset[str]) -> Callable[[Any, Any, Any], dict[str, Any]]:
@@ -172,8 +230,7 @@ def compile_reads(e: ast.Expr, motivations: frozenset[str]) -> Callable[[Any, An
     walk(e)
     keys = tuple(leaves)
     exact_keys = frozenset(k for k in keys if k in motivations)
-    values = eval(f"lambda C, M, P: ({''.join(source(x, motivations) + ', ' for x in leaves.values())})",
-                  dict(_GLOBALS))
+    values = _compile(f"lambda C, M, P: ({''.join(source(x, motivations) + ', ' for x in leaves.values())})", e)
 
     def reads(C: Any, M: Any, P: Any) -> dict[str, Any]:
         return {k: v if k in exact_keys or not isinstance(v, float) else round(v, 4) if math.isfinite(v) else None

@@ -25,7 +25,7 @@ class EventEcho:
             "exception": lambda: f"exception {d['name']} in {d['state']}: {d['target']}",
             "say": lambda: f'says "{d["text"]}"',
             "outcome": lambda: f"outcome {d['name']}",
-            "fault": lambda: f"fault ({d['kind']}): {d['detail']}",
+            "fault": lambda: f"fault ({d['kind']}): {d['detail']}" + (f" at {d['source']}" if d.get("source") else ""),
             "localized": lambda: f"localized at {d['belief']}",
             "end": lambda: f"end: {d['outcome']}",
         }[e.type]()
