@@ -2,6 +2,8 @@
 
 Each ``tests/broken/<kind>.cdl`` holds one mistake; its first lines say what
 ``missionctl check`` must print: ``// expect: LINE:COL: <part of the message>``.
+Some once hung (``limit_*``: a trigger that doubles at every level), so each
+is checked under a time limit.
 """
 
 from __future__ import annotations
@@ -10,6 +12,7 @@ import re
 from pathlib import Path
 
 import pytest
+from bounded import time_limit
 from click.testing import CliRunner
 
 from missionctl.cli import main
@@ -55,7 +58,8 @@ def test_the_corpus_has_at_least_30_kinds_of_mistake() -> None:
 def test_broken_mission_is_reported_where_it_is_wrong(path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(ROOT)
     shown = f"tests/broken/{path.name}"
-    result = CliRunner().invoke(main, ["check", shown])
+    with time_limit(20):
+        result = CliRunner().invoke(main, ["check", shown])
     assert result.exit_code == 1, result.output
     assert "Traceback" not in result.output
     for line, col, message in expectations(path):

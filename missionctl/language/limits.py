@@ -21,6 +21,9 @@ MAX_DEPTH = 100
 #: the most nodes an expression may have, triggers written out: a trigger used twice in a trigger used twice...
 #: doubles at each level, and the executive evaluates the whole of it every tick
 MAX_SIZE = 10_000
+#: the longest name, in characters: Linux's longest file name (a name is shown in messages, and "did you mean"
+#: compares it with every name known there)
+MAX_NAME = 255
 #: the longest string literal, in characters as written: an import path (Linux's own limit is 4,096) or a
 #: `say` text (4,096 characters take about five minutes to speak)
 MAX_STRING = 4096

@@ -24,7 +24,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedTok
 
 from missionctl.diagnostics import BadInput, Diagnostic, Span, did_you_mean
 from missionctl.language import ast
-from missionctl.language.limits import LIMITS_HINT, MAX_STRING, TooComplex
+from missionctl.language.limits import LIMITS_HINT, MAX_NAME, MAX_STRING, TooComplex
 from missionctl.resources import data_dir
 from missionctl.units import UNITS
 
@@ -97,7 +97,15 @@ def _parser() -> Lark:
     """The grammar, analysed once per process (and cached on disk by Lark across processes)."""
     grammar = (data_dir("grammar") / "mission.lark").read_text(encoding="utf-8")
     return Lark(grammar, parser="lalr", lexer="basic", keep_all_tokens=True, maybe_placeholders=True,
-                cache=True, transformer=_AstBuilder())
+                cache=True, transformer=_AstBuilder(), lexer_callbacks={"NAME": _name})
+
+
+def _name(tok: Token) -> Token:
+    """A name no longer than MAX_NAME, refused as it is read (messages quote names, "did you mean" compares)."""
+    if len(tok) > MAX_NAME:
+        raise BadInput.at(f"name too long: {len(tok):,} characters, at most {MAX_NAME}",
+                          Span(_current.path, tok.line, tok.column, tok.line, tok.column + len(tok)), hint=LIMITS_HINT)
+    return tok
 
 
 # ------------------------------------------------------------------ AST building
