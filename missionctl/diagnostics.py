@@ -93,6 +93,10 @@ class BadInput(Exception):
     def at(cls, message: str, span: Span | None = None, hint: str | None = None) -> "BadInput":
         return cls(Diagnostic(message, span, hint=hint))
 
+    def __reduce__(self) -> tuple[type, tuple[list[Diagnostic]]]:
+        """Pickled as its diagnostics, so one raised in a batch worker process reaches the main one whole."""
+        return BadInput, (self.diagnostics,)
+
 
 class RobotFailure(Exception):
     """The robot or its link failed during a run; the robot was told to stop (exit 3)."""

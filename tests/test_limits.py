@@ -317,6 +317,20 @@ def test_a_run_time_fault_ends_the_simulation_with_a_fault_at_the_expression_and
     assert events[-1]["outcome"] == "fault" and events[-1]["t"] == events[fault]["t"]
 
 
+def test_a_run_time_fault_in_a_batch_worker_stops_the_batch_with_its_position(tmp_path: Path) -> None:
+    """The fault reaches the main process whole (it was a BrokenProcessPool: the error did not unpickle)."""
+    text = fault_mission("division in a process")
+    (tmp_path / "m.cdl").write_text(text)
+    (tmp_path / "s.yaml").write_text(f"name: faulty\nmap: {ROOT / 'maps' / 'office.yaml'}\nmission: m.cdl\n"
+                                     "seed: 1\ntick: 0.1 s\nduration: 120 s\nrobot:\n  start: home\n")
+    with time_limit(60):
+        result = CliRunner().invoke(main, ["batch", "--scenario", str(tmp_path / "s.yaml"), "--runs", "2",
+                                           "--workers", "2"])
+    line, col = where(text, FAULTS["division in a process"][1])
+    assert result.exit_code == 1, result.output
+    assert f"{tmp_path / 'm.cdl'}:{line}:{col}: error: run-time fault" in result.output, result.output
+
+
 def test_a_run_time_fault_on_the_robot_stops_it_logs_the_fault_and_exits_1(tmp_path: Path) -> None:
     """Against `nomad-sim`: after the fault the robot gets `st`, and no motion command ever again."""
     text = mission("AtGoal(east) or 1 / m > 100", 'import "standard.cdl";\n' + MOTIVATED
