@@ -103,7 +103,7 @@ def cpu_figures() -> dict[str, float]:
     return out
 
 
-def against(rev: str, rounds: int = 4) -> None:
+def against(rev: str, rounds: int = 6) -> None:
     """This tree's compiles against revision ``rev``'s, alternating processes; medians of ``rounds`` each."""
     root = Path(__file__).resolve().parents[1]
     with tempfile.TemporaryDirectory() as tmp:

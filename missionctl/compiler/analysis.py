@@ -666,11 +666,10 @@ class _Checker:
                 self.warn(f"state '{s.name}' is a dead end: it is not terminal and nothing leads out of it",
                           s.span_of("name"), f"mark it `terminal state {s.name}` or add a transition from it")
         always: dict[str, ast.Transition] = {}
-        earlier: dict[tuple[str, ast.Expr], ast.Transition] = {}  # (source, condition) -> the first with it
+        earlier = _Earlier()
         for src, t in edges:
             first = always.get(src)
-            same = earlier.setdefault((src, t.condition), t)
-            same = same if same is not t else None
+            same = earlier.first_with(src, t)
             if first is not None:
                 self.warn(f"never taken: the transition from '{src}' on line {first.span.line if first.span else '?'}"
                           f" is always true and is tested first", t.span)
@@ -698,21 +697,9 @@ class _Checker:
     def expr(self, e: ast.Expr, scope: dict[str, ParamInfo] | None, hint: Type | None) -> Type:
         """The type of ``e``; ``hint`` is the type wanted there (places, parameter inference).
 
-        One level deeper: beyond MAX_DEPTH (only triggers and assemblages checked inside each
-        other reach it: the parser refuses deeper text) it goes no further.
+        Past a leaf, one level deeper: beyond MAX_DEPTH (only triggers and assemblages checked
+        inside each other reach it: the parser refuses deeper text) it goes no further.
         """
-        self.level += 1
-        if self.level > self.deepest:
-            if self.level > MAX_DEPTH:
-                self.level -= 1
-                self.too_deep(e.span)
-                return UNKNOWN
-            self.deepest = self.level
-        t = self.type_of(e, scope, hint)
-        self.level -= 1
-        return t
-
-    def type_of(self, e: ast.Expr, scope: dict[str, ParamInfo] | None, hint: Type | None) -> Type:
         if isinstance(e, ast.Number):
             return ty.BY_NAME[dimension(e.unit)]
         if isinstance(e, ast.String):
@@ -721,31 +708,38 @@ class _Checker:
             return BOOL
         if isinstance(e, ast.Waypoint):
             return POINT
-        if isinstance(e, ast.Name):
-            return self.name(e, scope, hint)
-        if isinstance(e, ast.PointLit):
-            for part in (e.x, e.y):
-                t = self.expr(part, scope, LENGTH)
-                if not (t in (LENGTH, NUMBER) or t.is_unknown):
-                    self.error(f"a point's coordinates are lengths, got {ty.article(t)}", part.span)
-            return POINT
-        if isinstance(e, ast.Unary):
-            if e.op == "not":
-                self.expect(e.operand, BOOL, scope, "`not`")
-                return BOOL
+        self.level += 1
+        if self.level > self.deepest:
+            if self.level > MAX_DEPTH:
+                self.level -= 1
+                self.too_deep(e.span)
+                return UNKNOWN
+            self.deepest = self.level
+        t = UNKNOWN
+        if isinstance(e, ast.Name):  # a trigger's name is its condition, checked inside it
+            t = self.name(e, scope, hint)
+        elif isinstance(e, ast.Binary):
+            t = self.binary(e, scope, hint)
+        elif isinstance(e, ast.Call):
+            t = self.call(e, scope, hint)
+        elif isinstance(e, ast.Unary) and e.op == "not":
+            self.expect(e.operand, BOOL, scope, "`not`")
+            t = BOOL
+        elif isinstance(e, ast.Unary):
             t = self.expr(e.operand, scope, hint)
             if not (t.is_quantity or t.is_unknown):
                 self.error(f"cannot negate {ty.article(t)}", e.span)
-                return UNKNOWN
-            v = self.value(e.operand)
-            if v is not None:
+                t = UNKNOWN
+            elif (v := self.value(e.operand)) is not None:
                 self.consts[id(e)] = (e, -v)
-            return t
-        if isinstance(e, ast.Binary):
-            return self.binary(e, scope, hint)
-        if isinstance(e, ast.Call):
-            return self.call(e, scope, hint)
-        return UNKNOWN
+        elif isinstance(e, ast.PointLit):
+            for part in (e.x, e.y):
+                got = self.expr(part, scope, LENGTH)
+                if not (got in (LENGTH, NUMBER) or got.is_unknown):
+                    self.error(f"a point's coordinates are lengths, got {ty.article(got)}", part.span)
+            t = POINT
+        self.level -= 1
+        return t
 
     def binary(self, e: ast.Binary, scope: dict[str, ParamInfo] | None, hint: Type | None) -> Type:
         op = e.op
@@ -1006,6 +1000,34 @@ class _Checker:
 
 
 _COMPARE = ("<", "<=", ">", ">=", "==", "!=")
+
+
+class _Earlier:
+    """The transitions from each state so far, to find the first with a given condition: compared one by one
+    while a state has few (equality stops at the first difference), by hash once it has many (one by one,
+    3,000 transitions from a state took 16 s)."""
+
+    FEW = 8
+
+    def __init__(self) -> None:
+        self.lists: dict[str, list[ast.Transition]] = {}
+        self.indexes: dict[str, dict[ast.Expr, ast.Transition]] = {}
+
+    def first_with(self, src: str, t: ast.Transition) -> ast.Transition | None:
+        """The first transition from ``src`` with ``t``'s condition, before ``t``; then ``t`` is one of them."""
+        before = self.lists.setdefault(src, [])
+        if len(before) < self.FEW:
+            same = next((o for o in before if o.condition == t.condition), None)
+        else:
+            index = self.indexes.get(src)
+            if index is None:
+                index = self.indexes[src] = {}
+                for o in before:
+                    index.setdefault(o.condition, o)
+            same = index.setdefault(t.condition, t)
+            same = same if same is not t else None
+        before.append(t)
+        return same
 
 
 def expanded_transitions(m: ast.MissionDecl, states: dict[str, ast.StateDecl]) -> list[tuple[str, ast.Transition]]:

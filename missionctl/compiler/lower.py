@@ -17,19 +17,17 @@ error at its line, and the lowering's work stays bounded.
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import Callable, TypeVar
 
 from missionctl.compiler import fsa
 from missionctl.compiler.analysis import Analysis, bind, children, const_value, expanded_transitions
 from missionctl.compiler.builtins import BUILTINS, CLASS, SCHEMAS
-from missionctl.diagnostics import BadInput, Diagnostic, Span
+from missionctl.diagnostics import BadInput, Span
 from missionctl.language import ast
 from missionctl.language.limits import LIMITS_HINT, MAX_SCHEMAS, TooComplex
 from missionctl.language.printer import format_expr
 
 _ONE = ast.Number(1.0)
 Subst = dict[str, ast.Expr]
-T = TypeVar("T")
 
 
 class _TooManySchemas(Exception):
@@ -44,36 +42,27 @@ def lower(a: Analysis) -> fsa.FSA:
 class _Lowering:
     def __init__(self, a: Analysis):
         self.a = a
-        self.problems: list[Diagnostic] = []
-
-    def within(self, lower: Callable[[], T], where: Span | None, what: str) -> T | None:
-        """``lower()``, or None and an error at ``where`` when what it writes out is beyond the limits."""
-        try:
-            return lower()
-        except TooComplex as e:
-            self.problems.append(Diagnostic(f"{what}, written out with its triggers and assemblages, is {e.message}",
-                                            where, hint=LIMITS_HINT))
-        except _TooManySchemas:
-            self.problems.append(Diagnostic(f"{what} flattens to more than {MAX_SCHEMAS:,} motor schemas", where,
-                                            hint=LIMITS_HINT))
-        return None
+        self.at: ast.Node | None = None  # the statement being lowered, for an error beyond the limits
 
     def fsa(self) -> fsa.FSA:
+        try:
+            return self.lowered()
+        except TooComplex as e:
+            raise BadInput.at(f"{_what(self.at)}, written out with its triggers and assemblages, is {e.message}",
+                              _where(self.at), hint=LIMITS_HINT) from None
+        except _TooManySchemas:
+            raise BadInput.at(f"{_what(self.at)} flattens to more than {MAX_SCHEMAS:,} motor schemas",
+                              _where(self.at), hint=LIMITS_HINT) from None
+
+    def lowered(self) -> fsa.FSA:
         a, m = self.a, self.a.mission
         assert m is not None
-        states = tuple(self.within(lambda: self.state(s), s.span_of("name"), f"state {s.name}") for s in m.states)
-        transitions = tuple(self.within(lambda: self.transition(src, t), t.span, "this transition")
-                            for src, t in expanded_transitions(m, a.states))
-        reactions = tuple(self.within(lambda: self.reaction(r, ""), r.span, "this reaction")
-                          for r in (*a.reactions, *m.reactions))
-        processes = tuple(self.within(lambda: self.process(p), p.span_of("name"), f"process {p.name}")
-                          for p in a.processes)
-        exceptions = tuple(self.within(lambda: self.exception(x), x.span_of("name"), f"exception {x.name}")
-                           for x in m.exceptions)
-        settings = tuple(self.within(lambda: (st.name, self.inline(st.value, {}, None)), st.span, "this setting")
-                         for st in m.settings)
-        if self.problems:
-            raise BadInput(list(dict.fromkeys(self.problems)))  # a transition from `any` says so once
+        states = tuple(self.state(s) for s in m.states)
+        transitions = tuple(self.transition(src, t) for src, t in expanded_transitions(m, a.states))
+        reactions = tuple(self.reaction(r, "") for r in (*a.reactions, *m.reactions))
+        processes = tuple(self.process(p) for p in a.processes)
+        exceptions = tuple(self.exception(x) for x in m.exceptions)
+        settings = tuple(self.setting(st) for st in m.settings)
         outcomes: dict[str, None] = {}
         for act in _all_actions(a):
             if isinstance(act, ast.Outcome):
@@ -82,22 +71,29 @@ class _Lowering:
             name=m.name,
             source=a.program.main.path,
             motivations=tuple(fsa.Motivation(n, init, lo, hi) for n, (_, init, lo, hi) in a.motivations.items()),
-            processes=processes,  # type: ignore[arg-type]  # none is None: there were no problems
-            reactions=reactions,  # type: ignore[arg-type]
-            states=states,  # type: ignore[arg-type]
-            transitions=transitions,  # type: ignore[arg-type]
-            exceptions=exceptions,  # type: ignore[arg-type]
+            processes=processes,
+            reactions=reactions,
+            states=states,
+            transitions=transitions,
+            exceptions=exceptions,
             places=tuple(a.places),
             outcomes=tuple(outcomes),
-            settings=settings,  # type: ignore[arg-type]
+            settings=settings,
             warnings=tuple(a.warnings),
         )
 
     def process(self, p: ast.ProcessDecl) -> fsa.Process:
+        self.at = p
         return fsa.Process(p.name, float(const_value(p.period) or 0.0), p.during, self.actions(p.effects))
+
+    def setting(self, st: ast.Setting) -> tuple[str, ast.Expr]:
+        self.at = st
+        return st.name, self.inline(st.value, {}, None)
 
     # ------------------------------------------------------------------ FSA
     def state(self, s: ast.StateDecl) -> fsa.State:
+        self.at = s
+        behavior = self.behavior(s.assemblage or ast.Call("Stop"))
         on_enter: list[ast.Action] = []
         on_exit: list[ast.Action] = []
         every: list[tuple[float, tuple[ast.Action, ...]]] = []
@@ -111,22 +107,26 @@ class _Lowering:
                 every.append((float(const_value(item.period) or 0.0), self.actions(item.actions)))
             else:
                 reactions.append(self.reaction(item, f"{s.name}: "))
-        return fsa.State(s.name, self.behavior(s.assemblage or ast.Call("Stop")), s.start, s.terminal,
-                         tuple(on_enter), tuple(on_exit), tuple(every), tuple(reactions), span=s.span)
+                self.at = s
+        return fsa.State(s.name, behavior, s.start, s.terminal, tuple(on_enter), tuple(on_exit), tuple(every),
+                         tuple(reactions), span=s.span)
 
     def transition(self, source: str, t: ast.Transition) -> fsa.Transition:
+        self.at = t
         effects: list[tuple[str, ast.Action]] = []
         condition = self.inline(t.condition, {}, effects)
         return fsa.Transition(source, t.target, condition, self.actions(t.actions), format_expr(t.condition),
                               _consumes(condition), span=t.span, effects=tuple(effects))
 
     def exception(self, x: ast.ExceptionDecl) -> fsa.ExceptionRule:
+        self.at = x
         effects: list[tuple[str, ast.Action]] = []
         condition = self.inline(x.condition, {}, effects)
         return fsa.ExceptionRule(x.name, condition, x.during, x.strategies, tuple(effects),
                                  _consumes(condition), span=x.span)
 
     def reaction(self, r: ast.Reaction, prefix: str) -> fsa.Reaction:
+        self.at = r
         return fsa.Reaction(f"{prefix}on {format_expr(r.condition)}", self.inline(r.condition, {}, None),
                             self.actions(r.actions))
 
@@ -223,6 +223,22 @@ class _Lowering:
             x, y = self.inline(e.x, subst, effects), self.inline(e.y, subst, effects)
             return e if x is e.x and y is e.y else ast.PointLit(x, y, span=e.span)
         return e
+
+
+def _what(at: ast.Node | None) -> str:
+    """The statement ``at``, in a message."""
+    if isinstance(at, (ast.StateDecl, ast.ProcessDecl, ast.ExceptionDecl)):
+        return f"{_KIND[type(at)]} {at.name}"
+    return {ast.Transition: "this transition", ast.Reaction: "this reaction", ast.Setting: "this setting"}.get(
+        type(at), "this statement")
+
+
+def _where(at: ast.Node | None) -> Span | None:
+    return at.span_of("name") if isinstance(at, (ast.StateDecl, ast.ProcessDecl, ast.ExceptionDecl)) else (
+        at.span if at is not None else None)
+
+
+_KIND = {ast.StateDecl: "state", ast.ProcessDecl: "process", ast.ExceptionDecl: "exception"}
 
 
 def _named(e: ast.Expr) -> ast.Expr:

@@ -56,6 +56,10 @@ def _measure(node: Expr, parts: Iterable[Expr]) -> None:
         if p.depth >= depth:
             depth = p.depth + 1
         size += p.size
+    _measured(node, depth, size)
+
+
+def _measured(node: Expr, depth: int, size: int) -> None:
     if depth > MAX_DEPTH or size > MAX_SIZE:
         raise TooComplex(node, depth, size)
     d = node.__dict__  # a frozen dataclass: these are not fields (never compared), so set them directly
@@ -112,8 +116,10 @@ class Call(Expr):
     kwargs: tuple[tuple[str, Expr], ...] = ()
 
     def __post_init__(self) -> None:
-        if self.args or self.kwargs:
+        if self.kwargs:
             _measure(self, (*self.args, *(v for _, v in self.kwargs)))
+        elif self.args:
+            _measure(self, self.args)
 
 
 @dataclass(frozen=True)
@@ -122,7 +128,7 @@ class Unary(Expr):
     operand: Expr
 
     def __post_init__(self) -> None:
-        _measure(self, (self.operand,))
+        _measured(self, self.operand.depth + 1, self.operand.size + 1)
 
 
 @dataclass(frozen=True)
@@ -131,8 +137,10 @@ class Binary(Expr):
     left: Expr
     right: Expr
 
-    def __post_init__(self) -> None:
-        _measure(self, (self.left, self.right))
+    def __post_init__(self) -> None:  # the commonest node: its measure spelt out
+        left, right = self.left, self.right
+        depth = left.depth if left.depth > right.depth else right.depth
+        _measured(self, depth + 1, left.size + right.size + 1)
 
 
 @dataclass(frozen=True)

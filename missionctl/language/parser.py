@@ -41,6 +41,7 @@ _MEANINGFUL = frozenset({"NAME", "NUMBER", "STRING", "START", "TERMINAL", "PLANN
                          "RECOVER", "REPLAN", "COMPARE_OP"})
 _NUMBER = re.compile(r"([0-9.eE+-]+)[ \t]*(\S*)")
 _ESCAPE = re.compile(r"\\(.)")
+_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 _current = threading.local()  # the path being parsed, for the spans the embedded Transformer builds
 
 
@@ -97,15 +98,7 @@ def _parser() -> Lark:
     """The grammar, analysed once per process (and cached on disk by Lark across processes)."""
     grammar = (data_dir("grammar") / "mission.lark").read_text(encoding="utf-8")
     return Lark(grammar, parser="lalr", lexer="basic", keep_all_tokens=True, maybe_placeholders=True,
-                cache=True, transformer=_AstBuilder(), lexer_callbacks={"NAME": _name})
-
-
-def _name(tok: Token) -> Token:
-    """A name no longer than MAX_NAME, refused as it is read (messages quote names, "did you mean" compares)."""
-    if len(tok) > MAX_NAME:
-        raise BadInput.at(f"name too long: {len(tok):,} characters, at most {MAX_NAME}",
-                          Span(_current.path, tok.line, tok.column, tok.line, tok.column + len(tok)), hint=LIMITS_HINT)
-    return tok
+                cache=True, transformer=_AstBuilder())
 
 
 # ------------------------------------------------------------------ AST building
@@ -384,7 +377,7 @@ class _AstBuilder(Transformer[Token, tuple[ast.Item, ...]]):
         m = _NUMBER.fullmatch(tok.value)
         assert m is not None  # the NUMBER terminal guarantees the shape
         number = ast.Number(float(m.group(1)), m.group(2) or None, span=_span(c))
-        if not math.isfinite(number.si):
+        if number.value > 1e300 and not math.isfinite(number.si):  # units scale by 3,600 at most
             shown = tok.value if len(tok.value) <= 24 else f"{tok.value[:12]}...{tok.value[-8:]}"
             raise BadInput.at(f"number too large: {shown} is beyond the range of numbers (about 1.8e308 in "
                               "SI units)", _tok_span(tok), hint=LIMITS_HINT)
@@ -466,6 +459,10 @@ def _syntax_diagnostic(e: UnexpectedInput, text: str, path: str) -> Diagnostic:
                           hint="a string ends with '\"' on the same line" if kind == "string" else
                           "a comment that starts with '/*' ends with '*/'")
     if isinstance(e, UnexpectedCharacters):
+        name = _NAME.match(text, e.pos_in_stream)
+        if name is not None and len(name.group()) > MAX_NAME:  # the NAME terminal matches MAX_NAME at most
+            return Diagnostic(f"name too long: {len(name.group()):,} characters, at most {MAX_NAME}",
+                              Span(path, e.line, e.column, e.line, e.column + len(name.group())), hint=LIMITS_HINT)
         char = text[e.pos_in_stream] if e.pos_in_stream < len(text) else ""
         return Diagnostic(f"unexpected character {char!r}", Span(path, e.line, e.column, e.line, e.column + 1))
     assert isinstance(e, UnexpectedToken)
