@@ -12,8 +12,8 @@ import re
 from pathlib import Path
 
 import pytest
-from bounded import time_limit
 from click.testing import CliRunner
+from limits import time_limit
 
 from missionctl.cli import main
 

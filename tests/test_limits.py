@@ -19,10 +19,10 @@ from pathlib import Path
 from typing import Callable
 
 import pytest
-from bounded import ROOT, run_bounded, time_limit
 from click.testing import CliRunner
 from hypothesis import given
 from hypothesis import strategies as st
+from limits import subprocess_limits, time_limit
 
 from missionctl.cli import main
 from missionctl.compiler import analysis, compile_source
@@ -31,6 +31,7 @@ from missionctl.language import ast
 from missionctl.language.limits import MAX_DEPTH, MAX_EDGES, MAX_EXCEPTIONS, MAX_SIZE
 from missionctl.motivation.vector import SCALE, NotFinite, fixed
 
+ROOT = Path(__file__).resolve().parents[1]
 MOTIVATED = "motivation m = 0.5;\n"
 
 
@@ -43,6 +44,13 @@ def checked(tmp_path: Path, text: str) -> tuple[int, str, str]:
     assert "Traceback" not in result.output and "internal error" not in result.output, result.output
     assert result.exception is None or isinstance(result.exception, SystemExit), result.exception
     return result.exit_code, result.output, str(path)
+
+
+def checked_in_a_process(path: Path, seconds: float = 30, megabytes: int = 1024) -> subprocess.CompletedProcess:
+    """``missionctl check PATH`` in a process of at most ``megabytes`` of address space (over ``seconds``: a
+    TimeoutExpired, the test fails)."""
+    return subprocess.run([sys.executable, "-m", "missionctl", "check", str(path)], capture_output=True, text=True,
+                          timeout=seconds, preexec_fn=lambda: subprocess_limits(megabytes), cwd=ROOT)
 
 
 def where(text: str, expression: str) -> tuple[int, int]:
@@ -168,11 +176,11 @@ def test_triggers_and_assemblages_that_double_at_every_level_are_errors_in_bound
         tmp_path: Path) -> None:
     triggers = "trigger D0 = bumped;\n" + "\n".join(f"trigger D{i + 1} = D{i} or D{i};" for i in range(40))
     (tmp_path / "t.cdl").write_text(mission("D40", triggers))
-    result = run_bounded(["check", str(tmp_path / "t.cdl")], seconds=30, megabytes=1024)
+    result = checked_in_a_process(tmp_path / "t.cdl")
     assert result.returncode == 1 and "too long: more than 10,000" in result.stderr, result.stderr
     nests = "assemblage B0 { Noise(); }\n" + "\n".join(f"assemblage B{i + 1} {{ B{i}; B{i}; }}" for i in range(40))
     (tmp_path / "a.cdl").write_text(mission(before=f'import "standard.cdl";\n{nests}', state="B40()"))
-    result = run_bounded(["check", str(tmp_path / "a.cdl")], seconds=30, megabytes=1024)
+    result = checked_in_a_process(tmp_path / "a.cdl")
     assert result.returncode == 1 and "flattens to more than 1,000 motor schemas" in result.stderr, result.stderr
 
 
@@ -194,7 +202,7 @@ def test_megabytes_of_input_are_read_in_bounded_time_and_memory(tmp_path: Path, 
     """Python's regex engine took 4.5 GB for a 10 MB string (a backtracking entry per character)."""
     path = tmp_path / "big.cdl"
     path.write_text(text(), encoding="utf-8")
-    result = run_bounded(["check", str(path)], seconds=60, megabytes=1024)
+    result = checked_in_a_process(path, seconds=60)
     if expect is None:
         assert result.returncode == 0, result.stderr[:500]
     else:
