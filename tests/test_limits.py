@@ -340,16 +340,16 @@ def test_a_run_time_fault_in_a_batch_worker_stops_the_batch_with_its_position(tm
 
 
 def test_a_run_time_fault_on_the_robot_stops_it_logs_the_fault_and_exits_1(tmp_path: Path) -> None:
-    """Against `nomad-sim`: after the fault the robot gets `st`, and no motion command ever again."""
+    """Against `nomad-sim` (both in lockstep): after the fault the robot gets `st`, and no motion command again."""
     text = mission("AtGoal(east) or 1 / m > 100", 'import "standard.cdl";\n' + MOTIVATED
                    + "process Drain every 1 s { m -= 0.25; }", state="GoTo(east)")
     (tmp_path / "m.cdl").write_text(text)
-    sim = subprocess.Popen([sys.executable, "-m", "missionctl", "nomad-sim", "--pty", "--empty", "--trace"],
-                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+    sim = subprocess.Popen([sys.executable, "-m", "missionctl", "nomad-sim", "--pty", "--empty", "--lockstep",
+                            "--trace"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
     try:
         port = sim.stdout.readline().strip()
         run = subprocess.run([sys.executable, "-m", "missionctl", "run", "--robot", "nomad", "--port", port,
-                              "--map", str(ROOT / "tests" / "data" / "exec" / "two_rooms.yaml"), "--speed", "5",
+                              "--map", str(ROOT / "tests" / "data" / "exec" / "two_rooms.yaml"), "--lockstep",
                               "--log", str(tmp_path / "run.jsonl"), str(tmp_path / "m.cdl")],
                              stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=60, cwd=ROOT)
     finally:
