@@ -12,6 +12,15 @@ motivation (``DetectSoundMotivated`` reads ``curiosity``) costs nothing to a
 mission that does not use it. Trigger and assemblage parameters are untyped in
 the syntax: each takes the type of its default, or of the first place its body
 uses it (``at_goal(goal, ...)`` makes ``goal`` a point).
+
+It keeps to the language's limits (``language.limits``) as it goes: it counts
+the levels it is inside, the triggers and assemblages it checks on their first
+use included, and knows how deep each one goes written out, so no use nests
+deeper than MAX_DEPTH (nor does the walk); it folds constant arithmetic, so a
+division by a constant zero or a constant that overflows is an error where it
+is written (it would stop every run that reaches it); and it counts the
+FSA's edges (``any`` expanded, exceptions once per state they guard) and its
+exceptions, which later steps compare in pairs.
 """
 
 from __future__ import annotations
@@ -26,6 +35,7 @@ from missionctl.compiler.builtins import BUILTINS, CLASS, ROOM, SAME, SCHEMAS, S
 from missionctl.compiler.types import BOOL, DURATION, NUMBER, POINT, STRING, UNKNOWN, LENGTH, Type
 from missionctl.diagnostics import Diagnostic, Span, did_you_mean
 from missionctl.language import ast
+from missionctl.language.limits import LIMITS_HINT, MAX_DEPTH, MAX_EDGES, MAX_EXCEPTIONS
 from missionctl.units import dimension
 
 #: what the language calls each kind of declaration, for messages
@@ -182,6 +192,11 @@ class _Checker:
         self.main_path: str = a.program.main.path
         self.checked: set[str] = set()  # triggers / assemblages whose bodies were checked
         self.checking: list[str] = []  # the chain being checked, for cycles
+        self.level = 0  # how many expressions, triggers and assemblages the walk is inside
+        self.deepest = 0  # the deepest level reached since the trigger or assemblage being checked began
+        self.heights: dict[str, int] = {}  # trigger or assemblage -> the levels it adds where it is used
+        self.consts: dict[int, tuple[ast.Expr, float]] = {}  # id -> (node, its value): constant arithmetic
+        self.entered: set[str | None] | None = None  # states something enters (for `previous`), when asked
         self.decl_at: dict[str, Span | None] = {}
         self.lines: dict[str, list[str]] = {}  # path -> its lines, for the source line of a diagnostic
 
@@ -314,6 +329,8 @@ class _Checker:
         self.checked.add(name)
         self.checking.append(name)
         before = len(self.a.diagnostics)
+        entry, outer = self.level, self.deepest
+        self.deepest = entry
         try:
             if name in self.a.triggers:
                 self.trigger(self.a.triggers[name])
@@ -321,11 +338,29 @@ class _Checker:
                 self.assemblage(self.a.assemblages[name])
         finally:
             self.checking.pop()
+        self.heights[name] = self.deepest - entry
+        self.deepest = max(outer, self.deepest)
         if used_at is not None:  # a library declaration: say which use of it brought the error
             self.a.diagnostics[before:] = [
                 replace(d, hint=d.hint or f"in {name}, used at {used_at}")
                 if d.span is not None and d.span.path != used_at.path else d for d in self.a.diagnostics[before:]]
         return True
+
+    def reach(self, name: str, where: Span | None) -> bool:
+        """A use of trigger or assemblage ``name`` here, written out: within MAX_DEPTH? (an error if not)."""
+        level = self.level + self.heights.get(name, 0)
+        if level > MAX_DEPTH:
+            self.error(f"nested too deeply: '{name}' written out here would nest {level} levels deep, more than "
+                       f"{MAX_DEPTH}", where, LIMITS_HINT)
+            return False
+        self.deepest = max(self.deepest, level)
+        return True
+
+    def too_deep(self, span: Span | None) -> None:
+        """The walk reached MAX_DEPTH inside the triggers and assemblages being checked."""
+        chain = self.checking if len(self.checking) <= 6 else [*self.checking[:3], "...", *self.checking[-2:]]
+        self.error(f"nested too deeply: written out, {' -> '.join(chain) or 'this'} nest more than {MAX_DEPTH} "
+                   "levels of operators, calls, triggers and assemblages", span, LIMITS_HINT)
 
     def parameters(self, owner: str, params: tuple[ast.Param, ...], may_plan: bool) -> dict[str, ParamInfo]:
         infos: dict[str, ParamInfo] = {}
@@ -380,10 +415,21 @@ class _Checker:
     def behavior_call(self, call: ast.Call, scope: dict[str, ParamInfo] | None,
                       inside: str | None = None) -> ast.Expr | None:
         """Check a state's behavior or an assemblage member; returns the argument of its planned parameter."""
+        self.level += 1
+        try:
+            return self.behavior(call, scope, inside)
+        finally:
+            self.level -= 1
+
+    def behavior(self, call: ast.Call, scope: dict[str, ParamInfo] | None, inside: str | None) -> ast.Expr | None:
         name = call.func
         where = call.span_of("func") if call.parts.get("func") else call.span
+        if self.level > MAX_DEPTH:
+            self.too_deep(where)
+            return None
+        self.deepest = max(self.deepest, self.level)
         if name in self.a.assemblages and name != inside:
-            if not self.ensure_checked(name, where):
+            if not self.ensure_checked(name, where) or not self.reach(name, where):
                 return None
             params = self.a.params.get(name, {})
             bound = self.arguments(call, list(params), {p: i.param.default is not None for p, i in params.items()})
@@ -473,6 +519,7 @@ class _Checker:
         for extra in starts[1:]:
             self.error(f"a second start state '{extra.name}' ('{starts[0].name}' is the start state): "
                        f"a mission has exactly one", extra.span_of("name"))
+        self.counts(m)
         for s in m.states:
             if s.assemblage is not None:
                 self.behavior_call(s.assemblage, None)
@@ -498,6 +545,31 @@ class _Checker:
         self.settings(m.settings)
         if starts and not any(d.is_error for d in self.a.diagnostics):
             self.graph_warnings(m, starts[0])
+
+    def counts(self, m: ast.MissionDecl) -> None:
+        """At most MAX_EXCEPTIONS exceptions, and MAX_EDGES edges: transitions once ``any`` is expanded, and
+        the states each exception guards (every non-terminal one without ``during``)."""
+        if len(m.exceptions) > MAX_EXCEPTIONS:
+            self.error(f"too many exceptions: {len(m.exceptions):,}, at most {MAX_EXCEPTIONS:,}",
+                       m.exceptions[MAX_EXCEPTIONS].span_of("name"), LIMITS_HINT)
+            return
+        others = sum(1 for s in m.states if not s.terminal)
+        count = 0
+        for item in m.items:
+            if isinstance(item, ast.Transition) and item.sources == ("any",):
+                target = self.a.states.get(item.target)
+                count += others - (target is not None and not target.terminal)
+            elif isinstance(item, ast.Transition):
+                count += len(item.sources)
+            elif isinstance(item, ast.ExceptionDecl):
+                count += len(item.during) if item.during else others
+            else:
+                continue
+            if count > MAX_EDGES:
+                self.error(f"too many transitions and exceptions: with `any` expanded to the other non-terminal "
+                           f"states ({others:,}) and each exception counted once per state it guards, more than "
+                           f"{MAX_EDGES:,} by this one", item.span, LIMITS_HINT)
+                return
 
     def settings(self, settings: tuple[ast.Setting, ...]) -> None:
         """Drive settings: known names, once each, speeds; a constant one positive (and within the Nomad's reach)."""
@@ -538,11 +610,12 @@ class _Checker:
             self.error(f"unknown target state '{t.target}'", t.span_of("target"),
                        did_you_mean(t.target, [*self.a.states, "previous"]))
         if t.target == "previous" and t.sources != ("any",) and self.a.mission is not None:
-            entered = {o.target for o in self.a.mission.transitions} | {
-                st.target for x in self.a.mission.exceptions for st in x.strategies}
+            if self.entered is None:
+                self.entered = {o.target for o in self.a.mission.transitions} | {
+                    st.target for x in self.a.mission.exceptions for st in x.strategies}
             for src in t.sources:
                 s = self.a.states.get(src)
-                if s is not None and s.start and src not in entered:
+                if s is not None and s.start and src not in self.entered:
                     self.error(f"'{src}' is the start state and nothing enters it, so it has no previous state",
                                t.span_of("target"))
         self.condition(t.condition, None, "a transition")
@@ -584,18 +657,19 @@ class _Checker:
                 for pred in list(g.predecessors(src)):
                     g.add_edge(src, pred)
         reached = nx.descendants(g, start.name) | {start.name}
+        sources = {src for src, _ in edges}
         for s in m.states:
             if s.name not in reached:
                 self.warn(f"state '{s.name}' is unreachable from the start state '{start.name}'",
                           s.span_of("name"))
-            elif not s.terminal and g.out_degree(s.name) == 0 and not any(src == s.name for src, _ in edges):
+            elif not s.terminal and g.out_degree(s.name) == 0 and s.name not in sources:
                 self.warn(f"state '{s.name}' is a dead end: it is not terminal and nothing leads out of it",
                           s.span_of("name"), f"mark it `terminal state {s.name}` or add a transition from it")
         always: dict[str, ast.Transition] = {}
-        earlier: dict[str, list[ast.Transition]] = {}
+        earlier = _Earlier()
         for src, t in edges:
             first = always.get(src)
-            same = next((o for o in earlier.get(src, []) if o.condition == t.condition), None)
+            same = earlier.first_with(src, t)
             if first is not None:
                 self.warn(f"never taken: the transition from '{src}' on line {first.span.line if first.span else '?'}"
                           f" is always true and is tested first", t.span)
@@ -604,7 +678,6 @@ class _Checker:
                           f" has the same condition and is tested first", t.span)
             if const_value(t.condition) is True and first is None:
                 always[src] = t
-            earlier.setdefault(src, []).append(t)
 
     # ------------------------------------------------------------ expressions
     def expect(self, e: ast.Expr, want: Type, scope: dict[str, ParamInfo] | None, what: str) -> Type:
@@ -622,7 +695,11 @@ class _Checker:
         self.error(f"expected {ty.article(want)} for {what}, got {ty.article(got)}", e.span, hint)
 
     def expr(self, e: ast.Expr, scope: dict[str, ParamInfo] | None, hint: Type | None) -> Type:
-        """The type of ``e``; ``hint`` is the type wanted there (places, parameter inference)."""
+        """The type of ``e``; ``hint`` is the type wanted there (places, parameter inference).
+
+        Past a leaf, one level deeper: beyond MAX_DEPTH (only triggers and assemblages checked
+        inside each other reach it: the parser refuses deeper text) it goes no further.
+        """
         if isinstance(e, ast.Number):
             return ty.BY_NAME[dimension(e.unit)]
         if isinstance(e, ast.String):
@@ -631,28 +708,38 @@ class _Checker:
             return BOOL
         if isinstance(e, ast.Waypoint):
             return POINT
-        if isinstance(e, ast.Name):
-            return self.name(e, scope, hint)
-        if isinstance(e, ast.PointLit):
-            for part in (e.x, e.y):
-                t = self.expr(part, scope, LENGTH)
-                if not (t in (LENGTH, NUMBER) or t.is_unknown):
-                    self.error(f"a point's coordinates are lengths, got {ty.article(t)}", part.span)
-            return POINT
-        if isinstance(e, ast.Unary):
-            if e.op == "not":
-                self.expect(e.operand, BOOL, scope, "`not`")
-                return BOOL
+        self.level += 1
+        if self.level > self.deepest:
+            if self.level > MAX_DEPTH:
+                self.level -= 1
+                self.too_deep(e.span)
+                return UNKNOWN
+            self.deepest = self.level
+        t = UNKNOWN
+        if isinstance(e, ast.Name):  # a trigger's name is its condition, checked inside it
+            t = self.name(e, scope, hint)
+        elif isinstance(e, ast.Binary):
+            t = self.binary(e, scope, hint)
+        elif isinstance(e, ast.Call):
+            t = self.call(e, scope, hint)
+        elif isinstance(e, ast.Unary) and e.op == "not":
+            self.expect(e.operand, BOOL, scope, "`not`")
+            t = BOOL
+        elif isinstance(e, ast.Unary):
             t = self.expr(e.operand, scope, hint)
             if not (t.is_quantity or t.is_unknown):
                 self.error(f"cannot negate {ty.article(t)}", e.span)
-                return UNKNOWN
-            return t
-        if isinstance(e, ast.Binary):
-            return self.binary(e, scope, hint)
-        if isinstance(e, ast.Call):
-            return self.call(e, scope, hint)
-        return UNKNOWN
+                t = UNKNOWN
+            elif (v := self.value(e.operand)) is not None:
+                self.consts[id(e)] = (e, -v)
+        elif isinstance(e, ast.PointLit):
+            for part in (e.x, e.y):
+                got = self.expr(part, scope, LENGTH)
+                if not (got in (LENGTH, NUMBER) or got.is_unknown):
+                    self.error(f"a point's coordinates are lengths, got {ty.article(got)}", part.span)
+            t = POINT
+        self.level -= 1
+        return t
 
     def binary(self, e: ast.Binary, scope: dict[str, ParamInfo] | None, hint: Type | None) -> Type:
         op = e.op
@@ -687,12 +774,37 @@ class _Checker:
                            f"{'to' if op == '+' else 'from'} {ty.article(lt)}", e.span,
                            self.unit_hint(e.left, e.right, lt, rt))
                 return UNKNOWN
+            self.fold(e)
             return lt
         if not (lt.is_quantity and rt.is_quantity):
             bad = lt if not lt.is_quantity else rt
             self.error(f"cannot {'multiply' if op == '*' else 'divide'} {ty.article(bad)}", e.span)
             return UNKNOWN
+        self.fold(e)
         return ty.product(lt, rt) if op == "*" else ty.quotient(lt, rt)
+
+    def value(self, e: ast.Expr) -> float | None:
+        """The value of a constant quantity (in SI) the walk has met, else None."""
+        if isinstance(e, ast.Number):
+            return e.si
+        if isinstance(e, ast.Name):
+            return math.pi if e.id == "pi" else None
+        known = self.consts.get(id(e))
+        return known[1] if known is not None and known[0] is e else None
+
+    def fold(self, e: ast.Binary) -> None:
+        """Constant arithmetic: its value, or an error where it divides by zero or overflows."""
+        a, b = self.value(e.left), self.value(e.right)
+        if e.op == "/" and b == 0:
+            self.error("division by zero: the divisor is the constant 0", e.right.span,
+                       "every run that evaluates this would stop with a fault")
+        elif a is not None and b is not None:
+            v = _BINARY[e.op](a, b)
+            if math.isfinite(v):
+                self.consts[id(e)] = (e, v)
+            else:
+                self.error(f"the constant {_fmt(a)} {e.op} {_fmt(b)} overflows: numbers reach about 1.8e308",
+                           e.span, "every run that evaluates this would stop with a fault")
 
     def unit_hint(self, left: ast.Expr, right: ast.Expr, lt: Type, rt: Type) -> str | None:
         for side, other in ((left, rt), (right, lt)):
@@ -779,7 +891,7 @@ class _Checker:
         n = c.func
         where = c.span_of("func") if c.parts.get("func") else c.span
         if n in self.a.triggers:
-            if not self.ensure_checked(n, where):
+            if not self.ensure_checked(n, where) or not self.reach(n, where):
                 return BOOL
             params = self.a.params.get(n, {})
             bound = self.arguments(c, list(params), {p: i.param.default is not None for p, i in params.items()})
@@ -864,12 +976,58 @@ class _Checker:
                                arg.span)
             else:
                 self.expect(arg, param.type, scope, what)  # type: ignore[arg-type]
+        if b.name in _FUNCTIONS and c.args and not c.kwargs:
+            self.fold_call(c)
         if b.result is None:
             return same or (NUMBER if b.kind == "function" else UNKNOWN)
         return b.result
 
+    def fold_call(self, c: ast.Call) -> None:
+        """A function of constants: its value, or an error where it overflows (``exp(800)``)."""
+        args = [self.value(a) for a in c.args]
+        if any(v is None for v in args):
+            return
+        try:
+            v = _FUNCTIONS[c.func](*args)
+        except (OverflowError, ValueError, TypeError):
+            v = math.inf
+        if isinstance(v, (int, float)) and math.isfinite(v):
+            self.consts[id(c)] = (c, v)
+        else:
+            limit = " (exp overflows beyond about 709.78)" if c.func == "exp" else ""
+            self.error(f"the constant {c.func}({', '.join(_fmt(a) for a in args)}) overflows{limit}", c.span,
+                       "every run that evaluates this would stop with a fault")
+
 
 _COMPARE = ("<", "<=", ">", ">=", "==", "!=")
+
+
+class _Earlier:
+    """The transitions from each state so far, to find the first with a given condition: compared one by one
+    while a state has few (equality stops at the first difference), by hash once it has many (one by one,
+    3,000 transitions from a state took 16 s)."""
+
+    FEW = 8
+
+    def __init__(self) -> None:
+        self.lists: dict[str, list[ast.Transition]] = {}
+        self.indexes: dict[str, dict[ast.Expr, ast.Transition]] = {}
+
+    def first_with(self, src: str, t: ast.Transition) -> ast.Transition | None:
+        """The first transition from ``src`` with ``t``'s condition, before ``t``; then ``t`` is one of them."""
+        before = self.lists.setdefault(src, [])
+        if len(before) < self.FEW:
+            same = next((o for o in before if o.condition == t.condition), None)
+        else:
+            index = self.indexes.get(src)
+            if index is None:
+                index = self.indexes[src] = {}
+                for o in before:
+                    index.setdefault(o.condition, o)
+            same = index.setdefault(t.condition, t)
+            same = same if same is not t else None
+        before.append(t)
+        return same
 
 
 def expanded_transitions(m: ast.MissionDecl, states: dict[str, ast.StateDecl]) -> list[tuple[str, ast.Transition]]:

@@ -6,6 +6,12 @@ effects gathered onto the transitions they guard), assemblages are flattened
 into weighted primitive motor schemas with their arguments substituted (a
 ``Waypoint()`` where the ``planned`` parameter was), ``any`` is expanded,
 built-in calls get every default filled in positionally, periods are seconds.
+
+Writing triggers out can multiply an expression (a trigger used twice in a
+trigger used twice...) and flattening can multiply schemas; the written-out
+expression cannot grow past the language's limits (``limits.TooComplex``, as
+it is built) nor a behavior past MAX_SCHEMAS, so each such statement is an
+error at its line, and the lowering's work stays bounded.
 """
 
 from __future__ import annotations
@@ -15,11 +21,17 @@ from dataclasses import replace
 from missionctl.compiler import fsa
 from missionctl.compiler.analysis import Analysis, bind, children, const_value, expanded_transitions
 from missionctl.compiler.builtins import BUILTINS, CLASS, SCHEMAS
+from missionctl.diagnostics import BadInput, Span
 from missionctl.language import ast
+from missionctl.language.limits import LIMITS_HINT, MAX_SCHEMAS, TooComplex
 from missionctl.language.printer import format_expr
 
 _ONE = ast.Number(1.0)
 Subst = dict[str, ast.Expr]
+
+
+class _TooManySchemas(Exception):
+    """A behavior flattens to more than MAX_SCHEMAS motor schemas."""
 
 
 def lower(a: Analysis) -> fsa.FSA:
@@ -30,13 +42,27 @@ def lower(a: Analysis) -> fsa.FSA:
 class _Lowering:
     def __init__(self, a: Analysis):
         self.a = a
+        self.at: ast.Node | None = None  # the statement being lowered, for an error beyond the limits
 
     def fsa(self) -> fsa.FSA:
+        try:
+            return self.lowered()
+        except TooComplex as e:
+            raise BadInput.at(f"{_what(self.at)}, written out with its triggers and assemblages, is {e.message}",
+                              _where(self.at), hint=LIMITS_HINT) from None
+        except _TooManySchemas:
+            raise BadInput.at(f"{_what(self.at)} flattens to more than {MAX_SCHEMAS:,} motor schemas",
+                              _where(self.at), hint=LIMITS_HINT) from None
+
+    def lowered(self) -> fsa.FSA:
         a, m = self.a, self.a.mission
         assert m is not None
         states = tuple(self.state(s) for s in m.states)
         transitions = tuple(self.transition(src, t) for src, t in expanded_transitions(m, a.states))
         reactions = tuple(self.reaction(r, "") for r in (*a.reactions, *m.reactions))
+        processes = tuple(self.process(p) for p in a.processes)
+        exceptions = tuple(self.exception(x) for x in m.exceptions)
+        settings = tuple(self.setting(st) for st in m.settings)
         outcomes: dict[str, None] = {}
         for act in _all_actions(a):
             if isinstance(act, ast.Outcome):
@@ -45,20 +71,29 @@ class _Lowering:
             name=m.name,
             source=a.program.main.path,
             motivations=tuple(fsa.Motivation(n, init, lo, hi) for n, (_, init, lo, hi) in a.motivations.items()),
-            processes=tuple(fsa.Process(p.name, float(const_value(p.period) or 0.0), p.during,
-                                        self.actions(p.effects)) for p in a.processes),
+            processes=processes,
             reactions=reactions,
             states=states,
             transitions=transitions,
-            exceptions=tuple(self.exception(x) for x in m.exceptions),
+            exceptions=exceptions,
             places=tuple(a.places),
             outcomes=tuple(outcomes),
-            settings=tuple((st.name, self.inline(st.value, {}, None)) for st in m.settings),
+            settings=settings,
             warnings=tuple(a.warnings),
         )
 
+    def process(self, p: ast.ProcessDecl) -> fsa.Process:
+        self.at = p
+        return fsa.Process(p.name, float(const_value(p.period) or 0.0), p.during, self.actions(p.effects))
+
+    def setting(self, st: ast.Setting) -> tuple[str, ast.Expr]:
+        self.at = st
+        return st.name, self.inline(st.value, {}, None)
+
     # ------------------------------------------------------------------ FSA
     def state(self, s: ast.StateDecl) -> fsa.State:
+        self.at = s
+        behavior = self.behavior(s.assemblage or ast.Call("Stop"))
         on_enter: list[ast.Action] = []
         on_exit: list[ast.Action] = []
         every: list[tuple[float, tuple[ast.Action, ...]]] = []
@@ -72,22 +107,26 @@ class _Lowering:
                 every.append((float(const_value(item.period) or 0.0), self.actions(item.actions)))
             else:
                 reactions.append(self.reaction(item, f"{s.name}: "))
-        return fsa.State(s.name, self.behavior(s.assemblage or ast.Call("Stop")), s.start, s.terminal,
-                         tuple(on_enter), tuple(on_exit), tuple(every), tuple(reactions), span=s.span)
+                self.at = s
+        return fsa.State(s.name, behavior, s.start, s.terminal, tuple(on_enter), tuple(on_exit), tuple(every),
+                         tuple(reactions), span=s.span)
 
     def transition(self, source: str, t: ast.Transition) -> fsa.Transition:
+        self.at = t
         effects: list[tuple[str, ast.Action]] = []
         condition = self.inline(t.condition, {}, effects)
         return fsa.Transition(source, t.target, condition, self.actions(t.actions), format_expr(t.condition),
                               _consumes(condition), span=t.span, effects=tuple(effects))
 
     def exception(self, x: ast.ExceptionDecl) -> fsa.ExceptionRule:
+        self.at = x
         effects: list[tuple[str, ast.Action]] = []
         condition = self.inline(x.condition, {}, effects)
         return fsa.ExceptionRule(x.name, condition, x.during, x.strategies, tuple(effects),
                                  _consumes(condition), span=x.span)
 
     def reaction(self, r: ast.Reaction, prefix: str) -> fsa.Reaction:
+        self.at = r
         return fsa.Reaction(f"{prefix}on {format_expr(r.condition)}", self.inline(r.condition, {}, None),
                             self.actions(r.actions))
 
@@ -127,6 +166,8 @@ class _Lowering:
         for member in decl.members:
             w = self.inline(member.weight, inner, None) if member.weight is not None else _ONE
             out += self.schemas(member.call, inner, _times(weight, w), planned, decl.name)
+            if len(out) > MAX_SCHEMAS:
+                raise _TooManySchemas()
         return out
 
     # ---------------------------------------------------------- expressions
@@ -184,6 +225,22 @@ class _Lowering:
         return e
 
 
+def _what(at: ast.Node | None) -> str:
+    """The statement ``at``, in a message."""
+    if isinstance(at, (ast.StateDecl, ast.ProcessDecl, ast.ExceptionDecl)):
+        return f"{_KIND[type(at)]} {at.name}"
+    return {ast.Transition: "this transition", ast.Reaction: "this reaction", ast.Setting: "this setting"}.get(
+        type(at), "this statement")
+
+
+def _where(at: ast.Node | None) -> Span | None:
+    return at.span_of("name") if isinstance(at, (ast.StateDecl, ast.ProcessDecl, ast.ExceptionDecl)) else (
+        at.span if at is not None else None)
+
+
+_KIND = {ast.StateDecl: "state", ast.ProcessDecl: "process", ast.ExceptionDecl: "exception"}
+
+
 def _named(e: ast.Expr) -> ast.Expr:
     """A bare name a motor schema takes (an object class) as the string the executive passes it."""
     return ast.String(e.id, span=e.span) if isinstance(e, ast.Name) else e
@@ -195,7 +252,7 @@ def _times(a: ast.Expr, b: ast.Expr) -> ast.Expr:
         return b
     if b == _ONE:
         return a
-    return ast.Binary("*", a, b)
+    return ast.Binary("*", a, b, span=b.span or a.span)  # a fault in the product is said at the inner weight
 
 
 def _consumes(condition: ast.Expr) -> tuple[tuple[str, str], ...]:

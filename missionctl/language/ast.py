@@ -5,13 +5,21 @@ Spans never take part in equality, so ``parse(format(ast)) == ast`` is the
 round-trip property. Expression nodes are shared with the compiled FSA (the
 compiler inlines trigger and assemblage parameters into them), so there is one
 expression vocabulary and one printer.
+
+Every expression knows its ``depth`` and ``size`` from the moment it is built
+(from its parts', one step), and one beyond the language's limits cannot be
+built at all (``limits.TooComplex``): the parser and the compiler's inlining
+both build bottom-up, so no walker of expressions ever meets one too deep to
+recurse through or too large to finish.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Iterable
 
 from missionctl.diagnostics import Span
+from missionctl.language.limits import MAX_DEPTH, MAX_SIZE, TooComplex
 from missionctl.units import UNITS
 
 
@@ -35,7 +43,32 @@ class Node:
 
 # ----------------------------------------------------------------- expressions
 class Expr(Node):
-    """Base of expressions."""
+    """Base of expressions; a leaf's depth and size are 1, a composite's are set as it is built."""
+
+    depth = 1
+    size = 1
+
+
+def _measure(node: Expr, parts: Iterable[Expr]) -> None:
+    """Give a composite ``node`` its depth and size from its ``parts``; TooComplex beyond the limits."""
+    depth = size = 1
+    for p in parts:
+        if p.depth >= depth:
+            depth = p.depth + 1
+        size += p.size
+    _measured(node, depth, size)
+
+
+def _measured(node: Expr, depth: int, size: int) -> None:
+    if depth > MAX_DEPTH or size > MAX_SIZE:
+        raise TooComplex(node, depth, size)
+    # A frozen dataclass, and these are not fields (never compared): set past its __setattr__. (Not through
+    # node.__dict__, which would make each node a dict of its own: 3 % of a 5,000-line compile.)
+    _set(node, "depth", depth)
+    _set(node, "size", size)
+
+
+_set = object.__setattr__
 
 
 @dataclass(frozen=True)
@@ -74,6 +107,9 @@ class PointLit(Expr):
     x: Expr
     y: Expr
 
+    def __post_init__(self) -> None:
+        _measure(self, (self.x, self.y))
+
 
 @dataclass(frozen=True)
 class Call(Expr):
@@ -83,11 +119,20 @@ class Call(Expr):
     args: tuple[Expr, ...] = ()
     kwargs: tuple[tuple[str, Expr], ...] = ()
 
+    def __post_init__(self) -> None:
+        if self.kwargs:
+            _measure(self, (*self.args, *(v for _, v in self.kwargs)))
+        elif self.args:
+            _measure(self, self.args)
+
 
 @dataclass(frozen=True)
 class Unary(Expr):
     op: str  # "-" | "not"
     operand: Expr
+
+    def __post_init__(self) -> None:
+        _measured(self, self.operand.depth + 1, self.operand.size + 1)
 
 
 @dataclass(frozen=True)
@@ -95,6 +140,11 @@ class Binary(Expr):
     op: str  # + - * / < <= > >= == != and or
     left: Expr
     right: Expr
+
+    def __post_init__(self) -> None:  # the commonest node: its measure spelt out
+        left, right = self.left, self.right
+        depth = left.depth if left.depth > right.depth else right.depth
+        _measured(self, depth + 1, left.size + right.size + 1)
 
 
 @dataclass(frozen=True)
