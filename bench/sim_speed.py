@@ -42,18 +42,23 @@ def world_rate(prepared) -> float:
     from missionctl.executive.runner import places_of
 
     robot = build_robot(prepared.scenario, floor_map=prepared.floor_map)
-    commands: list[tuple[float, float]] = []
+    commands: list[tuple[float, float, float | None]] = []
     drive = robot.drive
-    robot.drive = lambda vx, vy: (commands.append((vx, vy)), drive(vx, vy))  # record what the mission asked
+
+    def record(vx: float, vy: float, full_speed: float | None = None) -> None:  # what the mission asked
+        commands.append((vx, vy, full_speed))
+        drive(vx, vy, full_speed)
+
+    robot.drive = record
     Executive(prepared.mission, robot, EventStream(), planner=prepared.planner,
               places=places_of(prepared.floor_map), seed=prepared.scenario.seed).run(prepared.scenario.duration)
     best = 0.0
     for _ in range(REPEATS):
         robot = build_robot(prepared.scenario, floor_map=prepared.floor_map)
         start = time.process_time()
-        for vx, vy in commands:
+        for vx, vy, full in commands:
             robot.sense()
-            robot.drive(vx, vy)
+            robot.drive(vx, vy, full)
             robot.advance()
         best = max(best, len(commands) / (time.process_time() - start))
     return best

@@ -379,3 +379,20 @@ def test_an_error_outside_the_missions_expressions_is_still_an_internal_error() 
     with pytest.raises(ZeroDivisionError) as raised:
         f(None, {"x": 0}, None)
     assert fault_of(raised.value) is not None
+
+
+def test_a_weight_that_overflows_to_infinity_stops_the_robot_with_a_fault_at_its_state(tmp_path: Path) -> None:
+    """Float arithmetic raises nothing for 1e308 * 10: the motor command itself is checked before it is sent."""
+    text = mission("t > 60 s", 'import "standard.cdl";\nmotivation m = 0.5 range 0 .. 100;\n'
+                   "process Grow every 1 s { m += 10; }",
+                   state="Wander(noise_gain = 1e308 * m)")
+    (tmp_path / "m.cdl").write_text(text)
+    (tmp_path / "s.yaml").write_text(f"name: faulty\nmap: {ROOT / 'maps' / 'office.yaml'}\nmission: m.cdl\n"
+                                     "seed: 1\ntick: 0.1 s\nduration: 120 s\nrobot:\n  start: home\n")
+    log = tmp_path / "run.jsonl"
+    with time_limit(60):
+        result = CliRunner().invoke(main, ["sim", "--scenario", str(tmp_path / "s.yaml"), "--log", str(log)])
+    assert result.exit_code == 1 and "the motor command is not a number" in result.output, result.output
+    events = [json.loads(x) for x in log.read_text().splitlines()]
+    assert events[-1]["outcome"] == "fault"
+    assert all(math.isfinite(v) for e in events if e["type"] == "sample" for v in e["pose"])

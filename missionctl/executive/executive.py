@@ -67,6 +67,14 @@ class MissionFault(BadInput):
                                     hint=hint))
 
 
+class _Unmovable(Exception):
+    """The assemblage's vector or the drive's speeds came out infinite or NaN (float arithmetic raises nothing)."""
+
+    def __init__(self, state: F.State) -> None:
+        super().__init__(state.name)
+        self.state = state
+
+
 class Context:
     """What compiled conditions and motor schemas ask: percepts, places, the plan, the monitor.
 
@@ -409,6 +417,9 @@ class Executive:
                 self.robot.advance()
                 p = self.robot.sense()
                 self._update(p)
+        except _Unmovable as error:
+            fault = self._fault(Fault("the motor command is not a number: a weight, an argument or a speed of "
+                                      f"{error.state.behavior.text} is infinite or NaN", error.state.span), p)
         except (ArithmeticError, ValueError) as error:
             found = fault_of(error)
             if found is None:
@@ -642,7 +653,10 @@ class Executive:
         inside = speeds.cautious is not None and assemblage.within_margin(C, self.M, p)
         # a full-strength command: a unit vector, or, while cautious, the cautious speed (slower, not weaker)
         full = speeds.cautious if inside and speeds.cautious is not None else min(speeds.base, speeds.top)
-        self.robot.drive(*drive.velocity(assemblage.velocity(C, self.M, p), speeds, inside), full_speed=full)
+        vx, vy = drive.velocity(assemblage.velocity(C, self.M, p), speeds, inside)
+        if not (math.isfinite(vx) and math.isfinite(vy) and math.isfinite(full)):  # inf * 0 raises nothing
+            raise _Unmovable(self.current.state)
+        self.robot.drive(vx, vy, full_speed=full)
 
     def _speeds(self, p: Percepts) -> drive.Speeds:
         """This tick's drive: the mission's settings (re-evaluated, as weights are), else the defaults."""
