@@ -37,7 +37,7 @@ from missionctl.motivation.processes import ProcessScheduler
 from missionctl.motivation.reactions import EdgeDetector
 from missionctl.motivation.vector import MotivationalVector, decimal, fixed
 from missionctl.reactive.assemblage import Assemblage
-from missionctl.reactive.perception import objects, sensed_points
+from missionctl.reactive.perception import echo_points, nearest, objects
 from missionctl.reactive.schemas import Obstacle, SeenObject
 from missionctl.robots.base import OperatorEvent, Percepts, Robot
 
@@ -91,6 +91,8 @@ class Context:
         self.clock = 0.0
         self.x = self.y = self.theta = 0.0
         self._obstacles: list[Obstacle] | None = []
+        self._fired: tuple[Any, Any] | None = None  # the readings the objects below were made from
+        self._echoes: list[list[tuple[float, float]]] = []  # the sonar's objects, in the world
         self._objects: list[SeenObject] | None = []
         self._moved = (0.0, 0.0)  # MissionLab's MOVED_DISTANCE: |dx| and |dy| summed since the state began
         self._last: tuple[float, float] | None = None  # the believed position the last tick, None after a jump
@@ -212,9 +214,11 @@ class Context:
         """
         if self._obstacles is None:
             p = self.percepts
-            points = sensed_points(p.sonar, _unit_vectors(self._bearings), p.sonar_pose or p.pose, (self.x, self.y),
-                                   self._radius, SONAR_MAX)
-            self._obstacles = objects(points, 2 * self._radius)
+            fired = (p.sonar, p.sonar_pose or p.pose)
+            if fired != self._fired:  # the ring fired again (it holds its readings between firings)
+                points = echo_points(p.sonar, _unit_vectors(self._bearings), fired[1], self._radius, SONAR_MAX)
+                self._fired, self._echoes = fired, objects(points, 2 * self._radius)
+            self._obstacles = nearest(self._echoes, self.x, self.y)
         return self._obstacles
 
 

@@ -21,11 +21,12 @@ from typing import Sequence
 from missionctl.reactive.schemas import Obstacle
 
 Pose = tuple[float, float, float]
+Point = tuple[float, float]
 
 
-def sensed_points(ranges: Sequence[float], bearings: Sequence[tuple[float, float]], fired_from: Pose,
-                  now: tuple[float, float], radius: float, reach: float) -> list[Obstacle | None]:
-    """Each reading as a point relative to ``now`` (world axes), in ring order; None where there is no echo.
+def echo_points(ranges: Sequence[float], bearings: Sequence[tuple[float, float]], fired_from: Pose,
+                radius: float, reach: float) -> list[Point | None]:
+    """Each reading as a point in the world, in ring order; None where there is no echo.
 
     ``bearings`` are the transducers' unit vectors in the robot frame; a reading
     is the distance from the transducer on the rim, so the point is ``radius +
@@ -33,37 +34,53 @@ def sensed_points(ranges: Sequence[float], bearings: Sequence[tuple[float, float
     """
     sx, sy, sth = fired_from
     c0, s0 = math.cos(sth), math.sin(sth)
-    ox, oy = sx - now[0], sy - now[1]
-    out: list[Obstacle | None] = []
+    out: list[Point | None] = []
     for r, (cb, sb) in zip(ranges, bearings):
         if r < reach:
             d = radius + r
-            dx, dy = ox + d * (c0 * cb - s0 * sb), oy + d * (s0 * cb + c0 * sb)
-            out.append(Obstacle(dx, dy, math.hypot(dx, dy)))
+            out.append((sx + d * (c0 * cb - s0 * sb), sy + d * (s0 * cb + c0 * sb)))
         else:
             out.append(None)
     return out
 
 
-def objects(points: Sequence[Obstacle | None], gap: float) -> list[Obstacle]:
-    """The nearest point of each object: runs of neighbouring readings (round the ring) less than ``gap`` apart."""
+def objects(points: Sequence[Point | None], gap: float) -> list[list[Point]]:
+    """The objects: runs of neighbouring readings (round the ring) less than ``gap`` apart.
+
+    Where they are does not depend on where the robot is now, so this is worked
+    out once a firing; ``nearest`` then finds each object's point nearest the robot.
+    """
     n = len(points)
     if not n:
         return []
-    joined = [a is not None and b is not None and math.hypot(a.dx - b.dx, a.dy - b.dy) < gap
+    joined = [a is not None and b is not None and math.hypot(a[0] - b[0], a[1] - b[1]) < gap
               for a, b in zip(points, [*points[1:], points[0]])]  # joined[i]: reading i and i + 1 are one object
     if all(joined):
-        return [min((p for p in points if p is not None), key=lambda p: p.distance)]
+        return [[p for p in points if p is not None]]
     start = joined.index(False) + 1  # begin just after a break, so no object is split by the wrap-around
-    out: list[Obstacle] = []
-    best: Obstacle | None = None
+    out: list[list[Point]] = []
+    run: list[Point] = []
     for k in range(n):
         i = (start + k) % n
         p = points[i]
-        if p is not None and (best is None or p.distance < best.distance):
-            best = p
+        if p is not None:
+            run.append(p)
         if not joined[i]:
-            if best is not None:
-                out.append(best)
-            best = None
+            if run:
+                out.append(run)
+            run = []
+    return out
+
+
+def nearest(objects: Sequence[Sequence[Point]], x: float, y: float) -> list[Obstacle]:
+    """Each object at its point nearest the robot at (x, y), relative to it (world axes)."""
+    out = []
+    for points in objects:
+        best = None
+        for px, py in points:
+            d = math.hypot(px - x, py - y)
+            if best is None or d < best.distance:
+                best = Obstacle(px - x, py - y, d)
+        if best is not None:
+            out.append(best)
     return out
