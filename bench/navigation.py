@@ -48,15 +48,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from missionctl.compiler import compile_source
-from missionctl.deliberative.generate import office
 from missionctl.deliberative.exception_manager import ExceptionManager, Passage
+from missionctl.deliberative.generate import office
 from missionctl.deliberative.planner import Planner, PlanningError, planner_for
-from missionctl.executive.events import EventStream
+from missionctl.events import EventStream
 from missionctl.executive.executive import BASE_SPEED, Executive
 from missionctl.reactive.schemas import jamb_push
 from missionctl.report.summary import Summary
-from missionctl.robots.sim.robot import SimRobot
 from missionctl.robots.sim.odometry import OdometryModel
+from missionctl.robots.sim.robot import SimRobot
 from missionctl.robots.sim.world import World
 
 ROBOT_RADIUS = 0.23

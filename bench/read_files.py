@@ -18,7 +18,7 @@ import yaml
 from missionctl.deliberative.generate import office_data
 from missionctl.deliberative.maps import dump_map, load_map
 from missionctl.resources import data_dir
-from missionctl.scenarios import load_scenario
+from missionctl.robots.sim.scenario import load_scenario
 from missionctl.yamldoc import read
 
 REPEATS = 20

@@ -16,8 +16,8 @@ from __future__ import annotations
 
 import time
 
-from missionctl.executive.runner import prepare, simulate
-from missionctl.scenarios import build_robot
+from missionctl.app import prepare, simulate
+from missionctl.robots.sim.scenario import build_robot
 
 REPEATS = 5
 
@@ -37,9 +37,9 @@ def mission_rate(prepared) -> tuple[float, float, int]:
 
 def world_rate(prepared) -> float:
     """Sense + drive + advance of the scenario's world replaying the mission's own drive commands."""
-    from missionctl.executive.events import EventStream
+    from missionctl.app import places_of
+    from missionctl.events import EventStream
     from missionctl.executive.executive import Executive
-    from missionctl.executive.runner import places_of
 
     robot = build_robot(prepared.scenario, floor_map=prepared.floor_map)
     commands: list[tuple[float, float, float | None]] = []

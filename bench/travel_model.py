@@ -32,14 +32,14 @@ import math
 import time
 
 import numpy as np
+from navigation import EXACT, MAPS, one  # the same GoTo runs on generated offices as bench/navigation.py
 
+from missionctl.app import prepare, simulate
 from missionctl.compiler.timeline import Leg, TravelModel
 from missionctl.deliberative.generate import office
 from missionctl.deliberative.planner import PlanningError, planner_for
 from missionctl.executive.executive import BASE_SPEED
-from missionctl.executive.runner import prepare, simulate
 from missionctl.robots.sim.odometry import OdometryModel
-from navigation import EXACT, MAPS, one  # the same GoTo runs on generated offices as bench/navigation.py
 
 ROOMS = 20
 

@@ -20,8 +20,8 @@ import time
 
 import numpy as np
 
-from missionctl.deliberative.generate import office
 from missionctl.deliberative.floormap import FloorMap
+from missionctl.deliberative.generate import office
 from missionctl.deliberative.maps import load_map
 from missionctl.resources import data_dir
 from missionctl.robots.sim import SimRobot, World

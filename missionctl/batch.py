@@ -59,7 +59,7 @@ _PREPARED: dict[tuple[str, str], tuple[Any, tuple[str, ...]]] = {}
 
 def _prepared(scenario: str, overrides: str) -> tuple[Any, tuple[str, ...]]:
     """The scenario prepared once per process, with its success outcomes."""
-    from missionctl.executive.runner import prepare
+    from missionctl.app import prepare
 
     key = (scenario, overrides)
     if key not in _PREPARED:
@@ -70,7 +70,7 @@ def _prepared(scenario: str, overrides: str) -> tuple[Any, tuple[str, ...]]:
 
 def run_one(scenario: str, seed: int, overrides: str = "") -> dict[str, Any]:
     """One run, as a row of the table. Scenario preparation is cached per worker process."""
-    from missionctl.executive.runner import simulate
+    from missionctl.app import simulate
 
     prepared, success = _prepared(scenario, overrides)
     s = simulate(prepared, seed)
@@ -215,7 +215,6 @@ def _on_processes(workers: int | None, scenario: str, seeds: list[int], override
     outlives it and no queued run starts after it."""
     import multiprocessing
     from concurrent.futures import as_completed
-
     from multiprocessing import resource_tracker
 
     with _terminal_signals_held():  # it ignores Ctrl-C and SIGTERM, not a hang-up, and its successor would

@@ -200,7 +200,7 @@ def check_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...], time
     events = None
     start: str | tuple[float, ...] = "home"  # runs and scenarios start at `home` unless told otherwise
     if scenario is not None:
-        from missionctl.scenarios import load_scenario
+        from missionctl.robots.sim.scenario import load_scenario
 
         sc = load_scenario(scenario)
         map_path, start = map_path or sc.map_path, sc.start
@@ -212,7 +212,8 @@ def check_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...], time
     if timeline:
         import json
 
-        from missionctl.compiler.timeline import render, timeline as analyse
+        from missionctl.compiler.timeline import render
+        from missionctl.compiler.timeline import timeline as analyse
 
         heading = start[2] if not isinstance(start, str) else (
             floor_map.places[start].pose[2] if floor_map is not None and start in floor_map.places else None)
@@ -361,8 +362,8 @@ def sim_cmd(scenario: str, seed: int | None, log_path: Path | None, plot: Path |
     import contextlib
     import json
 
+    from missionctl.app import prepare, simulate
     from missionctl.compiler.without import without as leave_out
-    from missionctl.executive.runner import prepare, simulate
     from missionctl.report.plots import Recorder
 
     prepared = prepare(scenario)
@@ -529,7 +530,7 @@ def run_cmd(robot: str, port: str, baud: int, map_path: Path, start: str, missio
     """
     import contextlib
 
-    from missionctl.executive.runner import prepare_run, run_on_robot
+    from missionctl.app import prepare_run, run_on_robot
     from missionctl.report.console import EventEcho
     from missionctl.robots.clock import SteppedClock, WallClock
 

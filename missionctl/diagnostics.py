@@ -13,7 +13,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable, Sequence
 
-
 #: the longest part of a source line a message shows: longer lines are cut around the caret
 SHOWN_WIDTH = 160
 

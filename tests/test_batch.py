@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 from missionctl.batch import DEAD_RECKONING, Comparison, Table, judge, run_batch, run_seed, wilson
 from missionctl.cli import main
 from missionctl.deliberative.generate import office_data
-from missionctl.executive.events import Event
+from missionctl.events import Event
 from missionctl.report.summary import Summary
 
 # short trials: a normal fax run ends in 180-250 s, so 300 s still shows deliveries and returns home

@@ -12,14 +12,14 @@ import os
 from pathlib import Path
 
 import pytest
+import test_broken as broken_corpus
 import yaml
 from click.testing import CliRunner
 
-import test_broken as broken_corpus
+from missionctl.app import prepare, simulate
 from missionctl.cli import main
 from missionctl.compiler import compile_file
 from missionctl.diagnostics import BadInput
-from missionctl.executive.runner import prepare, simulate
 from missionctl.missionlab import cdl, syntax
 from missionctl.missionlab.convert import import_file
 

@@ -16,7 +16,6 @@ from pathlib import Path
 
 import pytest
 import yaml
-
 from conftest import ROOT, console_run
 
 expect = pytest.importorskip("playwright.sync_api", reason="the playwright package is missing: "

@@ -11,10 +11,10 @@ import tracemalloc
 from pathlib import Path
 
 import pytest
+from limits import memory_limit, time_limit
 
 from missionctl.diagnostics import BadInput
 from missionctl.yamldoc import MAX_BYTES, MAX_DEPTH, MAX_TEXT, OVERRIDE, read, read_file
-from limits import memory_limit, time_limit
 
 
 def refusal(text: str, path: str = "f.yaml") -> str:

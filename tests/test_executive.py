@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from missionctl.executive.events import Event
-from missionctl.executive.runner import prepare, simulate
+from missionctl.app import prepare, simulate
+from missionctl.events import Event
 from missionctl.report.log import JsonlLog
 
 DATA = Path(__file__).parent / "data" / "exec"

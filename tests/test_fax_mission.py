@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from missionctl.executive.events import Event
-from missionctl.executive.runner import prepare, simulate
+from missionctl.app import prepare, simulate
+from missionctl.events import Event
 
 
 def run(name: str, seed: int | None = None):

@@ -21,15 +21,15 @@ import yaml
 from click.testing import CliRunner
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-
-from missionctl.cli import main
-from missionctl.deliberative.mapview import map_text
-from missionctl.deliberative.maps import load_map
-from missionctl.diagnostics import BadInput
-from missionctl.resources import data_dir
-from missionctl.scenarios import build_robot, load_scenario
 from limits import memory_limit, time_limit
 from mutation import mutate
+
+from missionctl.cli import main
+from missionctl.deliberative.maps import load_map
+from missionctl.deliberative.mapview import map_text
+from missionctl.diagnostics import BadInput
+from missionctl.resources import data_dir
+from missionctl.robots.sim.scenario import build_robot, load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data"

@@ -16,9 +16,9 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from limits import memory_limit, subprocess_limits, time_limit
 
 from missionctl.cli import main
-from limits import memory_limit, subprocess_limits, time_limit
 
 ROOT = Path(__file__).resolve().parents[1]
 EXEC = ROOT / "tests" / "data" / "exec"

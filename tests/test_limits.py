@@ -27,9 +27,9 @@ from limits import subprocess_limits, time_limit
 from missionctl.cli import main
 from missionctl.compiler import analysis, compile_source
 from missionctl.executive.expressions import compile_effect, compile_expr, compile_reads
+from missionctl.fixedpoint import SCALE, NotFinite, fixed
 from missionctl.language import ast
 from missionctl.language.limits import MAX_DEPTH, MAX_EDGES, MAX_EXCEPTIONS, MAX_SIZE
-from missionctl.motivation.vector import SCALE, NotFinite, fixed
 
 ROOT = Path(__file__).resolve().parents[1]
 MOTIVATED = "motivation m = 0.5;\n"

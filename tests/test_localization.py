@@ -6,12 +6,13 @@ import math
 
 import pytest
 
+from missionctl.app import prepare, simulate
 from missionctl.deliberative.maps import load_map
-from missionctl.executive.runner import prepare, simulate
 from missionctl.resources import data_dir
 from missionctl.robots.localization import field_for, odometry_delta
 from missionctl.robots.sim.odometry import OdometryModel
 from missionctl.robots.sim.world import World
+
 
 @pytest.fixture(scope="module")
 def office():

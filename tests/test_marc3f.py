@@ -5,12 +5,12 @@ from __future__ import annotations
 import pytest
 from click.testing import CliRunner
 
+from missionctl.app import prepare, simulate
 from missionctl.cli import main
 from missionctl.deliberative.maps import load_map
 from missionctl.deliberative.places import outside
-from missionctl.executive.runner import prepare, simulate
 from missionctl.resources import data_dir
-from missionctl.scenarios import load_scenario
+from missionctl.robots.sim.scenario import load_scenario
 
 SCENARIOS = ("marc3f_no_helpers", "marc3f_helpers", "marc3f_clapping")
 

@@ -15,16 +15,23 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
+from missionctl.app import prepare, simulate
 from missionctl.cli import main
 from missionctl.deliberative.maps import load_map
 from missionctl.executive import drive
 from missionctl.executive.executive import Context
 from missionctl.executive.monitor import ProcessMonitor
-from missionctl.executive.runner import prepare, simulate
-from missionctl.reactive.schemas import (AVOID_INFINITY, Obstacle, SeenObject, avoid_objects, move_to_free_space,
-                                         move_to_object)
+from missionctl.reactive.schemas import (
+    AVOID_INFINITY,
+    Obstacle,
+    SeenObject,
+    avoid_objects,
+    move_to_free_space,
+    move_to_object,
+)
 from missionctl.robots.base import Percepts, Sighting
 from missionctl.robots.sim.camera import CAMERA_RANGE
 from missionctl.robots.sim.world import World

@@ -11,16 +11,16 @@ import os
 from pathlib import Path
 
 import pytest
+import test_broken as broken_corpus
 import yaml
 from click.testing import CliRunner
 
-import test_broken as broken_corpus
+from missionctl.app import prepare, simulate
 from missionctl.cli import main
 from missionctl.diagnostics import BadInput
-from missionctl.executive.runner import prepare, simulate
 from missionctl.missionlab import syntax
 from missionctl.missionlab.convert import import_file, kind_of
-from missionctl.scenarios import load_scenario
+from missionctl.robots.sim.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA = ROOT / "tests" / "data" / "missionlab"

@@ -4,9 +4,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from missionctl.compiler.fsa import Motivation, Process
+from missionctl.fixedpoint import SCALE, decimal, fixed
 from missionctl.motivation.processes import ProcessScheduler
 from missionctl.motivation.reactions import EdgeDetector
-from missionctl.motivation.vector import SCALE, MotivationalVector, decimal, fixed
+from missionctl.motivation.vector import MotivationalVector
 
 
 def test_writes_are_clamped_to_the_range():

@@ -5,7 +5,8 @@ import random
 from dataclasses import dataclass, field
 
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from missionctl.executive.executive import Context
 from missionctl.executive.monitor import ProcessMonitor

@@ -13,13 +13,13 @@ import tempfile
 from pathlib import Path
 
 from click.testing import CliRunner
-from limits import time_limit
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from limits import time_limit
+from mutation import mutate, tokens
 
 from missionctl.cli import main
 from missionctl.resources import data_dir
-from mutation import mutate, tokens
 
 SOURCES = [(data_dir("missions") / "fax_delivery.cdl").read_text(encoding="utf-8"),
            (data_dir("behaviors") / "standard.cdl").read_text(encoding="utf-8") + """

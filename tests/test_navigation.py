@@ -12,14 +12,15 @@ from hypothesis import strategies as st
 from missionctl.compiler import compile_source
 from missionctl.deliberative.generate import office
 from missionctl.deliberative.planner import planner_for
-from missionctl.executive.events import EventStream
+from missionctl.events import EventStream
 from missionctl.executive.executive import Executive
+from missionctl.platform import MAX_TURN
 from missionctl.reactive.schemas import jamb_push
 from missionctl.report.summary import Summary
 from missionctl.robots.sim.odometry import OdometryModel
 from missionctl.robots.sim.robot import SimRobot
 from missionctl.robots.sim.world import World
-from missionctl.robots.synchro import MAX_TURN, steer_command
+from missionctl.robots.synchro import steer_command
 
 EXACT = OdometryModel(0.0, 0.0, 0.0)
 

@@ -3,11 +3,28 @@
 from __future__ import annotations
 
 import serial
-from hypothesis import example, given, settings, strategies as st
+from hypothesis import example, given, settings
+from hypothesis import strategies as st
 
-from missionctl.robots.nomad.codec import (Command, Frame, FrameReader, Op, PositionData, State, StateMask,
-                                           command_layout, decode_command, decode_s16, decode_s32, decode_state,
-                                           encode_command, encode_frame, encode_s16, encode_s32, encode_state)
+from missionctl.robots.nomad.codec import (
+    Command,
+    Frame,
+    FrameReader,
+    Op,
+    PositionData,
+    State,
+    StateMask,
+    command_layout,
+    decode_command,
+    decode_s16,
+    decode_s32,
+    decode_state,
+    encode_command,
+    encode_frame,
+    encode_s16,
+    encode_s32,
+    encode_state,
+)
 from missionctl.robots.nomad.link import NdirectLink
 
 

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Callable, Iterator
 
 import pytest
+from ndirect_pair import HostPort, PairedRobot
 
 from missionctl.diagnostics import BadInput, RobotFailure
 from missionctl.robots.clock import SteppedClock
@@ -24,10 +25,7 @@ from missionctl.robots.nomad.driver import NomadConfig, connect
 from missionctl.robots.nomad.link import NdirectLink
 from missionctl.robots.nomad.operator import ScriptedEvents, TerminalInput, parse_command
 from missionctl.robots.nomad.server import GREETING as server_greeting
-from missionctl.robots.nomad.server import (FaultPlan, KinematicBody, NomadServer, PtyChannel, listen,
-                                            serve_tcp)
-
-from ndirect_pair import HostPort, PairedRobot
+from missionctl.robots.nomad.server import FaultPlan, KinematicBody, NomadServer, PtyChannel, listen, serve_tcp
 
 FAST = NomadConfig(reply_timeout=0.3)
 

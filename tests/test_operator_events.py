@@ -11,9 +11,9 @@ import math
 import textwrap
 from pathlib import Path
 
+from missionctl.app import prepare, simulate
 from missionctl.console.controls import ConsoleInput
-from missionctl.executive.events import Event
-from missionctl.executive.runner import prepare, simulate
+from missionctl.events import Event
 from missionctl.robots.base import OperatorEvent
 
 DATA = Path(__file__).parent / "data" / "exec"

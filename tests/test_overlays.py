@@ -15,13 +15,13 @@ import re
 from pathlib import Path
 
 import pytest
+import test_broken as broken_corpus
 import yaml
 from click.testing import CliRunner
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString
 
-import test_broken as broken_corpus
 from missionctl.cli import main
 from missionctl.deliberative.floormap import FloorMap
 from missionctl.deliberative.maps import load_map

@@ -8,9 +8,9 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
+from missionctl.app import prepare, simulate
 from missionctl.cli import main
 from missionctl.diagnostics import BadInput
-from missionctl.executive.runner import prepare, simulate
 
 ROOMS = """
 name: {name}

@@ -6,13 +6,13 @@ from pathlib import Path
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from mutation import mutate, tokens
 
 from missionctl.diagnostics import BadInput
 from missionctl.language import ast
 from missionctl.language.parser import KEYWORDS, MAX_SYNTAX_ERRORS, parse
 from missionctl.language.printer import format_action, format_expr, format_module
 from missionctl.units import UNITS
-from mutation import mutate, tokens
 
 REPO = Path(__file__).parent.parent
 SHIPPED = sorted([*REPO.glob("missions/*.cdl"), *REPO.glob("behaviors/*.cdl")])

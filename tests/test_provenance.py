@@ -9,7 +9,7 @@ import pytest
 from click.testing import CliRunner
 
 from missionctl.cli import main
-from missionctl.motivation.vector import fixed
+from missionctl.fixedpoint import fixed
 
 RUNNER = CliRunner()
 

@@ -14,9 +14,9 @@ import pytest
 from click.testing import CliRunner
 from conftest import interrupt
 
+from missionctl.app import prepare, simulate
 from missionctl.cli import main
-from missionctl.executive.events import Event
-from missionctl.executive.runner import prepare, simulate
+from missionctl.events import Event
 from missionctl.report.log import JsonlLog
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -9,7 +9,7 @@ import pytest
 
 from missionctl.diagnostics import BadInput
 from missionctl.resources import data_dir, scenario_names
-from missionctl.scenarios import build_robot, load_scenario
+from missionctl.robots.sim.scenario import build_robot, load_scenario
 
 DATA = Path(__file__).parent / "data"
 

@@ -6,8 +6,10 @@ import math
 from pathlib import Path
 
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
+from missionctl import platform
 from missionctl.deliberative.maps import load_map, map_from_dict
 from missionctl.robots import synchro
 from missionctl.robots.sim import SimRobot, World
@@ -30,8 +32,8 @@ def open_floor():
 @given(st.floats(-5, 5), st.floats(-5, 5), st.floats(-math.pi, math.pi))
 def test_steer_command_stays_within_the_nomads_limits(vx, vy, heading):
     trans, turn = synchro.steer_command(vx, vy, heading)
-    assert 0.0 <= trans <= synchro.MAX_SPEED + 1e-12
-    assert abs(turn) <= synchro.MAX_TURN + 1e-12
+    assert 0.0 <= trans <= platform.MAX_SPEED + 1e-12
+    assert abs(turn) <= platform.MAX_TURN + 1e-12
     err = synchro.wrap_angle(math.atan2(vy, vx) - heading)
     if math.hypot(vx, vy) > 1e-6 and abs(err) > 1e-6:
         assert math.copysign(1.0, turn) == math.copysign(1.0, err)  # turns the short way
@@ -54,8 +56,8 @@ def test_drive_obeys_speed_acceleration_and_turn_limits(open_floor):
         turns.append(world.body.w)
     assert max(speeds) == pytest.approx(0.5)
     assert max(turns) == pytest.approx(math.radians(45))
-    assert all(b - a <= synchro.MAX_ACCEL * 0.1 + 1e-9 for a, b in zip(speeds, speeds[1:]))
-    assert all(b - a <= synchro.MAX_TURN_ACCEL * 0.1 + 1e-9 for a, b in zip(turns, turns[1:]))
+    assert all(b - a <= platform.MAX_ACCEL * 0.1 + 1e-9 for a, b in zip(speeds, speeds[1:]))
+    assert all(b - a <= platform.MAX_TURN_ACCEL * 0.1 + 1e-9 for a, b in zip(turns, turns[1:]))
 
 
 def test_distance_from_rest_matches_the_acceleration_limit(open_floor):

@@ -7,7 +7,8 @@ import math
 import numpy as np
 import pytest
 import shapely
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from missionctl.deliberative.generate import office
 from missionctl.deliberative.maps import map_from_dict

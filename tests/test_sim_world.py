@@ -6,14 +6,15 @@ import math
 from pathlib import Path
 
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from missionctl.deliberative.maps import load_map
 from missionctl.robots.sim import SimRobot, World
 from missionctl.robots.sim.people import Person
+from missionctl.robots.sim.scenario import build_robot, load_scenario
 from missionctl.robots.sim.sounds import Sound, heard_level
 from missionctl.robots.sim.world import ScheduledEvent
-from missionctl.scenarios import build_robot, load_scenario
 
 DATA = Path(__file__).parent / "data"
 

@@ -14,13 +14,13 @@ from click.testing import CliRunner
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from missionctl.app import prepare, simulate
 from missionctl.cli import main
 from missionctl.compiler import compile_file, compile_source, planned_legs
 from missionctl.compiler.timeline import Entry, TravelModel, timeline
 from missionctl.deliberative.maps import load_map
-from missionctl.executive.events import Event
-from missionctl.executive.runner import prepare, simulate
-from missionctl.motivation.vector import fixed
+from missionctl.events import Event
+from missionctl.fixedpoint import fixed
 from missionctl.resources import data_dir
 
 DATA = Path(__file__).parent / "data"

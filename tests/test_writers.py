@@ -9,7 +9,17 @@ import subprocess
 import pytest
 
 from missionctl.compiler import compile_file
-from missionctl.compiler.fsa import FSA, Behavior, ExceptionRule, Motivation, Process, Reaction, Schema, State, Transition
+from missionctl.compiler.fsa import (
+    FSA,
+    Behavior,
+    ExceptionRule,
+    Motivation,
+    Process,
+    Reaction,
+    Schema,
+    State,
+    Transition,
+)
 from missionctl.compiler.writers import FORMATS, to_dict, write
 from missionctl.language import ast
 from missionctl.resources import data_dir

@@ -30,9 +30,9 @@ from dataclasses import dataclass, field, replace
 from typing import Any, Iterator
 
 from missionctl.compiler import types as ty
-from missionctl.compiler.fsa import guarded
 from missionctl.compiler.builtins import BUILTINS, CLASS, ROOM, SAME, SCHEMAS, SETTINGS, SYMBOL, TRIG, Builtin
-from missionctl.compiler.types import BOOL, DURATION, NUMBER, POINT, STRING, UNKNOWN, LENGTH, Type
+from missionctl.compiler.fsa import guarded
+from missionctl.compiler.types import BOOL, DURATION, LENGTH, NUMBER, POINT, STRING, UNKNOWN, Type
 from missionctl.diagnostics import Diagnostic, Span, did_you_mean
 from missionctl.language import ast
 from missionctl.language.limits import LIMITS_HINT, MAX_DEPTH, MAX_EDGES, MAX_EXCEPTIONS
@@ -573,7 +573,7 @@ class _Checker:
 
     def settings(self, settings: tuple[ast.Setting, ...]) -> None:
         """Drive settings: known names, once each, speeds; a constant one positive (and within the Nomad's reach)."""
-        from missionctl.robots.synchro import MAX_SPEED
+        from missionctl.platform import MAX_SPEED
 
         seen: dict[str, ast.Setting] = {}
         for st in settings:

@@ -50,9 +50,9 @@ from typing import Any, Iterable
 from missionctl.compiler.analysis import const_value
 from missionctl.compiler.fsa import FSA, ExceptionRule, State, Transition
 from missionctl.diagnostics import Diagnostic, Span
+from missionctl.fixedpoint import decimal, fixed
 from missionctl.language import ast
 from missionctl.language.printer import format_expr
-from missionctl.motivation.vector import decimal, fixed
 
 INF = math.inf
 _EPS = 1e-6

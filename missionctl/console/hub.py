@@ -16,7 +16,7 @@ import threading
 import time
 from typing import Any, Callable
 
-from missionctl.executive.events import Event
+from missionctl.events import Event
 
 #: how often (wall-clock s) the live view of a simulated world is sent to the pages
 LIVE_PERIOD = 0.05

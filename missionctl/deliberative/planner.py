@@ -32,11 +32,10 @@ from missionctl.deliberative.cspace import configuration_space
 from missionctl.deliberative.floormap import FloorMap
 from missionctl.deliberative.regions import Decomposition, decompose
 from missionctl.diagnostics import BadInput, Diagnostic
+from missionctl.platform import RADIUS as ROBOT_RADIUS
 
 XY = tuple[float, float]
 
-#: the Nomad 200's radius (m)
-ROBOT_RADIUS = 0.23
 #: extra room beyond the radius (m): keeps 0.9 m doors open (free width 0.9 - 2 * 0.33 = 0.24 m)
 CLEARANCE = 0.10
 #: the most distance (m) between two crossing points of a portal in the region graph

@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from missionctl.robots import synchro
+from missionctl import platform
 
 Vector = tuple[float, float]
 
@@ -22,7 +22,7 @@ Vector = tuple[float, float]
 #: a lone MoveToGoal keeps 10 % below the Nomad's top speed and the avoidance has speed left to add
 BASE_SPEED = 0.45
 #: the top speed when the mission does not say: the Nomad 200's own
-MAX_SPEED = synchro.MAX_SPEED
+MAX_SPEED = platform.MAX_SPEED
 
 
 @dataclass(frozen=True)

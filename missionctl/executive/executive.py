@@ -25,17 +25,18 @@ from typing import Any, Callable
 from missionctl.compiler import fsa as F
 from missionctl.deliberative.exception_manager import ExceptionManager, Passage, Repair, Route
 from missionctl.diagnostics import BadInput, Diagnostic
+from missionctl.events import EventStream
 from missionctl.executive import drive
 from missionctl.executive.drive import BASE_SPEED, MAX_SPEED
-from missionctl.executive.events import EventStream
 from missionctl.executive.expressions import Evaluator, Fault, compile_effect, compile_expr, compile_reads, fault_of
 from missionctl.executive.legs import Legs
 from missionctl.executive.monitor import ProcessMonitor
+from missionctl.fixedpoint import decimal, fixed
 from missionctl.language import ast
 from missionctl.language.printer import format_expr
 from missionctl.motivation.processes import ProcessScheduler
 from missionctl.motivation.reactions import EdgeDetector
-from missionctl.motivation.vector import MotivationalVector, decimal, fixed
+from missionctl.motivation.vector import MotivationalVector
 from missionctl.reactive.assemblage import Assemblage
 from missionctl.reactive.perception import echo_points, nearest, objects
 from missionctl.reactive.schemas import Obstacle, SeenObject

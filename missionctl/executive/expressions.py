@@ -28,8 +28,8 @@ from typing import Any, Callable, NamedTuple
 
 from missionctl.compiler.analysis import children, const_value
 from missionctl.diagnostics import Span
+from missionctl.fixedpoint import SCALE, NotFinite, fixed
 from missionctl.language import ast
-from missionctl.motivation.vector import SCALE, NotFinite, fixed
 
 Evaluator = Callable[[Any, dict[str, float], Any], Any]
 

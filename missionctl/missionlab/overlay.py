@@ -25,9 +25,9 @@ from shapely.ops import nearest_points
 
 from missionctl.deliberative.floormap import DOOR_TOLERANCE, FloorMap, door_fault
 from missionctl.deliberative.maps import map_from_dict
-from missionctl.yamldoc import Spanned
 from missionctl.diagnostics import BadInput, Diagnostic, Span
 from missionctl.missionlab import syntax
+from missionctl.yamldoc import Spanned
 
 XY = tuple[float, float]
 

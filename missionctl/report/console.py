@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Callable
 
-from missionctl.executive.events import Event
+from missionctl.events import Event
 
 _SHOWN = ("operator", "transition", "exception", "say", "outcome", "fault", "localized", "end")
 

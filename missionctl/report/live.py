@@ -9,7 +9,7 @@ from __future__ import annotations
 import time
 from typing import Any
 
-from missionctl.executive.events import Event
+from missionctl.events import Event
 
 
 class LiveView:

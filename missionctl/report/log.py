@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import IO, Any
 
 from missionctl.diagnostics import BadInput, Diagnostic, Span
-from missionctl.executive.events import Event
+from missionctl.events import Event
 
 
 class JsonlLog:

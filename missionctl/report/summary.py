@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from missionctl.executive.events import Event
+from missionctl.events import Event
 
 #: a logged belief within a goal's tolerance by this much (m) is within it: positions are logged to the millimetre
 _ROUNDING = 2e-3

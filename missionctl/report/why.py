@@ -15,7 +15,7 @@ from __future__ import annotations
 from typing import Any
 
 from missionctl.diagnostics import BadInput
-from missionctl.motivation.vector import decimal, fixed
+from missionctl.fixedpoint import decimal, fixed
 
 _EPS = 1e-6
 

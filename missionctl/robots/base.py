@@ -17,7 +17,7 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
-from missionctl.robots.synchro import MAX_SPEED
+from missionctl.platform import MAX_SPEED, RADIUS
 
 Pose = tuple[float, float, float]
 Point = tuple[float, float]
@@ -93,7 +93,7 @@ class Robot(ABC):
     #: seconds per control cycle (the executive's tick)
     tick: float = 0.1
     #: robot radius in metres (the Nomad 200's is 0.23 m)
-    radius: float = 0.23
+    radius: float = RADIUS
     #: the fastest the robot can translate, m/s (the Nomad 200's, as its drivers set it: robots/synchro.py)
     max_speed: float = MAX_SPEED
     #: sonar bearings in the robot frame, rad

@@ -32,6 +32,8 @@ from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
+from missionctl.platform import RADIUS
+
 if TYPE_CHECKING:
     from missionctl.deliberative.floormap import FloorMap
 
@@ -140,7 +142,7 @@ class MapLocalizer:
     """A particle filter over the robot's pose in the map's frame, fed odometry deltas and sonar ranges."""
 
     def __init__(self, field: LikelihoodField, start: Pose, *, seed: int | np.random.SeedSequence,
-                 particles: int = PARTICLES, radius: float = 0.23, noise: MotionNoise = MotionNoise(),
+                 particles: int = PARTICLES, radius: float = RADIUS, noise: MotionNoise = MotionNoise(),
                  start_sigma: tuple[float, float] = (0.05, math.radians(1.0))):
         self.field = field
         self.radius = radius

@@ -11,11 +11,8 @@ from __future__ import annotations
 
 import math
 
-#: Nomad 200 limits, as set by the drivers of ndirect-protocol.md (SP 200, 450; AC 200, 300 in 1/10 in, 1/10 deg)
-MAX_SPEED = 0.5  # m/s (SP 200 = 20 in/s = 0.51 m/s)
-MAX_TURN = math.radians(45.0)  # rad/s (SP 450)
-MAX_ACCEL = 0.5  # m/s^2 (AC 200 = 20 in/s^2 = 0.51 m/s^2)
-MAX_TURN_ACCEL = math.radians(30.0)  # rad/s^2 (AC 300)
+from missionctl.platform import MAX_SPEED, MAX_TURN, MAX_TURN_ACCEL
+
 #: proportional steering gain, 1/s: a 10 deg heading error asks for 15 deg/s
 STEER_GAIN = 1.5
 

@@ -27,13 +27,23 @@ from dataclasses import dataclass, replace
 from typing import Iterator
 
 from missionctl.diagnostics import RobotFailure
+from missionctl.platform import MAX_SPEED, MAX_TURN, RADIUS
 from missionctl.robots.base import OperatorInput, Percepts, Pose, Robot
 from missionctl.robots.clock import Clock, WallClock
-from missionctl.robots.nomad.codec import (IR_NO_RETURN, SONAR_NO_ECHO, STATE_REPLY_OPS, FaultHandler, Frame, Op,
-                                           State, StateMask, decode_state)
+from missionctl.robots.nomad.codec import (
+    IR_NO_RETURN,
+    SONAR_NO_ECHO,
+    STATE_REPLY_OPS,
+    FaultHandler,
+    Frame,
+    Op,
+    State,
+    StateMask,
+    decode_state,
+)
 from missionctl.robots.nomad.link import NdirectLink
 from missionctl.robots.nomad.odometry import INCH, OdometryFrame, registers_pose, to_tenth_deg, to_tenth_inch
-from missionctl.robots.synchro import MAX_SPEED, MAX_TURN, steer_command
+from missionctl.robots.synchro import steer_command
 from missionctl.shutdown import ENDING
 
 SONAR_BEARINGS = tuple(i * math.pi / 8 for i in range(16))
@@ -75,7 +85,7 @@ class NomadRobot(Robot):
     """
 
     tick = 0.1
-    radius = 0.23
+    radius = RADIUS
     sonar_bearings = SONAR_BEARINGS
 
     def __init__(self, link: NdirectLink, start_pose: Pose, *, config: NomadConfig | None = None,

@@ -23,8 +23,7 @@ import serial
 
 from missionctl.diagnostics import BadInput, RobotFailure
 from missionctl.robots.clock import Clock, WallClock
-from missionctl.robots.nomad.codec import (FaultHandler, Frame, FrameError, FrameReader, Op, encode_command,
-                                          frame_size)
+from missionctl.robots.nomad.codec import FaultHandler, Frame, FrameError, FrameReader, Op, encode_command, frame_size
 
 #: the Nomad 200's on-board daemon greets each TCP client with 10 bytes
 GREETING_LEN = 10

@@ -26,12 +26,26 @@ from typing import Any, Callable, Protocol, Sequence
 from missionctl.diagnostics import BadInput
 from missionctl.robots.base import OperatorEvent, Pose, Robot
 from missionctl.robots.clock import Clock, WallClock
-from missionctl.robots.nomad.codec import (IR_NO_RETURN, SONAR_NO_ECHO, STATE_REPLY_OPS, Command, Frame,
-                                           FrameError, FrameReader, Op, PositionData, State, StateMask,
-                                           decode_command, encode_frame, encode_position, encode_s16, encode_state,
-                                           encode_u32)
-from missionctl.robots.nomad.odometry import (INCH, TENTH_DEG, TENTH_INCH, compose, relative, to_tenth_deg,
-                                              to_tenth_inch)
+from missionctl.robots.nomad.codec import (
+    IR_NO_RETURN,
+    SONAR_NO_ECHO,
+    STATE_REPLY_OPS,
+    Command,
+    Frame,
+    FrameError,
+    FrameReader,
+    Op,
+    PositionData,
+    State,
+    StateMask,
+    decode_command,
+    encode_frame,
+    encode_position,
+    encode_s16,
+    encode_state,
+    encode_u32,
+)
+from missionctl.robots.nomad.odometry import INCH, TENTH_DEG, TENTH_INCH, compose, relative, to_tenth_deg, to_tenth_inch
 
 EventHandler = Callable[[str, str], None]
 #: the bytes the Nomad 200's daemon sends a TCP client first (masks, compass, laser, 3 ignored)
@@ -139,7 +153,7 @@ class WorldBody:
 
 def scenario_body(name: str) -> Body:
     """The body of a scenario's simulated robot (BadInput if the scenario cannot be used)."""
-    from missionctl.scenarios import build_robot, load_scenario
+    from missionctl.robots.sim.scenario import build_robot, load_scenario
 
     return WorldBody(build_robot(load_scenario(name)).world)
 

@@ -15,9 +15,9 @@ from __future__ import annotations
 import math
 from typing import Callable
 
+from missionctl.platform import MAX_ACCEL, MAX_SPEED, MAX_TURN, MAX_TURN_ACCEL, RADIUS
 from missionctl.robots import synchro
 
-RADIUS = 0.23
 BUMPERS = 20
 #: bumper i is centred on bearing i * 18 deg of the robot frame
 BUMPER_BEARINGS = tuple(i * 2.0 * math.pi / BUMPERS for i in range(BUMPERS))
@@ -47,8 +47,8 @@ class SynchroBody:
     """
 
     def __init__(self, x: float, y: float, theta: float, radius: float = RADIUS,
-                 max_speed: float = synchro.MAX_SPEED, max_turn: float = synchro.MAX_TURN,
-                 accel: float = synchro.MAX_ACCEL, turn_accel: float = synchro.MAX_TURN_ACCEL):
+                 max_speed: float = MAX_SPEED, max_turn: float = MAX_TURN,
+                 accel: float = MAX_ACCEL, turn_accel: float = MAX_TURN_ACCEL):
         self.x, self.y, self.theta = x, y, theta
         self.v = 0.0  # translation, m/s
         self.w = 0.0  # steering, rad/s

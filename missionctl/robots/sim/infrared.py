@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
+from missionctl.platform import RADIUS
 from missionctl.robots.sim.sonar import BEARINGS, COUNT
 from missionctl.units import UNITS
 
@@ -41,7 +42,7 @@ _TWO_PI = 2.0 * math.pi
 class InfraredRing:
     """The 16 infrared sensors' readings (m from the rim, whole inches; inf = no return)."""
 
-    def __init__(self, grid: "SegmentGrid", radius: float = 0.23):
+    def __init__(self, grid: "SegmentGrid", radius: float = RADIUS):
         self.grid = grid
         self.radius = radius
         self._half = SECTOR / 2.0

@@ -48,6 +48,7 @@ from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
+from missionctl.platform import RADIUS
 from missionctl.robots.sim.noise import Normals
 
 if TYPE_CHECKING:
@@ -76,7 +77,7 @@ _EPS = 1e-9
 class SonarRing:
     """The 16 transducers' latest readings, and the casting that refreshes them."""
 
-    def __init__(self, grid: "SegmentGrid", normals: Normals | None, radius: float = 0.23,
+    def __init__(self, grid: "SegmentGrid", normals: Normals | None, radius: float = RADIUS,
                  noise: float = RANGE_NOISE, missed: float = MISSED_ECHO, half_beam: float = HALF_BEAM):
         self.grid = grid
         self.radius = radius

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
-from missionctl.executive.events import EventStream, Listener
+from missionctl.events import EventStream, Listener
 from missionctl.report.summary import Summary
 
 
@@ -35,7 +35,7 @@ def prepare(scenario_name: str, libs: Iterable[Path] = (), overrides: str = "") 
     from missionctl.compiler import compile_file, planned_legs
     from missionctl.deliberative.maps import load_map
     from missionctl.deliberative.planner import planner_for
-    from missionctl.scenarios import load_scenario
+    from missionctl.robots.sim.scenario import load_scenario
 
     scenario = load_scenario(scenario_name, overrides)
     floor_map = load_map(scenario.map_path)
@@ -60,7 +60,7 @@ def simulate(prepared: Prepared, seed: int | None = None, listeners: Iterable[Li
     """
     from missionctl.compiler.without import without as leave_out
     from missionctl.executive.executive import Executive
-    from missionctl.scenarios import build_robot
+    from missionctl.robots.sim.scenario import build_robot
 
     sc = prepared.scenario
     seed = sc.seed if seed is None else seed
@@ -162,8 +162,8 @@ def run_on_robot(prepared: PreparedRun, port: str, baud: int, *,
     from missionctl.diagnostics import RobotFailure
     from missionctl.executive.executive import Executive
     from missionctl.robots.nomad.driver import connect
-    from missionctl.shutdown import signals_unwind
     from missionctl.robots.nomad.operator import Merged, ScriptedEvents, TerminalInput
+    from missionctl.shutdown import signals_unwind
 
     mission, floor_map = prepared.mission, prepared.floor_map
     if events_path is not None:

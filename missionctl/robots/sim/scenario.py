@@ -23,6 +23,7 @@ from pydantic import BaseModel, ConfigDict, Field, PlainValidator, ValidationInf
 
 from missionctl.diagnostics import BadInput, Span, did_you_mean
 from missionctl.fields import Choice, Flag, Number, Quantity, Text, Whole, is_number
+from missionctl.platform import RADIUS
 from missionctl.resources import map_names, map_path, scenario_names, scenario_path
 from missionctl.robots.sim.odometry import OdometryModel
 from missionctl.robots.sim.people import EARSHOT, PERSON_RADIUS, RESPONSE, WALK_SPEED, Person
@@ -36,7 +37,6 @@ if TYPE_CHECKING:
     from missionctl.robots.base import OperatorInput
     from missionctl.robots.sim.robot import SimRobot
 
-ROBOT_RADIUS = 0.23
 
 # The limits (docs/formats.md, "Limits"): a run must end, and soon enough to be worth waiting for.
 #: the longest run: a simulated day
@@ -326,7 +326,7 @@ class RobotPart(_Part):
             if "home" not in fm.places:
                 raise Invalid("the scenario has no robot start and the map has no place 'home'")
             start = fm.places["home"].pose
-        why = fm.obstruction(start[0], start[1], ROBOT_RADIUS)
+        why = fm.obstruction(start[0], start[1], RADIUS)
         if why is not None:
             raise Invalid(f"the robot cannot start at ({start[0]:.2f}, {start[1]:.2f}): {why}", at=("start",))
         return self
