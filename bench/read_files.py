@@ -16,7 +16,8 @@ from typing import Any, Callable
 import yaml
 
 from missionctl.deliberative.generate import office_data
-from missionctl.deliberative.maps import dump_map, load_map
+from missionctl.deliberative.loaders import load_map
+from missionctl.deliberative.maps import dump_map
 from missionctl.resources import data_dir
 from missionctl.robots.sim.scenario import load_scenario
 from missionctl.yamldoc import read

@@ -22,7 +22,7 @@ import numpy as np
 
 from missionctl.deliberative.floormap import FloorMap
 from missionctl.deliberative.generate import office
-from missionctl.deliberative.maps import load_map
+from missionctl.deliberative.loaders import load_map
 from missionctl.resources import data_dir
 from missionctl.robots.sim import SimRobot, World
 from missionctl.robots.sim.grid import SegmentGrid, grid_for

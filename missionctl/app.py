@@ -33,7 +33,7 @@ def prepare(scenario_name: str, libs: Iterable[Path] = (), overrides: str = "") 
     compared without copying files and obey the file's rules.
     """
     from missionctl.compiler import compile_file, planned_legs
-    from missionctl.deliberative.maps import load_map
+    from missionctl.deliberative.loaders import load_map
     from missionctl.deliberative.planner import planner_for
     from missionctl.robots.sim.scenario import load_scenario
 
@@ -137,7 +137,7 @@ class PreparedRun:
 def prepare_run(mission_path: Path, map_path: Path, start: str, libs: Iterable[Path] = ()) -> PreparedRun:
     """Load the map and the mission and find the start, so every mistake is reported before the robot moves."""
     from missionctl.compiler import compile_file, planned_legs
-    from missionctl.deliberative.maps import load_map
+    from missionctl.deliberative.loaders import load_map
     from missionctl.deliberative.planner import planner_for
 
     floor_map = load_map(map_path)

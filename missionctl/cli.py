@@ -137,7 +137,7 @@ _map_option = click.option(
 
 def _load_map(path: Path) -> Any:
     """The map at ``path``, its warnings (what a converted overlay left out) on stderr."""
-    from missionctl.deliberative.maps import load_map
+    from missionctl.deliberative.loaders import load_map
 
     floor_map = load_map(path)
     for w in floor_map.warnings:
@@ -450,7 +450,7 @@ def plot_cmd(log_path: Path, fig7: Path | None, trajectory: Path | None, map_pat
     recorder = Recorder.of(read_log(log_path))
     floor_map = None
     if trajectory:
-        from missionctl.deliberative.maps import load_map
+        from missionctl.deliberative.loaders import load_map
         from missionctl.resources import map_path as shipped
 
         named = recorder.about.get("map")

@@ -16,11 +16,12 @@ import test_broken as broken_corpus
 import yaml
 from click.testing import CliRunner
 
+from missionctl import syntax
 from missionctl.app import prepare, simulate
 from missionctl.cli import main
 from missionctl.compiler import compile_file
 from missionctl.diagnostics import BadInput
-from missionctl.missionlab import cdl, syntax
+from missionctl.missionlab import cdl
 from missionctl.missionlab.convert import import_file
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from missionctl.compiler import compile_file, compile_source
 from missionctl.console.controls import ConsoleInput, Controls
-from missionctl.deliberative.maps import load_map
+from missionctl.deliberative.loaders import load_map
 
 ROOT = Path(__file__).resolve().parents[1]
 OFFICE = load_map(ROOT / "maps" / "office.yaml")

@@ -25,7 +25,7 @@ from limits import memory_limit, time_limit
 from mutation import mutate
 
 from missionctl.cli import main
-from missionctl.deliberative.maps import load_map
+from missionctl.deliberative.loaders import load_map
 from missionctl.deliberative.mapview import map_text
 from missionctl.diagnostics import BadInput
 from missionctl.resources import data_dir

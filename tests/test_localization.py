@@ -7,7 +7,7 @@ import math
 import pytest
 
 from missionctl.app import prepare, simulate
-from missionctl.deliberative.maps import load_map
+from missionctl.deliberative.loaders import load_map
 from missionctl.resources import data_dir
 from missionctl.robots.localization import field_for, odometry_delta
 from missionctl.robots.sim.odometry import OdometryModel

@@ -10,7 +10,8 @@ import pytest
 from shapely.geometry import Point
 
 from missionctl.deliberative.generate import office, office_data
-from missionctl.deliberative.maps import load_map, map_from_dict
+from missionctl.deliberative.loaders import load_map
+from missionctl.deliberative.maps import map_from_dict
 from missionctl.diagnostics import BadInput
 from missionctl.resources import data_dir
 

@@ -7,7 +7,7 @@ from click.testing import CliRunner
 
 from missionctl.app import prepare, simulate
 from missionctl.cli import main
-from missionctl.deliberative.maps import load_map
+from missionctl.deliberative.loaders import load_map
 from missionctl.deliberative.places import outside
 from missionctl.resources import data_dir
 from missionctl.robots.sim.scenario import load_scenario

@@ -20,7 +20,7 @@ from hypothesis import strategies as st
 
 from missionctl.app import prepare, simulate
 from missionctl.cli import main
-from missionctl.deliberative.maps import load_map
+from missionctl.deliberative.loaders import load_map
 from missionctl.executive import drive
 from missionctl.executive.executive import Context
 from missionctl.executive.monitor import ProcessMonitor

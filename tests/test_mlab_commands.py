@@ -15,10 +15,10 @@ import test_broken as broken_corpus
 import yaml
 from click.testing import CliRunner
 
+from missionctl import syntax
 from missionctl.app import prepare, simulate
 from missionctl.cli import main
 from missionctl.diagnostics import BadInput
-from missionctl.missionlab import syntax
 from missionctl.missionlab.convert import import_file, kind_of
 from missionctl.robots.sim.scenario import load_scenario
 

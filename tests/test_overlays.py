@@ -22,13 +22,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString
 
+from missionctl import syntax
 from missionctl.cli import main
 from missionctl.deliberative.floormap import FloorMap
-from missionctl.deliberative.maps import load_map
+from missionctl.deliberative.loaders import load_map
 from missionctl.deliberative.places import door, outside
 from missionctl.deliberative.planner import plan_between
 from missionctl.diagnostics import BadInput
-from missionctl.missionlab import syntax
 from missionctl.missionlab.convert import import_file
 from missionctl.resources import data_dir
 

@@ -14,7 +14,8 @@ from hypothesis import strategies as st
 from shapely.geometry import LineString, Point
 
 from missionctl.deliberative.floormap import FloorMap
-from missionctl.deliberative.maps import load_map, map_from_dict
+from missionctl.deliberative.loaders import load_map
+from missionctl.deliberative.maps import map_from_dict
 from missionctl.deliberative.planner import Planner, PlanningError, plan_between, planner_for
 from missionctl.resources import data_dir
 

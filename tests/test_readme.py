@@ -3,7 +3,7 @@
 from pathlib import Path
 
 from missionctl.compiler import compile_file
-from missionctl.deliberative.maps import load_map
+from missionctl.deliberative.loaders import load_map
 
 ROOT = Path(__file__).resolve().parents[1]
 

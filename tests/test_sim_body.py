@@ -10,7 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from missionctl import platform
-from missionctl.deliberative.maps import load_map, map_from_dict
+from missionctl.deliberative.loaders import load_map
+from missionctl.deliberative.maps import map_from_dict
 from missionctl.robots import synchro
 from missionctl.robots.sim import SimRobot, World
 from missionctl.robots.sim.people import Person

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from missionctl.deliberative.maps import load_map
+from missionctl.deliberative.loaders import load_map
 from missionctl.robots.sim import SimRobot, World
 from missionctl.robots.sim.people import Person
 from missionctl.robots.sim.scenario import build_robot, load_scenario

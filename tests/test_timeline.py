@@ -18,7 +18,7 @@ from missionctl.app import prepare, simulate
 from missionctl.cli import main
 from missionctl.compiler import compile_file, compile_source, planned_legs
 from missionctl.compiler.timeline import Entry, TravelModel, timeline
-from missionctl.deliberative.maps import load_map
+from missionctl.deliberative.loaders import load_map
 from missionctl.events import Event
 from missionctl.fixedpoint import fixed
 from missionctl.resources import data_dir

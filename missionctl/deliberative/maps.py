@@ -10,7 +10,7 @@ after, on the ``FloorMap`` itself. Every mistake is a ``BadInput`` pointing at
 the key or value at fault (file:line:col), with the file's own units.
 
 ``load_map`` is the one place that tells map formats apart, by suffix: a
-MissionLab overlay (``.ovl``) is read by ``missionctl.missionlab.overlay``
+MissionLab overlay (``.ovl``) is read by ``missionctl.deliberative.overlay``
 into the same document a map file holds (``map_from_dict``), and validated
 here the same way.
 """
@@ -20,7 +20,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-from pathlib import Path
 from typing import Annotated, Any, Iterable
 
 from pydantic import BaseModel, ConfigDict, Field, PlainValidator, ValidationInfo, model_validator
@@ -35,17 +34,15 @@ from missionctl.deliberative.floormap import (
     door_fault,
     wall_polygon,
 )
-from missionctl.diagnostics import BadInput, Diagnostic, Span, did_you_mean
+from missionctl.diagnostics import BadInput, Diagnostic, did_you_mean
 from missionctl.fields import Choice, MapLength, Text, in_range, is_number
 from missionctl.units import UNITS
-from missionctl.yamldoc import Document, Invalid, Nouns, Spanned, describe, read_file, validate
+from missionctl.yamldoc import Document, Invalid, Nouns, Spanned, describe, validate
 
 #: length units a map may be written in
 MAP_UNITS = tuple(u for u, (dim, _) in UNITS.items() if dim == "length")
 #: wall thickness when a wall does not give one (m)
 DEFAULT_THICKNESS = 0.15
-#: the suffixes ``load_map`` reads as MissionLab overlays
-OVERLAY_SUFFIXES = (".ovl",)
 
 #: how a map's messages name its parts
 NOUNS = Nouns({
@@ -75,40 +72,6 @@ NOUNS = Nouns({
 })
 
 
-def load_map(path: str | Path) -> FloorMap:
-    """Read and validate a map file (YAML, or a MissionLab ``.ovl``); BadInput with file:line:col for every problem."""
-    path = Path(path)
-    if path.suffix.lower() in OVERLAY_SUFFIXES:
-        from missionctl.missionlab.overlay import overlay_map
-
-        return overlay_map(read_map_text(path), str(path))
-    try:
-        doc = read_file(path, "map")
-    except BadInput as e:
-        if e.diagnostics and e.diagnostics[0].message.startswith("cannot read map file"):
-            raise BadInput.at(e.diagnostics[0].message, hint=_shipped_hint(path)) from None
-        raise
-    if doc.data is None:
-        raise BadInput.at("the map file is empty", Span(str(path), 1, 1))
-    return _floor_map(doc, default_name=path.stem, path=str(path))
-
-
-def read_map_text(path: Path) -> str:
-    """A map file's text (an overlay's); BadInput naming the shipped maps when it cannot be read."""
-    try:
-        return path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise BadInput.at(f"cannot read map file {path}: {getattr(e, 'strerror', None) or e}",
-                          hint=_shipped_hint(path)) from None
-
-
-def _shipped_hint(path: Path) -> str:
-    from missionctl.resources import map_names
-
-    shipped = map_names()
-    return did_you_mean(path.stem, shipped) or f"shipped maps: {', '.join(shipped)}"
-
-
 def map_from_dict(data: dict[str, Any], name: str = "generated", path: str | None = None,
                   warnings: tuple[Diagnostic, ...] = ()) -> FloorMap:
     """A map from a dict shaped like a map file, with the same validation.
@@ -116,12 +79,12 @@ def map_from_dict(data: dict[str, Any], name: str = "generated", path: str | Non
     Generated maps and converted overlays come this way; a value wrapped in
     ``Spanned`` gives its errors that source position.
     """
-    fm = _floor_map(Document.of_data(data, path), default_name=name, path=path)
+    fm = floor_map_of(Document.of_data(data, path), default_name=name, path=path)
     fm.warnings = tuple(warnings)
     return fm
 
 
-def _floor_map(doc: Document, default_name: str, path: str | None) -> FloorMap:
+def floor_map_of(doc: Document, default_name: str, path: str | None) -> FloorMap:
     """The validated document as a FloorMap, after the checks that need the whole map."""
     units = doc.get(("units",))
     unit = units if isinstance(units, str) and units in MAP_UNITS else "m"

@@ -35,8 +35,8 @@ from typing import Union
 
 from lark import Token, Tree
 
+from missionctl import syntax
 from missionctl.diagnostics import BadInput, Diagnostic, Span, did_you_mean
-from missionctl.missionlab import syntax
 from missionctl.missionlab.command import Output, file_stem
 
 _DEFINITIONS = frozenset({"BINDARCH", "DEFARCH", "DEFNAMEDVALUE", "DEFTYPE", "DEFOP", "DEFAGENT", "DEFROBOT",

@@ -28,8 +28,8 @@ from typing import Any, Callable
 
 from lark import Token, Tree
 
+from missionctl import syntax
 from missionctl.diagnostics import BadInput, Diagnostic, Span, did_you_mean
-from missionctl.missionlab import syntax
 
 _INFO = frozenset({"MISSION_NAME", "SCENARIO", "OVERLAY", "MISSION_AREA", "HEIGHTMAP", "LOAD_MAP", "SP",
                    "NEW_ROBOT", "UNIT", "SET", "CREATE_OBSTACLES", "OBSTACLE", "PRINT"})
@@ -279,7 +279,7 @@ def _check_units(cf: CommandFile, errors: list[Diagnostic]) -> None:
 def scenarios(cf: CommandFile, out_dir: Path, mission: Path | None = None,
               import_cdl: CdlImporter | None = None) -> tuple[list[Output], list[Diagnostic]]:
     """One scenario per robot (and the missions they need), as files to write in ``out_dir``."""
-    from missionctl.deliberative.maps import load_map
+    from missionctl.deliberative.loaders import load_map
 
     if cf.overlay is None:
         raise BadInput.at("the command file names no OVERLAY: a scenario needs its map", Span(str(cf.path), 1, 1))

@@ -14,9 +14,11 @@ import re
 from pathlib import Path
 from typing import Callable
 
-from missionctl.deliberative.maps import OVERLAY_SUFFIXES, dump_map, map_from_dict, read_map_text
+from missionctl.deliberative import overlay
+from missionctl.deliberative.loaders import OVERLAY_SUFFIXES, read_map_text
+from missionctl.deliberative.maps import dump_map, map_from_dict
 from missionctl.diagnostics import BadInput, Diagnostic, Span
-from missionctl.missionlab import command, overlay
+from missionctl.missionlab import command
 from missionctl.missionlab.command import Output
 
 #: (file, its text, output directory, --mission) -> (files to write, warnings)

@@ -1,6 +1,6 @@
 """The Ndirect wire protocol of the Nomad 200: frames, integers, payloads, state replies.
 
-Pure bytes in, values out (see /work/shared/spec/ndirect-protocol.md): no
+Pure bytes in, values out (see docs/nomad.md): no
 I/O here, so the host driver and the software robot share one codec and the
 round trips can be tested exhaustively. A frame is
 ``0x01 | len_lo len_hi | opcode | payload | checksum | 0x5C``; there is no

@@ -99,7 +99,7 @@ NOUNS = Nouns({
 def load_scenario(name_or_path: str, overrides: str = "") -> Scenario:
     """A shipped scenario by name (``no_helpers``) or a scenario file, ``overrides`` set into it
     (``"localization=map,duration=10 min"``, docs/formats.md); BadInput with file:line:col if bad."""
-    from missionctl.deliberative.maps import load_map
+    from missionctl.deliberative.loaders import load_map
 
     path = scenario_path(name_or_path)
     if not _is_file(path):
@@ -163,7 +163,7 @@ def build_robot(scenario: Scenario, seed: int | None = None, floor_map: "FloorMa
     Pass ``floor_map`` to reuse a map already loaded (batch runs); ``operator`` and
     ``on_tick`` are the SimRobot's (the console's input, a pace).
     """
-    from missionctl.deliberative.maps import load_map
+    from missionctl.deliberative.loaders import load_map
     from missionctl.robots.sim.robot import SimRobot
 
     fm = floor_map if floor_map is not None else load_map(scenario.map_path)

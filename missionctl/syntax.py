@@ -1,4 +1,4 @@
-"""The MissionLab formats' grammars and their one error path.
+"""The MissionLab formats' grammars and their one error path (overlays, command files, cfgedit CDL).
 
 Each format (overlay, command file, and later cfgedit's CDL) is a Lark
 grammar under ``grammar/``, loaded as data and parsed LALR with the

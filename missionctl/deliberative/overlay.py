@@ -23,10 +23,10 @@ from lark import Token, Tree
 from shapely.geometry import LineString, Point, Polygon
 from shapely.ops import nearest_points
 
+from missionctl import syntax
 from missionctl.deliberative.floormap import DOOR_TOLERANCE, FloorMap, door_fault
 from missionctl.deliberative.maps import map_from_dict
 from missionctl.diagnostics import BadInput, Diagnostic, Span
-from missionctl.missionlab import syntax
 from missionctl.yamldoc import Spanned
 
 XY = tuple[float, float]

@@ -1,0 +1,53 @@
+"""Map files by kind: ``load_map`` is the one place that tells a map file (YAML) from a MissionLab overlay.
+
+Both become the same validated ``FloorMap``: a map file through its model
+(maps.py), an overlay through its reader (overlay.py), which builds the same
+document a map file holds and validates it the same way.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from missionctl.deliberative.floormap import FloorMap
+from missionctl.deliberative.maps import floor_map_of
+from missionctl.deliberative.overlay import overlay_map
+from missionctl.diagnostics import BadInput, Span, did_you_mean
+from missionctl.yamldoc import read_file
+
+#: the suffixes ``load_map`` reads as MissionLab overlays
+OVERLAY_SUFFIXES = (".ovl",)
+
+
+def load_map(path: str | Path) -> FloorMap:
+    """Read and validate a map file (YAML, or a MissionLab ``.ovl``); BadInput with file:line:col for every problem."""
+    path = Path(path)
+    if path.suffix.lower() in OVERLAY_SUFFIXES:
+        return overlay_map(read_map_text(path), str(path))
+    try:
+        doc = read_file(path, "map")
+    except BadInput as e:
+        if e.diagnostics and e.diagnostics[0].message.startswith("cannot read map file"):
+            raise BadInput.at(e.diagnostics[0].message, hint=_shipped_hint(path)) from None
+        raise
+    if doc.data is None:
+        raise BadInput.at("the map file is empty", Span(str(path), 1, 1))
+    return floor_map_of(doc, default_name=path.stem, path=str(path))
+
+
+def read_map_text(path: Path) -> str:
+    """A map file's text (an overlay's); BadInput naming the shipped maps when it cannot be read."""
+    try:
+        return path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        raise BadInput.at(f"cannot read map file {path}: {getattr(e, 'strerror', None) or e}",
+                          hint=_shipped_hint(path)) from None
+
+
+def _shipped_hint(path: Path) -> str:
+    from missionctl.resources import map_names
+
+    shipped = map_names()
+    return did_you_mean(path.stem, shipped) or f"shipped maps: {', '.join(shipped)}"
+
+
