@@ -94,7 +94,7 @@ class PacedLine:
         self.robot_end.close()
 
 
-def cycles(port: str, baud: int, line: "PacedLine | None" = None) -> tuple[float, float, float]:
+def cycles(port: str, baud: int, line: PacedLine | None = None) -> tuple[float, float, float]:
     """(cycles per second, host CPU ms per cycle, bytes a cycle on ``line``) for ``SECONDS`` of sense() + drive()."""
     counted = (lambda: sum(line.sent.values())) if line is not None else (lambda: 0)
     with connect(port, baud, (0.0, 0.0, 0.0)) as robot:

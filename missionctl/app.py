@@ -7,9 +7,10 @@ run can be watched or plotted without the executive knowing.
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable, Sequence
+from typing import Any
 
 from missionctl.events import EventStream, Listener
 from missionctl.report.summary import Summary

@@ -11,10 +11,11 @@ from __future__ import annotations
 import math
 import signal
 from collections import Counter
+from collections.abc import Callable, Collection, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Any, Callable, Collection, Iterable, Iterator
+from typing import Any
 
 #: the ending of a run that reached no terminal state within the scenario's duration (the executive's name)
 TIMEOUT = "timeout"

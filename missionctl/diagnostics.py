@@ -9,9 +9,9 @@ exits 1. Nothing a user types should ever surface as a Python traceback.
 from __future__ import annotations
 
 import difflib
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Iterable, Sequence
 
 #: the longest part of a source line a message shows: longer lines are cut around the caret
 SHOWN_WIDTH = 160
@@ -89,7 +89,7 @@ class BadInput(Exception):
         super().__init__("\n".join(d.render() for d in self.diagnostics))
 
     @classmethod
-    def at(cls, message: str, span: Span | None = None, hint: str | None = None) -> "BadInput":
+    def at(cls, message: str, span: Span | None = None, hint: str | None = None) -> BadInput:
         return cls(Diagnostic(message, span, hint=hint))
 
     def __reduce__(self) -> tuple[type, tuple[list[Diagnostic]]]:

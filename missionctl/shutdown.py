@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import signal
 import threading
+from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import Iterator
 
 #: the exit status of a command interrupted by Ctrl-C (128 + SIGINT), as shells report it
 INTERRUPTED = 128 + signal.SIGINT

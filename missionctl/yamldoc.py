@@ -20,9 +20,10 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable, Iterator, Mapping, NamedTuple, TypeVar, Union, get_args, get_origin
+from typing import TYPE_CHECKING, Any, NamedTuple, TypeVar, Union, get_args, get_origin
 
 from missionctl.diagnostics import BadInput, Diagnostic, Span, did_you_mean
 
@@ -42,7 +43,7 @@ MAX_DIGITS = 40
 #: whole numbers beyond this are refused by the reader (seeds are the only large ones)
 MAX_INT = 2**63 - 1
 
-Loc = tuple[Union[str, int], ...]
+Loc = tuple[str | int, ...]
 _STANDARD_TAGS = {f"tag:yaml.org,2002:{t}" for t in ("str", "int", "float", "bool", "null", "seq", "map")}
 #: the path of the spans of an override's text
 OVERRIDE = "override"
@@ -100,7 +101,7 @@ class Document:
         return value
 
     @classmethod
-    def of_data(cls, data: Any, path: str | None = None) -> "Document":
+    def of_data(cls, data: Any, path: str | None = None) -> Document:
         """A document built in code (a generated map, a converted overlay); ``Spanned`` parts give their spans."""
         doc = cls(path or "<generated>", None)
 
@@ -437,7 +438,7 @@ def describe(value: Any) -> str:
     return text if len(text) <= 60 else text[:50] + "...'"
 
 
-def validate(model: "type[M]", doc: Document, nouns: Nouns, context: dict[str, Any] | None = None) -> "M":
+def validate(model: type[M], doc: Document, nouns: Nouns, context: dict[str, Any] | None = None) -> M:
     """``doc`` as an instance of ``model``; BadInput with every problem at its place in the document."""
     from pydantic import ValidationError
 
@@ -447,7 +448,7 @@ def validate(model: "type[M]", doc: Document, nouns: Nouns, context: dict[str, A
         raise BadInput(diagnostics(e, model, doc, nouns)) from None
 
 
-def diagnostics(error: "ValidationError", model: type, doc: Document, nouns: Nouns) -> list[Diagnostic]:
+def diagnostics(error: ValidationError, model: type, doc: Document, nouns: Nouns) -> list[Diagnostic]:
     """A model's errors as diagnostics, in the order of the document (then of the overrides)."""
     out: list[Diagnostic] = []
     for err in error.errors(include_url=False):

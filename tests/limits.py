@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import resource
 import signal
+from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import Iterator
 
 
 class OverTime(BaseException):

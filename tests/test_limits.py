@@ -14,9 +14,9 @@ import math
 import signal
 import subprocess
 import sys
+from collections.abc import Callable
 from fractions import Fraction
 from pathlib import Path
-from typing import Callable
 
 import pytest
 from click.testing import CliRunner

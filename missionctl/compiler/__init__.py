@@ -7,9 +7,10 @@ error of the file. Warnings never stop a compile; they ride on ``FSA.warnings``.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 from missionctl.compiler.fsa import FSA
 from missionctl.diagnostics import BadInput, Diagnostic

@@ -26,8 +26,9 @@ exceptions, which later steps compare in pairs.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass, field, replace
-from typing import Any, Iterator
+from typing import Any
 
 from missionctl.compiler import types as ty
 from missionctl.compiler.builtins import BUILTINS, CLASS, ROOM, SAME, SCHEMAS, SETTINGS, SYMBOL, TRIG, Builtin

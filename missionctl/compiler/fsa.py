@@ -15,9 +15,10 @@ argument filled in, positionally.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Iterable, Protocol
+from typing import Protocol
 
 from missionctl.diagnostics import Diagnostic, Span
 from missionctl.language.ast import Action, Binary, Expr, Name, Number, Strategy, Unary

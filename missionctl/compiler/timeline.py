@@ -43,9 +43,10 @@ What it assumes, in the order it matters (docs/timeline.md says it for users):
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Any, Iterable
+from typing import Any
 
 from missionctl.compiler.analysis import const_value
 from missionctl.compiler.fsa import FSA, ExceptionRule, State, Transition
@@ -301,7 +302,7 @@ class Entry:
     box: Box
     lattice: dict[str, Lattice]
 
-    def hull(self, other: "Entry") -> "Entry":
+    def hull(self, other: Entry) -> Entry:
         box = {m: (min(self.box[m][0], other.box[m][0]), max(self.box[m][1], other.box[m][1])) for m in self.box}
         return Entry((min(self.t[0], other.t[0]), max(self.t[1], other.t[1])), box,
                      {m: _join(self.lattice[m], other.lattice[m]) for m in self.lattice})

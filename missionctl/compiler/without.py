@@ -10,8 +10,8 @@ loses its effects; an exception left out is never raised.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import replace
-from typing import Iterable
 
 from missionctl.compiler.fsa import FSA, Effects
 from missionctl.diagnostics import BadInput, Diagnostic, did_you_mean

@@ -62,7 +62,7 @@ class Served:
     token: str | None
 
     @classmethod
-    def at(cls, host: str, port: int) -> "Served":
+    def at(cls, host: str, port: int) -> Served:
         return cls(host, port, None if _loopback(host) else secrets.token_urlsafe(18))
 
     @property
@@ -176,7 +176,7 @@ def create_app(hub: Hub, controls: Controls, operator: ConsoleInput, mission: di
                 while True:
                     try:
                         item = await asyncio.wait_for(q.get(), KEEP_ALIVE)
-                    except asyncio.TimeoutError:
+                    except TimeoutError:
                         yield ": still here\n\n"
                         continue
                     if item is None:

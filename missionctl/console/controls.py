@@ -40,7 +40,7 @@ class Controls:
     simulated: bool  # sounds exist only in a simulated world
 
     @classmethod
-    def of(cls, mission: Any, floor_map: Any, simulated: bool) -> "Controls":
+    def of(cls, mission: Any, floor_map: Any, simulated: bool) -> Controls:
         consumed = [c for t in mission.transitions for c in t.consumes]
         consumed += [c for x in mission.exceptions for c in x.consumes]
         return cls(requests=tuple(dict.fromkeys(n for k, n in consumed if k == "request")),

@@ -12,7 +12,8 @@ from __future__ import annotations
 import socket
 import threading
 import time
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 from missionctl.console.controls import ConsoleInput, Controls
 from missionctl.console.hub import Hub
@@ -90,7 +91,7 @@ class Console:
         self.hub.watch(world)
         self.pace(world.t)
 
-    def __enter__(self) -> "Console":
+    def __enter__(self) -> Console:
         import uvicorn
 
         from missionctl.console.app import create_app

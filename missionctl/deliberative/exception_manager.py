@@ -18,8 +18,9 @@ their waypoints from the same place.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, Sequence
+from typing import Any
 
 from missionctl.compiler.fsa import ExceptionRule
 from missionctl.diagnostics import BadInput

@@ -20,7 +20,8 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-from typing import Annotated, Any, Iterable
+from collections.abc import Iterable
+from typing import Annotated, Any
 
 from pydantic import BaseModel, ConfigDict, Field, PlainValidator, ValidationInfo, model_validator
 
@@ -331,7 +332,7 @@ class Obstacle(_Part):
     cls: Text = Field("", alias="class")
 
     @model_validator(mode="after")
-    def _one_shape(self) -> "Obstacle":
+    def _one_shape(self) -> Obstacle:
         if (self.polygon is None) == (self.circle is None):
             raise Invalid("{what} must have exactly one of 'polygon' or 'circle'")
         if self.polygon is not None and self.radius is not None:

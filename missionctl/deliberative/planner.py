@@ -336,7 +336,7 @@ def what_closes(floor_map: FloorMap, start: XY, goal: XY, radius: float, clearan
             "widen the opening, or move what stands in it")
 
 
-def pinch(floor_map: FloorMap, plan: Plan, planner: "Planner", radius: float) -> tuple[float, XY, str | None]:
+def pinch(floor_map: FloorMap, plan: Plan, planner: Planner, radius: float) -> tuple[float, XY, str | None]:
     """The narrowest opening a plan goes through: (width, middle, the room whose door it is, if one).
 
     The narrowest chord of free space the plan crosses is the pinch; its width
@@ -480,7 +480,7 @@ def plan_between(floor_map: FloorMap, start: str, goal: str, **kw: float) -> Pla
                             d.hint) from None
 
 
-_PLANNERS: "weakref.WeakKeyDictionary[FloorMap, dict[tuple, Planner]]" = weakref.WeakKeyDictionary()
+_PLANNERS: weakref.WeakKeyDictionary[FloorMap, dict[tuple, Planner]] = weakref.WeakKeyDictionary()
 
 
 def planner_for(floor_map: FloorMap, **kw: float) -> Planner:

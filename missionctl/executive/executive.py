@@ -18,9 +18,10 @@ from __future__ import annotations
 import functools
 import math
 import random
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from missionctl.compiler import fsa as F
 from missionctl.deliberative.exception_manager import ExceptionManager, Passage, Repair, Route
@@ -234,7 +235,7 @@ class _Entry:
 
     state: str
     legs: Legs | None
-    previous: "_Entry | None"
+    previous: _Entry | None
 
 
 @dataclass

@@ -24,7 +24,8 @@ from __future__ import annotations
 
 import math
 import traceback
-from typing import Any, Callable, NamedTuple
+from collections.abc import Callable
+from typing import Any, NamedTuple
 
 from missionctl.compiler.analysis import children, const_value
 from missionctl.diagnostics import Span

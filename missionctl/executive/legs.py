@@ -8,8 +8,9 @@ reached only at the final waypoint.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 Point = tuple[float, float]
 

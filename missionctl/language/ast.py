@@ -15,8 +15,8 @@ recurse through or too large to finish.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
-from typing import Iterable
 
 from missionctl.diagnostics import Span
 from missionctl.language.limits import MAX_DEPTH, MAX_SIZE, TooComplex

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import difflib
 import os
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Iterable, Sequence
 
 from missionctl.diagnostics import BadInput, Diagnostic, Span
 from missionctl.language import ast

@@ -180,7 +180,7 @@ def _unescape(tok: Token) -> str:
 
 
 def _binary(op: str) -> Any:
-    def build(self: "_AstBuilder", c: list[Any]) -> ast.Binary:
+    def build(self: _AstBuilder, c: list[Any]) -> ast.Binary:
         left, right = _meaning(c)
         return ast.Binary(op, left, right, span=_span(c))
 
@@ -188,7 +188,7 @@ def _binary(op: str) -> Any:
 
 
 def _assign(op: str) -> Any:
-    def build(self: "_AstBuilder", c: list[Any]) -> ast.Assign:
+    def build(self: _AstBuilder, c: list[Any]) -> ast.Assign:
         target, value = _meaning(c)
         return ast.Assign(str(target), op, value, span=_span(c), parts={"target": _tok_span(target)})
 

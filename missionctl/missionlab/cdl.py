@@ -73,7 +73,7 @@ class Ref:
 
     names: tuple[str, ...]  # its inline names, outermost first
     name: str
-    parms: list["Item"] | None
+    parms: list[Item] | None
     desc: str | None
     span: Span
 
@@ -83,7 +83,7 @@ class Group:
     """``name:[ items ]``: agents and %parameters together (a state's behavior, a robot's parts)."""
 
     name: str | None
-    items: list["Item"]
+    items: list[Item]
     desc: str | None
     span: Span
 
@@ -107,7 +107,7 @@ class Pushed:
 class Rule:
     """An FSA transition: ``if [ trigger ] goto TARGET``."""
 
-    items: list["Item"]
+    items: list[Item]
     desc: str | None
     target: str
     target_span: Span
@@ -118,7 +118,7 @@ class Rule:
 class Links:
     """``( links )`` as a value."""
 
-    items: list["Item"]
+    items: list[Item]
     span: Span
 
 

@@ -11,8 +11,8 @@ importer also calls for robots built from a CDL.
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 from missionctl.deliberative import overlay
 from missionctl.deliberative.loaders import OVERLAY_SUFFIXES, read_map_text

@@ -10,8 +10,8 @@ whose effect reads ``clock`` (``sleepiness = 0.5 - 0.5 * cos(2 * pi * clock / 24
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 from missionctl.compiler.fsa import Process
 

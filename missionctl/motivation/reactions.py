@@ -7,7 +7,7 @@ after habituation slowly turns into anger.
 
 from __future__ import annotations
 
-from typing import Callable, Hashable
+from collections.abc import Callable, Hashable
 
 
 class EdgeDetector:

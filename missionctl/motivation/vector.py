@@ -13,7 +13,7 @@ computed it.
 
 from __future__ import annotations
 
-from typing import Iterable
+from collections.abc import Iterable
 
 from missionctl.compiler.fsa import Motivation
 from missionctl.fixedpoint import decimal, fixed

@@ -8,7 +8,8 @@ curiosity)``) and returns the weighted vector sum, not normalised.
 from __future__ import annotations
 
 import random
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 from missionctl.compiler.fsa import Behavior
 from missionctl.reactive import schemas

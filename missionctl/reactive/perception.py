@@ -16,7 +16,7 @@ three times as hard as by two).
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from collections.abc import Sequence
 
 from missionctl.reactive.schemas import Obstacle
 

@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import math
 import random
-from typing import NamedTuple, Protocol, Sequence
+from collections.abc import Sequence
+from typing import NamedTuple, Protocol
 
 Vector = tuple[float, float]
 

@@ -29,7 +29,7 @@ class LiveView:
         self._state = ""
         self._t = 0.0
 
-    def __enter__(self) -> "LiveView":
+    def __enter__(self) -> LiveView:
         self._live.__enter__()
         return self
 

@@ -12,9 +12,10 @@ only here.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 from missionctl.events import Event
 
@@ -53,7 +54,7 @@ class Recorder:
             self.end = t
 
     @classmethod
-    def of(cls, records: Iterable[dict[str, Any]]) -> "Recorder":
+    def of(cls, records: Iterable[dict[str, Any]]) -> Recorder:
         rec = cls()
         for r in records:
             rec.take(r)

@@ -27,8 +27,9 @@ from __future__ import annotations
 
 import math
 import weakref
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -120,10 +121,10 @@ def _segment_distance(px: np.ndarray, py: np.ndarray, segs: np.ndarray) -> np.nd
     return np.hypot(qx - t * ex, qy - t * ey).min(axis=1)
 
 
-_FIELDS: "weakref.WeakKeyDictionary[FloorMap, LikelihoodField]" = weakref.WeakKeyDictionary()
+_FIELDS: weakref.WeakKeyDictionary[FloorMap, LikelihoodField] = weakref.WeakKeyDictionary()
 
 
-def field_for(floor_map: "FloorMap") -> LikelihoodField:
+def field_for(floor_map: FloorMap) -> LikelihoodField:
     """The map's likelihood field, built once per map and process (batch workers run many trials on one map)."""
     field = _FIELDS.get(floor_map)
     if field is None:

@@ -10,9 +10,9 @@ resynchronises on the next 0x01 when a checksum or an end byte is wrong.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, fields
 from enum import IntEnum
-from typing import Callable, Sequence
 
 START, END = 0x01, 0x5C
 #: the reference host wrote only the low length byte: keep frames under 256 bytes
@@ -365,7 +365,7 @@ class StateMask:
                 int(self.laser), b6)
 
     @classmethod
-    def decode(cls, b: Sequence[int]) -> "StateMask":
+    def decode(cls, b: Sequence[int]) -> StateMask:
         kw: dict[str, object] = {name: bool(b[4] >> i & 1) for i, name in enumerate(cls._B4)}
         kw.update({name: bool(b[6] >> i & 1) for i, name in enumerate(cls._B6)})
         return cls(infrared=b[0] | b[1] << 8, sonar=b[2] | b[3] << 8, laser=bool(b[5] & 1), **kw)  # type: ignore[arg-type]

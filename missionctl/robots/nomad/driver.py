@@ -22,9 +22,9 @@ import datetime
 import math
 import signal
 import threading
+from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, replace
-from typing import Iterator
 
 from missionctl.diagnostics import RobotFailure
 from missionctl.platform import MAX_SPEED, MAX_TURN, RADIUS
@@ -114,7 +114,7 @@ class NomadRobot(Robot):
     # --- set-up ---------------------------------------------------------
 
     @classmethod
-    def set_up(cls, link: NdirectLink, start_pose: Pose, **kw: object) -> "NomadRobot":
+    def set_up(cls, link: NdirectLink, start_pose: Pose, **kw: object) -> NomadRobot:
         """A robot on an open ``link``, set up; if the set-up fails, it is stopped and the link closed."""
         robot = cls(link, start_pose, **kw)  # type: ignore[arg-type]
         try:
@@ -225,7 +225,7 @@ class NomadRobot(Robot):
             self.link.send_stop()
             self.link.close()
 
-    def __enter__(self) -> "NomadRobot":
+    def __enter__(self) -> NomadRobot:
         return self
 
     def __exit__(self, *exc: object) -> None:

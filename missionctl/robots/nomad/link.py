@@ -17,7 +17,8 @@ that lets it pass while the host waits, a test times the link out exactly.
 
 from __future__ import annotations
 
-from typing import Callable, TypeVar
+from collections.abc import Callable
+from typing import TypeVar
 
 import serial
 
@@ -53,7 +54,7 @@ class NdirectLink:
         self.port.timeout = _SLICE
 
     @classmethod
-    def open(cls, url: str, baud: int = 38400, **kw: object) -> "NdirectLink":
+    def open(cls, url: str, baud: int = 38400, **kw: object) -> NdirectLink:
         """Open a pyserial URL (``/dev/ttyUSB0``, ``socket://host:65001``, ``loop://``)."""
         try:
             port = serial.serial_for_url(url, baudrate=baud, bytesize=8, parity="N", stopbits=1,

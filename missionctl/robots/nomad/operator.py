@@ -22,8 +22,9 @@ import math
 import queue
 import re
 import threading
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable, TextIO
+from typing import TextIO
 
 from missionctl.diagnostics import BadInput, Diagnostic, Span, did_you_mean
 from missionctl.robots.base import OperatorEvent, OperatorInput, Point
@@ -85,7 +86,7 @@ class ScriptedEvents:
         self._resolve = resolve
 
     @classmethod
-    def from_file(cls, path: Path, resolve: Resolver | None = None) -> "ScriptedEvents":
+    def from_file(cls, path: Path, resolve: Resolver | None = None) -> ScriptedEvents:
         """Read and check the whole file first, so a typo fails before the robot moves."""
         try:
             text = Path(path).read_text(encoding="utf-8")

@@ -20,8 +20,9 @@ import random
 import socket
 import threading
 import tty
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, Callable, Protocol, Sequence
+from typing import Any, Protocol
 
 from missionctl.diagnostics import BadInput
 from missionctl.robots.base import OperatorEvent, Pose, Robot
@@ -330,11 +331,11 @@ class NomadServer:
 
     # --- serving a link -------------------------------------------------
 
-    def session(self, channel: "Channel") -> "Session":
+    def session(self, channel: Channel) -> Session:
         """One host's connection on ``channel``, to be served step by step (``serve`` does)."""
         return Session(self, channel)
 
-    def serve(self, channel: "Channel", stop: threading.Event | None = None) -> str:
+    def serve(self, channel: Channel, stop: threading.Event | None = None) -> str:
         """Answer commands on ``channel`` until ``stop``, the client leaves or the plan kills the link.
 
         Returns why it ended: ``stopped``, ``client left``, ``died``. Waits by
@@ -381,7 +382,7 @@ class Session:
     thread, stepping the clock itself (``due`` says when a reply is owed).
     """
 
-    def __init__(self, server: NomadServer, channel: "Channel"):
+    def __init__(self, server: NomadServer, channel: Channel):
         self.server, self.channel = server, channel
         self.reader = FrameReader(lambda kind, detail: server._on_event("bad frame", f"{kind}: {detail}"))
         self.outbox: list[tuple[float, bytes]] = []

@@ -13,7 +13,7 @@ motors.
 from __future__ import annotations
 
 import math
-from typing import Callable
+from collections.abc import Callable
 
 from missionctl.platform import MAX_ACCEL, MAX_SPEED, MAX_TURN, MAX_TURN_ACCEL, RADIUS
 from missionctl.robots import synchro

@@ -11,7 +11,8 @@ of the object. The Nomad 200 driver has no camera (docs/nomad.md).
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Sequence
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -34,7 +35,7 @@ class _Outline:
 
     __slots__ = ("cls", "ax", "ay", "ex", "ey", "length", "cx", "cy", "extent")
 
-    def __init__(self, obj: "MapObject"):
+    def __init__(self, obj: MapObject):
         ring = np.asarray(obj.polygon.exterior.coords, dtype=float)
         a, b = ring[:-1], ring[1:]
         self.cls = obj.cls
@@ -59,7 +60,7 @@ class _Outline:
 class Camera:
     """Sightings of the map's objects from a pose; line of sight re-checked only after the robot moved."""
 
-    def __init__(self, objects: Sequence["MapObject"], grid: "SegmentGrid", reach: float = CAMERA_RANGE):
+    def __init__(self, objects: Sequence[MapObject], grid: SegmentGrid, reach: float = CAMERA_RANGE):
         self._outlines = [_Outline(o) for o in objects]
         self._grid = grid
         self.reach = reach

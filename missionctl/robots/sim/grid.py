@@ -44,7 +44,7 @@ _SIDE_PROBE = 1e-3
 #: a point this near (m) to a face's line counts as on it
 _EPS = 1e-9
 
-_GRIDS: "weakref.WeakKeyDictionary[FloorMap, SegmentGrid]" = weakref.WeakKeyDictionary()
+_GRIDS: weakref.WeakKeyDictionary[FloorMap, SegmentGrid] = weakref.WeakKeyDictionary()
 
 
 class CellSegments:
@@ -251,7 +251,7 @@ class SegmentGrid:
         return crossings(segs, px, py, qx, qy)
 
 
-def grid_for(floor_map: "FloorMap") -> SegmentGrid:
+def grid_for(floor_map: FloorMap) -> SegmentGrid:
     """The grid of a map, built once per map and shared by every robot driving in it (batch runs)."""
     grid = _GRIDS.get(floor_map)
     if grid is None:

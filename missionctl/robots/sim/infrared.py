@@ -21,7 +21,8 @@ and finish, and noise.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Sequence
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -42,7 +43,7 @@ _TWO_PI = 2.0 * math.pi
 class InfraredRing:
     """The 16 infrared sensors' readings (m from the rim, whole inches; inf = no return)."""
 
-    def __init__(self, grid: "SegmentGrid", radius: float = RADIUS):
+    def __init__(self, grid: SegmentGrid, radius: float = RADIUS):
         self.grid = grid
         self.radius = radius
         self._half = SECTOR / 2.0

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import threading
 import time
-from typing import Callable
+from collections.abc import Callable
 
 #: the longest single wait (s): a change of speed or a resume takes effect within it
 _MAX_WAIT = 0.25

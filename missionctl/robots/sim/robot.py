@@ -9,7 +9,7 @@ real-world error, the paper's failure mode.
 from __future__ import annotations
 
 import math
-from typing import Callable
+from collections.abc import Callable
 
 from missionctl.robots.base import OperatorInput, Percepts, Robot
 from missionctl.robots.sim.sonar import BEARINGS

@@ -15,9 +15,10 @@ before it is checked, so they obey the same rules.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any, Callable
+from typing import TYPE_CHECKING, Annotated, Any
 
 from pydantic import BaseModel, ConfigDict, Field, PlainValidator, ValidationInfo, model_validator
 
@@ -155,9 +156,9 @@ def _cut(text: str, most: int = 120) -> str:
     return text if len(text) <= most else text[:most] + "..."
 
 
-def build_robot(scenario: Scenario, seed: int | None = None, floor_map: "FloorMap | None" = None, *,
-                operator: "OperatorInput | None" = None,
-                on_tick: "Callable[[World], None] | None" = None) -> "SimRobot":
+def build_robot(scenario: Scenario, seed: int | None = None, floor_map: FloorMap | None = None, *,
+                operator: OperatorInput | None = None,
+                on_tick: Callable[[World], None] | None = None) -> SimRobot:
     """A simulated Nomad 200 standing at the scenario's start, its world seeded by ``seed`` (default: the file's).
 
     Pass ``floor_map`` to reuse a map already loaded (batch runs); ``operator`` and
@@ -182,7 +183,7 @@ def build_robot(scenario: Scenario, seed: int | None = None, floor_map: "FloorMa
 # -- the model of a scenario file -------------------------------------------------------------------------------
 
 
-def _map(info: ValidationInfo) -> "FloorMap | None":
+def _map(info: ValidationInfo) -> FloorMap | None:
     return (info.context or {}).get("map")
 
 
@@ -314,7 +315,7 @@ class RobotPart(_Part):
     sonar_period: Annotated[float, Quantity("duration", "s", ge=0, le=60)] = SONAR_PERIOD
 
     @model_validator(mode="after")
-    def _stands_free(self, info: ValidationInfo) -> "RobotPart":
+    def _stands_free(self, info: ValidationInfo) -> RobotPart:
         if 0 < self.sonar_period < MIN_SONAR_PERIOD:
             raise Invalid(f"sonar_period must be 0 (every tick) or at least {MIN_SONAR_PERIOD * 1000:g} ms, got "
                           f"{self.sonar_period:g} s", at=("sonar_period",))
@@ -348,7 +349,7 @@ class PersonPart(_Part):
     listens_for: Text | None = None
 
     @model_validator(mode="after")
-    def _stands_free(self, info: ValidationInfo) -> "PersonPart":
+    def _stands_free(self, info: ValidationInfo) -> PersonPart:
         from shapely.geometry import LineString
 
         if (self.at is None) == (self.route is None):
@@ -384,7 +385,7 @@ class SoundPart(_Part):
     length: Annotated[float, Quantity("duration", "s", gt=0, le=3600)] = CLAP_LENGTH
 
     @model_validator(mode="after")
-    def _one_source(self, info: ValidationInfo) -> "SoundPart":
+    def _one_source(self, info: ValidationInfo) -> SoundPart:
         if (self.source is None) == (self.at is None):
             raise Invalid("{what} needs exactly one of 'source' (a person) or 'at' (a place)")
         people = (info.context or {}).get("people", ())
@@ -407,7 +408,7 @@ class EventPart(_Part):
     button: Text | None = None
 
     @model_validator(mode="after")
-    def _one_kind(self, info: ValidationInfo) -> "EventPart":
+    def _one_kind(self, info: ValidationInfo) -> EventPart:
         if (self.request is None) == (self.button is None):
             raise Invalid("{what} needs exactly one of 'request' or 'button'")
         if self.button is not None and self.from_ is not None:
@@ -435,7 +436,7 @@ class ScenarioDocument(_Part):
     success: Annotated[tuple[str, ...], PlainValidator(_outcomes)] | None = None
 
     @model_validator(mode="after")
-    def _consistent(self) -> "ScenarioDocument":
+    def _consistent(self) -> ScenarioDocument:
         if self.tick > self.duration:
             raise Invalid(f"tick {self.tick:g} s is longer than the duration, {self.duration:g} s", at=("tick",))
         ticks = self.duration / self.tick

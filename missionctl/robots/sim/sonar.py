@@ -43,8 +43,9 @@ instant; how often is the world's business (``World(sonar_period=...)``).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from statistics import NormalDist
-from typing import TYPE_CHECKING, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -77,7 +78,7 @@ _EPS = 1e-9
 class SonarRing:
     """The 16 transducers' latest readings, and the casting that refreshes them."""
 
-    def __init__(self, grid: "SegmentGrid", normals: Normals | None, radius: float = RADIUS,
+    def __init__(self, grid: SegmentGrid, normals: Normals | None, radius: float = RADIUS,
                  noise: float = RANGE_NOISE, missed: float = MISSED_ECHO, half_beam: float = HALF_BEAM):
         self.grid = grid
         self.radius = radius
@@ -229,7 +230,7 @@ class SonarRing:
         return out
 
 
-def _clear(cell: "Echoes", side: np.ndarray, along: np.ndarray, sonar: np.ndarray, q: np.ndarray) -> np.ndarray:
+def _clear(cell: Echoes, side: np.ndarray, along: np.ndarray, sonar: np.ndarray, q: np.ndarray) -> np.ndarray:
     """Whether each echo's path, from transducer ``sonar`` to the point ``q``, enters no solid on the way.
 
     ``side`` and ``along`` are the transducers' n . (T - A) and e . (T - A) for the cell's faces. A path is

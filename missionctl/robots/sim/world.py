@@ -18,8 +18,9 @@ believed pose they were measured from.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -88,7 +89,7 @@ class Hearing:
 class World:
     """Time, the robot's body and sensors, people, sounds and the operator, stepped together."""
 
-    def __init__(self, floor_map: "FloorMap", start: Pose, *, seed: int = 0,
+    def __init__(self, floor_map: FloorMap, start: Pose, *, seed: int = 0,
                  odometry: OdometryModel = OdometryModel(), people: Sequence[Person] = (),
                  sounds: Sequence[Sound] = (), events: Sequence[ScheduledEvent] = (),
                  localization: str = "none", localization_delay: float = LOCALIZATION_DELAY,
