@@ -38,6 +38,7 @@ browser:
 	fi
 
 test: $(VENV)/.installed-test browser
+	$(BIN)/lint-imports --no-cache
 	$(BIN)/python -m pytest -p no:cacheprovider
 
 bench: $(VENV)/.installed-test

@@ -155,7 +155,7 @@ def one(fm, start, goal, optimal: float, kwargs: str, seed: int,
     places = {n: (p.x, p.y) for n, p in fm.places.items()}
     limit = 3 * optimal / BASE_SPEED + 60
     Executive(fsa, robot, EventStream([summary]), planner=planner_for(fm), places=places, seed=seed).run(limit)
-    d = summary.data
+    d = summary.result.as_json()
     return (d["outcome"] == "arrived", d["contacts"], robot.travelled, d["sim_time"] / (optimal / BASE_SPEED),
             math.degrees(robot.turned) / max(robot.travelled, 1e-9))
 
@@ -188,7 +188,7 @@ def patrol(hours: float) -> None:
         t0 = time.process_time()
         places = {n: (p.x, p.y) for n, p in fm.places.items()}
         Executive(fsa, robot, EventStream([summary]), planner=planner_for(fm), places=places, seed=1).run(hours * 3600)
-        d = summary.data
+        d = summary.result.as_json()
         print(f"  {label:24s} {len(d['transitions']):4d} legs ({len(d['transitions']) / hours:.1f} an hour), "
               f"{len(d['exceptions'])} exceptions, {d['contacts']} contacts, {robot.travelled / 1000:.1f} km "
               f"({time.process_time() - t0:.0f} s CPU)")

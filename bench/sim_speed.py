@@ -32,7 +32,7 @@ def mission_rate(prepared) -> tuple[float, float, int]:
         if best is None or cpu < best[0]:
             best = (cpu, summary)
     cpu, summary = best
-    return summary["ticks"] / cpu, summary["sim_time"] / cpu, summary["ticks"]
+    return summary.ticks / cpu, summary.sim_time / cpu, summary.ticks
 
 
 def world_rate(prepared) -> float:

@@ -102,12 +102,12 @@ def fax_runs(seeds: int) -> list[Row]:
             simulate(prepared, seed, [events.append])
             for plan in (e for e in events if e.type == "plan"):
                 left = next((e for e in events if e.type == "transition" and e.t >= plan.t
-                             and e.data["from"] == plan.data["state"]), None)
-                if left is None or "AtGoal" not in left.data["cause"]:
+                             and e.from_ == plan.state), None)
+                if left is None or "AtGoal" not in left.cause:
                     continue
-                pose = [e for e in events if e.type == "sample" and e.t <= plan.t][-1].data["pose"]
-                leg = TravelModel.geometry([plan.data["start"], *plan.data["waypoints"]], pose[2])
-                out.append(("fax: " + plan.data["state"], leg, left.t - plan.t))
+                pose = [e for e in events if e.type == "sample" and e.t <= plan.t][-1].pose
+                leg = TravelModel.geometry([plan.start, *plan.waypoints], pose[2])
+                out.append(("fax: " + plan.state, leg, left.t - plan.t))
     return out
 
 

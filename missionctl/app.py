@@ -12,8 +12,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from missionctl.events import EventStream, Listener
-from missionctl.report.summary import Summary
+from missionctl.events import EventStream, Fault, LinkFaultKind, Listener
+from missionctl.report.summary import RunSummary, Summary
 
 
 @dataclass
@@ -33,9 +33,10 @@ def prepare(scenario_name: str, libs: Iterable[Path] = (), overrides: str = "") 
     into the scenario file's document before it is checked, so variants can be
     compared without copying files and obey the file's rules.
     """
-    from missionctl.compiler import compile_file, planned_legs
+    from missionctl.compiler import compile_file
     from missionctl.deliberative.loaders import load_map
     from missionctl.deliberative.planner import planner_for
+    from missionctl.deliberative.preview import planned_legs
     from missionctl.robots.sim.scenario import load_scenario
 
     scenario = load_scenario(scenario_name, overrides)
@@ -51,7 +52,7 @@ def places_of(floor_map: Any) -> dict[str, tuple[float, float]]:
 
 
 def simulate(prepared: Prepared, seed: int | None = None, listeners: Iterable[Listener] = (), *,
-             operator: Any = None, on_tick: Any = None, without: Sequence[str] = ()) -> dict[str, Any]:
+             operator: Any = None, on_tick: Any = None, without: Sequence[str] = ()) -> RunSummary:
     """Run the scenario's mission in the simulator; return the ``sim --json`` summary.
 
     ``operator`` (an OperatorInput: the console) adds operator events to the
@@ -79,15 +80,14 @@ def simulate(prepared: Prepared, seed: int | None = None, listeners: Iterable[Li
         executive.run(sc.duration)
     finally:
         robot.close()
-    return summary.data
+    return summary.result
 
 
 def _world_of(robot: Any) -> dict[str, Any]:
     """The simulated people who turned up and the scenario's sound sources, for the log's ``start`` (plots)."""
     world = robot.world
-    people = [{"name": w.spec.name, "route": [[round(x, 3), round(y, 3)] for x, y in w.spec.route]}
-              for w in world.people]
-    sounds = [{"source": s.source} if s.source is not None else {"at": [round(s.at[0], 3), round(s.at[1], 3)]}
+    people = [{"name": w.spec.name, "route": [list(p) for p in w.spec.route]} for w in world.people]
+    sounds = [{"source": s.source} if s.source is not None else {"at": list(s.at)}
               for s in world.sounds if s.source is not None or s.at is not None]
     return {"people": people, "sounds": sounds}
 
@@ -137,9 +137,10 @@ class PreparedRun:
 
 def prepare_run(mission_path: Path, map_path: Path, start: str, libs: Iterable[Path] = ()) -> PreparedRun:
     """Load the map and the mission and find the start, so every mistake is reported before the robot moves."""
-    from missionctl.compiler import compile_file, planned_legs
+    from missionctl.compiler import compile_file
     from missionctl.deliberative.loaders import load_map
     from missionctl.deliberative.planner import planner_for
+    from missionctl.deliberative.preview import planned_legs
 
     floor_map = load_map(map_path)
     mission = compile_file(mission_path, libs=tuple(libs), floor_map=floor_map)
@@ -151,7 +152,7 @@ def prepare_run(mission_path: Path, map_path: Path, start: str, libs: Iterable[P
 def run_on_robot(prepared: PreparedRun, port: str, baud: int, *,
                  events_path: Path | None = None, operator_stream: Any = None, clock: Any = None,
                  listeners: Iterable[Listener] = (), on_operator_error: Any = None,
-                 operator: Any = None) -> dict[str, Any]:
+                 operator: Any = None) -> RunSummary:
     """Run a mission on a Nomad 200 until a terminal state; the robot is stopped on every way out.
 
     Link faults become ``fault`` events on the stream; a dead link raises
@@ -177,8 +178,8 @@ def run_on_robot(prepared: PreparedRun, port: str, baud: int, *,
     stream = EventStream([*listeners, summary])
     connected: list[Any] = []  # the robot, once connect() has returned: its mission time stamps the faults
 
-    def on_fault(kind: str, detail: str) -> None:
-        stream.emit(connected[0].now() if connected else 0.0, "fault", kind=kind, detail=detail)
+    def on_fault(kind: LinkFaultKind, detail: str) -> None:
+        stream.emit(Fault(connected[0].now() if connected else 0.0, fault=kind, detail=detail))
 
     with signals_unwind(), connect(port, baud, prepared.start, on_fault=on_fault, operator=typed,
                                   clock=clock) as robot:
@@ -186,6 +187,6 @@ def run_on_robot(prepared: PreparedRun, port: str, baud: int, *,
         try:
             Executive(mission, robot, stream, planner=prepared.planner, places=places_of(floor_map)).run(None)
         except RobotFailure as e:
-            stream.emit(robot.now(), "fault", kind="robot", detail=str(e))
+            stream.emit(Fault(robot.now(), fault="robot", detail=str(e)))
             raise
-    return summary.data
+    return summary.result

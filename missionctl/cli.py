@@ -173,7 +173,8 @@ def _compiled(mission: Path, map_path: Path | None, libs: tuple[Path, ...],
               start: str | tuple[float, ...] = "home") -> tuple[Any, Any, Any]:
     """The FSA and, with a map, its plan preview from ``start`` (the same planning for compile and check) and the
     map; warnings echoed."""
-    from missionctl.compiler import compile_file, plan_preview
+    from missionctl.compiler import compile_file
+    from missionctl.deliberative.preview import plan_preview
 
     floor_map = _load_map(map_path) if map_path is not None else None
     fsa = compile_file(mission, libs, floor_map)
@@ -407,13 +408,13 @@ def sim_cmd(scenario: str, seed: int | None, log_path: Path | None, plot: Path |
             log.close()
     _draw(recorder, plot, trajectory, prepared.floor_map)
     if as_json:
-        click.echo(json.dumps(summary, indent=2))
+        click.echo(json.dumps(summary.as_json(), indent=2))
     else:
-        click.echo(f"{summary['scenario']}: outcome {summary['outcome']} after {summary['sim_time']:.1f} s "
-                   f"({summary['ticks']} ticks), pose error {summary['pose_error']} m")
-        for tr in summary["transitions"]:
+        click.echo(f"{summary.scenario}: outcome {summary.outcome} after {summary.sim_time:.1f} s "
+                   f"({summary.ticks} ticks), pose error {summary.pose_error} m")
+        for tr in summary.transitions:
             click.echo(f"  {tr['t']:7.1f} s  {tr['from']} -> {tr['to']}  ({tr['cause']})")
-        for f in summary["faults"]:
+        for f in summary.faults:
             click.echo(f"  {f['t']:7.1f} s  fault ({f['kind']}): {f['detail']}")
     if console is not None:
         sys.stdout.flush()
@@ -551,7 +552,8 @@ def run_cmd(robot: str, port: str, baud: int, map_path: Path, start: str, missio
     try:
         with console or contextlib.nullcontext():
             summary = run_on_robot(prepared, port, baud, events_path=events_path, operator_stream=sys.stdin,
-                                   clock=SteppedClock() if lockstep else WallClock(speed), listeners=listeners, operator=console.input if console else None,
+                                   clock=SteppedClock() if lockstep else WallClock(speed), listeners=listeners,
+                                   operator=console.input if console else None,
                                    on_operator_error=lambda msg: click.echo(f"operator: {msg}", err=True))
     except KeyboardInterrupt:
         click.echo("interrupted: the robot was told to stop", err=True)
@@ -559,7 +561,7 @@ def run_cmd(robot: str, port: str, baud: int, map_path: Path, start: str, missio
     finally:
         if log:
             log.close()
-    click.echo(f"{summary['scenario']}: outcome {summary['outcome']} after {summary['sim_time']:.1f} s")
+    click.echo(f"{summary.scenario}: outcome {summary.outcome} after {summary.sim_time:.1f} s")
     if console is not None:
         sys.stdout.flush()
         console.wait()
@@ -656,7 +658,7 @@ def batch_cmd(scenario: str | None, runs: int, seed: int, workers: int | None, d
     import json
 
     from missionctl.batch import Comparison, run_batch
-    from missionctl.report.tables import batch_table, comparison_table, progress_bar
+    from missionctl.batch.tables import batch_table, comparison_table, progress_bar
 
     if not scenario and not compare:
         raise click.UsageError("give --scenario, or --compare A B")

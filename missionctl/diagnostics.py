@@ -12,6 +12,7 @@ import difflib
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Literal
 
 #: the longest part of a source line a message shows: longer lines are cut around the caret
 SHOWN_WIDTH = 160
@@ -42,7 +43,7 @@ class Diagnostic:
 
     message: str
     span: Span | None = None
-    severity: str = "error"  # "error" | "warning"
+    severity: Literal["error", "warning"] = "error"
     hint: str | None = None
     source_line: str | None = field(default=None, compare=False)
 

@@ -34,6 +34,12 @@ def fixed(x: float) -> int:
     raise NotFinite(f"the value is {x}, not a finite number")
 
 
-def decimal(n: int) -> float:
+class Exact(float):
+    """A float that stands for an exact decimal (a fixed-point value): the sinks write it as it is, unrounded."""
+
+    __slots__ = ()
+
+
+def decimal(n: int) -> Exact:
     """The float nearest ``n`` / SCALE, whose shortest repr is the decimal itself (760000000 -> 0.76)."""
-    return n / SCALE
+    return Exact(n / SCALE)

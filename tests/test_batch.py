@@ -14,8 +14,8 @@ from hypothesis import strategies as st
 from missionctl.batch import DEAD_RECKONING, Comparison, Table, judge, run_batch, run_seed, wilson
 from missionctl.cli import main
 from missionctl.deliberative.generate import office_data
-from missionctl.events import Event
-from missionctl.report.summary import Summary
+from missionctl import events as ev
+from missionctl.report.summary import RunSummary, Summary
 
 # short trials: a normal fax run ends in 180-250 s, so 300 s still shows deliveries and returns home
 SHORT = "duration=300"
@@ -50,26 +50,29 @@ def test_comparison_calls_30_percent_against_2_percent_significant_and_7_against
     assert not close.significant and close.p_value > 0.5
 
 
-def summary_of(*events: tuple[float, str, dict]) -> dict:
+def summary_of(*events: ev.Event) -> RunSummary:
     """The summary a run with these events would have."""
     listener = Summary("t", 0)
-    for t, kind, data in events:
-        listener(Event(t, kind, data))
-    return listener.data
+    for e in events:
+        listener(e)
+    return listener.result
 
 
-def arrive(t: float, goal, tolerance: float, belief, truth, state: str = "GiveUp") -> tuple[float, str, dict]:
+def arrive(t: float, goal, tolerance: float, belief, truth, state: str = "GiveUp") -> ev.Trigger:
     """The trigger of an AtGoal believed reached at ``belief``, the robot truly at ``truth``."""
-    goals = [{"goal": list(goal), "tolerance": tolerance}]
-    return (t, "trigger", {"name": "AtGoal(home)", "state": state, "goals": goals, "belief": [*belief, 0.0],
-                           "pose": [*truth, 0.0]})
+    return ev.Trigger(t, name="AtGoal(home)", state=state, goals=(ev.Goal(tuple(goal), tolerance),),
+                      belief=(*belief, 0.0), pose=(*truth, 0.0))
 
 
-def end(t: float, outcome: str, belief=(0.0, 0.0), truth=(0.0, 0.0), goals=()) -> tuple[float, str, dict]:
-    extra = {"goals": [{"goal": list(g), "tolerance": tol} for g, tol in goals], "belief": [*belief, 0.0],
-             "pose": [*truth, 0.0]} if goals else {}
-    return (t, "end", {"outcome": outcome, "sim_time": t, "ticks": 10 * t, "motivations": {}, "state": "GoToFaxRoom",
-                       "pose_error": round(math.dist(belief, truth), 4), **extra})
+def end(t: float, outcome: str, belief=(0.0, 0.0), truth=(0.0, 0.0), goals=()) -> ev.End:
+    where = {"goals": tuple(ev.Goal(g, tol) for g, tol in goals), "belief": (*belief, 0.0),
+             "pose": (*truth, 0.0)} if goals else {}
+    return ev.End(t, outcome=outcome, sim_time=t, ticks=int(10 * t), state="GoToFaxRoom",
+                  pose_error=math.dist(belief, truth), **where)
+
+
+def outcome(t: float, name: str) -> ev.Outcome:
+    return ev.Outcome(t, name=name)
 
 
 PAPER = ("delivered", "returned_home")
@@ -77,19 +80,19 @@ PAPER = ("delivered", "returned_home")
 
 def test_home_believed_but_truly_elsewhere_is_a_dead_reckoning_failure_and_a_near_miss_is_not():
     home = (2.0, 2.0)
-    lost = summary_of(arrive(300.0, home, 0.5, (2.45, 2.0), (3.5, 2.5)), (300.0, "outcome", {"name": "returned_home"}),
+    lost = summary_of(arrive(300.0, home, 0.5, (2.45, 2.0), (3.5, 2.5)), outcome(300.0, "returned_home"),
                       end(300.0, "returned_home", (2.45, 2.0), (3.5, 2.5)))
     verdict = judge(lost, PAPER)
     assert verdict["success"] is False and verdict["failure"] == DEAD_RECKONING
     assert verdict["lost"]["distance"] == pytest.approx(1.58, abs=0.01) and verdict["lost"]["state"] == "GiveUp"
     # at the tolerance's edge, 0.15 m off: truly 0.6 m from home, but the belief's error is no dead reckoning
-    edge = summary_of(arrive(300.0, home, 0.5, (2.45, 2.0), (2.6, 2.0)), (300.0, "outcome", {"name": "returned_home"}),
+    edge = summary_of(arrive(300.0, home, 0.5, (2.45, 2.0), (2.6, 2.0)), outcome(300.0, "returned_home"),
                       end(300.0, "returned_home", (2.45, 2.0), (2.6, 2.0)))
     assert judge(edge, PAPER) == {"success": True, "failure": None, "lost": None}
 
 
 def test_a_delivery_stands_though_the_robot_then_got_lost_on_the_way_home():
-    s = summary_of((150.0, "outcome", {"name": "delivered"}), arrive(200.0, (2.0, 2.0), 0.5, (2.4, 2.0), (5.0, 2.0)),
+    s = summary_of(outcome(150.0, "delivered"), arrive(200.0, (2.0, 2.0), 0.5, (2.4, 2.0), (5.0, 2.0)),
                    end(200.0, "delivered", (2.4, 2.0), (5.0, 2.0)))
     assert judge(s, PAPER)["success"] is True
 
@@ -108,7 +111,7 @@ def test_a_timeout_is_dead_reckoning_when_the_robot_believed_a_false_arrival_or_
 
 
 def test_an_outcome_that_is_no_success_is_a_failure_by_its_name():
-    s = summary_of((80.0, "outcome", {"name": "gave_up"}), end(90.0, "gave_up"))
+    s = summary_of(outcome(80.0, "gave_up"), end(90.0, "gave_up"))
     assert judge(s, PAPER) == {"success": False, "failure": "gave_up", "lost": None}
 
 
@@ -123,7 +126,7 @@ def test_dead_reckoning_needs_both_a_true_miss_and_a_belief_off_by_more_than_the
     r = inside * tolerance  # the belief is within the tolerance: the goal is believed reached
     belief = (goal[0] + r * math.cos(bearing), goal[1] + r * math.sin(bearing))
     belief, truth = tuple(round(v, 3) for v in belief), tuple(round(v, 3) for v in truth)
-    s = summary_of(arrive(50.0, goal, tolerance, belief, truth), (50.0, "outcome", {"name": "returned_home"}),
+    s = summary_of(arrive(50.0, goal, tolerance, belief, truth), outcome(50.0, "returned_home"),
                    end(50.0, "returned_home", belief, truth))
     verdict = judge(s, PAPER)
     truly, error = math.dist(truth, goal), math.dist(truth, belief)

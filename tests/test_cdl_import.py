@@ -16,6 +16,7 @@ import test_broken as broken_corpus
 import yaml
 from click.testing import CliRunner
 
+from missionctl.report.record import as_record
 from missionctl import syntax
 from missionctl.app import prepare, simulate
 from missionctl.cli import main
@@ -62,7 +63,7 @@ def with_people(scenario: Path, people: list[dict], sounds: list[dict], **top: o
 def run(scenario: Path) -> tuple[dict, list[dict]]:
     """Simulate a scenario: its summary and the ``sample`` records of its event stream."""
     events: list[dict] = []
-    summary = simulate(prepare(str(scenario)), listeners=[lambda e: events.append(e.record())])
+    summary = simulate(prepare(str(scenario)), listeners=[lambda e: events.append(as_record(e))])
     return summary, [e for e in events if e["type"] == "sample"]
 
 
@@ -92,10 +93,10 @@ def test_a_cfgedit_mission_and_its_command_file_import_as_a_scenario_and_a_missi
                            [{"source": "clapper", "start": "2 s", "every": "1 s", "count": 300, "level": 4}],
                            duration="200 s")
     summary, rows = run(scenario)
-    assert summary["outcome"] == "terminated"
-    visits = [t["to"] for t in summary["transitions"]]
+    assert summary.outcome == "terminated"
+    visits = [t["to"] for t in summary.transitions]
     assert visits == ["ToStore", "Listen", "Pause", "ToStore", "Look", "Approach", "Found"]
-    assert summary["motivations_final"]["curiousity_level"] == pytest.approx(0.4)  # one clap attended, 0.5 - 0.1
+    assert summary.motivations_final["curiousity_level"] == pytest.approx(0.4)  # one clap attended, 0.5 - 0.1
     # it went on hearing the claps at the door, curious no longer (the clapper 1.3 m away, claps heard above 3)
     near = [s for s in rows if s["state"] == "ToStore" and s["t"] > 10
             and math.dist(s["pose"][:2], (4.0, 2.5)) < 2.0]
@@ -130,7 +131,7 @@ def test_a_primitive_level_mission_becomes_an_assemblage_of_our_motor_schemas(tm
     scenario.write_text(yaml.safe_dump({"name": "roam", "map": str(DATA / "lab.ovl"), "mission": "roamer.cdl",
                                         "seed": 3, "duration": "60 s", "robot": {"start": "Desk"}}))
     summary, rows = run(scenario)
-    assert summary["outcome"] == "timeout"  # a wanderer wanders on
+    assert summary.outcome == "timeout"  # a wanderer wanders on
     poses = [s["pose"] for s in rows]
     assert max(math.dist(p[:2], poses[0][:2]) for p in poses) > 1.0
 
@@ -411,12 +412,12 @@ def test_imported_sound_demo_motivated_turns_to_a_clapper_while_curious_then_hab
                            [{"source": "clapper", "start": "2 s", "every": "1 s", "count": 300, "level": 4}],
                            duration="240 s", seed=1)
     summary, rows = run(scenario)
-    visits = [(t["t"], t["to"]) for t in summary["transitions"]]
+    visits = [(t["t"], t["to"]) for t in summary.transitions]
     # Localize tells the robot it stands at (15, 12) facing west; then round its triangle of GoTos
     assert [to for _, to in visits[:3]] == ["State1", "State2", "State5_AN_679"]
     attended = [t for t, to in visits if to == "State8"]
     assert len(attended) == 1  # curious: the first clap sends it to the sound; then habituated (0.5 - 0.1 = 0.4)
-    assert summary["motivations_final"]["curiousity_level"] == pytest.approx(0.4)
+    assert summary.motivations_final["curiousity_level"] == pytest.approx(0.4)
     assert sum(1 for _, to in visits if to == "State5_AN_679") >= 4  # and round it goes, claps ignored
     listening = [s for s in rows if s["state"] == "State8"]
     x, y, heading = listening[-1]["pose"]
@@ -425,4 +426,4 @@ def test_imported_sound_demo_motivated_turns_to_a_clapper_while_curious_then_hab
     later = [s for s in rows if s["t"] > attended[0] + 20 and s["state"] == "State5_AN_679"
              and math.dist(s["pose"][:2], clapper) < 2.0]
     assert later  # within earshot again, still clapped at: ignored
-    assert summary["contacts"] == 0
+    assert summary.contacts == 0

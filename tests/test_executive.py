@@ -61,20 +61,20 @@ GO_EAST = """
 
 def test_a_planned_state_drives_through_the_door_leg_by_leg(tmp_path):
     summary, events = run(tmp_path, GO_EAST)
-    assert summary["outcome"] == "arrived"
+    assert summary.outcome == "arrived"
     plans = of(events, "plan")
-    assert len(plans) == 1 and len(plans[0].data["waypoints"]) >= 2  # through the door, not through the wall
-    assert plans[0].data["goal"] == [10.0, 4.0]  # the requester's place
-    end = of(events, "sample")[-1].data["pose"]
+    assert len(plans) == 1 and len(plans[0].waypoints) >= 2  # through the door, not through the wall
+    assert plans[0].goal == (10.0, 4.0)  # the requester's place
+    end = of(events, "sample")[-1].pose
     assert abs(end[0] - 10) < 0.6 and abs(end[1] - 4) < 0.6
-    assert [(t["from"], t["to"]) for t in summary["transitions"]] == [("Idle", "Go"), ("Go", "There")]
-    assert summary["transitions"][0]["cause"] == "request(go)"
-    assert summary["said"][0]["text"] == "going"
+    assert [(t["from"], t["to"]) for t in summary.transitions] == [("Idle", "Go"), ("Go", "There")]
+    assert summary.transitions[0]["cause"] == "request(go)"
+    assert summary.said[0]["text"] == "going"
 
 
 def test_processes_run_every_period_and_samples_come_every_second(tmp_path):
     summary, events = run(tmp_path, GO_EAST)
-    samples = {round(e.t, 1): e.data["motivations"]["boredom"] for e in of(events, "sample")}
+    samples = {round(e.t, 1): e.motivations["boredom"] for e in of(events, "sample")}
     assert samples[4.0] == pytest.approx(0.2)
     assert samples[5.0] == pytest.approx(0.3)
     assert samples[12.0] == pytest.approx(0.4)
@@ -95,7 +95,7 @@ def test_transitions_are_tested_in_file_order_and_only_one_a_tick(tmp_path):
             B -> End when t > 1 s;
         }
     """)
-    steps = [(t["from"], t["to"], t["t"]) for t in summary["transitions"]]
+    steps = [(t["from"], t["to"], t["t"]) for t in summary.transitions]
     assert [(a, b) for a, b, _ in steps] == [("Idle", "A"), ("A", "End")]
     assert steps[1][2] > steps[0][2]  # the second transition waits for the next tick
 
@@ -113,10 +113,10 @@ def test_previous_resumes_the_interrupted_plan_at_its_leg(tmp_path):
             Go -> There when AtGoal(far_east);
         }
     """)
-    assert [(t["from"], t["to"]) for t in summary["transitions"]] == [
+    assert [(t["from"], t["to"]) for t in summary.transitions] == [
         ("Go", "Pause"), ("Pause", "Go"), ("Go", "There")]
     assert len(of(events, "plan")) == 1  # resumed, not planned again
-    assert summary["outcome"] == "arrived"
+    assert summary.outcome == "arrived"
 
 
 def test_an_exception_switches_state_and_is_recorded_with_its_cause(tmp_path):
@@ -124,12 +124,12 @@ def test_an_exception_switches_state_and_is_recorded_with_its_cause(tmp_path):
         "Go -> There when AtGoal(requester);",
         "Go -> There when AtGoal(requester);\n state Rest: Stop();\n"
         "exception Tired when boredom > 0.35 during Go -> Rest;"))
-    assert summary["exceptions"][0]["name"] == "Tired"
-    assert summary["exceptions"][0]["state"] == "Go"
-    assert summary["exceptions"][0]["target"] == "Rest"
-    assert summary["exceptions"][0]["t"] == pytest.approx(10.0)  # boredom 0.4 at t = 10 s
-    assert ("Go", "Rest", "Tired") in [(t["from"], t["to"], t["cause"]) for t in summary["transitions"]]
-    assert summary["outcome"] == "timeout"
+    assert summary.exceptions[0]["name"] == "Tired"
+    assert summary.exceptions[0]["state"] == "Go"
+    assert summary.exceptions[0]["target"] == "Rest"
+    assert summary.exceptions[0]["t"] == pytest.approx(10.0)  # boredom 0.4 at t = 10 s
+    assert ("Go", "Rest", "Tired") in [(t["from"], t["to"], t["cause"]) for t in summary.transitions]
+    assert summary.outcome == "timeout"
 
 
 BLOCKED = """
@@ -146,7 +146,7 @@ BLOCKER = "  - {name: blocker, at: doorway}"
 
 def test_no_progress_recovers_by_localization_then_restarts_the_plan(tmp_path):
     summary, events = run(tmp_path, BLOCKED.replace("STRATEGY", "recover localize"), people=BLOCKER, duration=45)
-    stuck = [x for x in summary["exceptions"] if x["name"] == "Stuck"]
+    stuck = [x for x in summary.exceptions if x["name"] == "Stuck"]
     assert stuck and stuck[0]["target"] == "recover localize"
     first = stuck[0]["t"]
     assert first >= 8.0
@@ -158,11 +158,11 @@ def test_no_progress_recovers_by_localization_then_restarts_the_plan(tmp_path):
 
 def test_replan_plans_the_current_goal_again_from_where_the_robot_is(tmp_path):
     summary, events = run(tmp_path, BLOCKED.replace("STRATEGY", "replan"), people=BLOCKER, duration=30)
-    stuck = [x for x in summary["exceptions"] if x["name"] == "Stuck"]
+    stuck = [x for x in summary.exceptions if x["name"] == "Stuck"]
     assert stuck and stuck[0]["target"] == "replan"
     plans = of(events, "plan")
     assert len(plans) >= 2 and plans[1].t == pytest.approx(stuck[0]["t"])
-    assert plans[1].data["start"] != plans[0].data["start"]
+    assert plans[1].start != plans[0].start
 
 
 CHAIN = """
@@ -178,22 +178,22 @@ CHAIN = """
 
 def test_an_exception_fires_on_the_rising_edge_of_its_condition(tmp_path):
     summary, _ = run(tmp_path, CHAIN.replace("WHEN", "t > 3 s").replace("STRATEGIES", "Rest, Walk"), duration=10)
-    assert [(x["t"], x["target"]) for x in summary["exceptions"]] == [(pytest.approx(3.1), "Rest")]
+    assert [(x["t"], x["target"]) for x in summary.exceptions] == [(pytest.approx(3.1), "Rest")]
 
 
 def test_successive_firings_in_one_stay_apply_the_chain_in_order(tmp_path):
     when = "t > 3 s and t < 4 s or t > 6 s and t < 7 s or t > 8 s"
     summary, events = run(tmp_path, CHAIN.replace("WHEN", when).replace("STRATEGIES", "Rest, Walk"), duration=10)
-    assert [x["target"] for x in summary["exceptions"]] == ["Rest", "Walk"]  # in Walk, Walk does not fire
-    assert [e.data["step"] for e in of(events, "exception")] == [1, 2]
+    assert [x["target"] for x in summary.exceptions] == ["Rest", "Walk"]  # in Walk, Walk does not fire
+    assert [e.step for e in of(events, "exception")] == [1, 2]
 
 
 def test_a_replan_with_no_plan_to_repair_applies_the_next_strategy_at_once(tmp_path):
     summary, events = run(tmp_path, CHAIN.replace("WHEN", "t > 3 s").replace("STRATEGIES", "replan, Rest"),
                           duration=10)
     (x,) = of(events, "exception")
-    assert (x.data["target"], x.data["step"]) == ("Rest", 2)
-    assert "this state follows no plan" in x.data["failed"][0]
+    assert (x.target, x.step) == ("Rest", 2)
+    assert "this state follows no plan" in x.failed[0]
 
 
 def test_a_person_in_one_of_two_doors_is_gone_round_by_the_other(tmp_path):
@@ -206,11 +206,11 @@ def test_a_person_in_one_of_two_doors_is_gone_round_by_the_other(tmp_path):
             exception Blocked when no_progress(10 s) -> replan;
         }
     """, people="  - {name: blocker, at: north_door}", world="two_doors.yaml", duration=120)
-    assert summary["outcome"] == "arrived"
+    assert summary.outcome == "arrived"
     first, *_ = of(events, "exception")
-    (door,) = first.data["blocked"]
-    assert door["at"][0] == pytest.approx(6, abs=0.6) and door["at"][1] > 3  # the north door's mouth
-    detour = of(events, "plan")[1].data["waypoints"]
+    (door,) = first.blocked
+    assert door.at[0] == pytest.approx(6, abs=0.6) and door.at[1] > 3  # the north door's mouth
+    detour = of(events, "plan")[1].waypoints
     assert any(y < 2 for _, y in detour), "the new plan goes by the south door"
 
 
@@ -218,10 +218,10 @@ def test_in_the_only_door_the_chain_ends_in_its_last_strategy(tmp_path):
     summary, events = run(tmp_path, BLOCKED.replace("STRATEGY", "replan, GiveUp").replace(
         "terminal state There", "terminal state GiveUp: Stop() { on enter { outcome gave_up; } }\n"
         "        terminal state There"), people=BLOCKER, duration=120)
-    assert summary["outcome"] == "gave_up"
+    assert summary.outcome == "gave_up"
     (x,) = of(events, "exception")
-    assert x.data["target"] == "GiveUp" and x.data["step"] == 2
-    assert "avoids the blocked passage" in x.data["failed"][0]
+    assert x.target == "GiveUp" and x.step == 2
+    assert "avoids the blocked passage" in x.failed[0]
 
 
 def test_a_lasting_contact_is_one_contact_event(tmp_path):
@@ -245,8 +245,8 @@ def test_reactions_fire_once_per_rising_edge_and_state_blocks_every_period(tmp_p
         }
     """, duration=9)
     assert len(of(events, "reaction")) == 1
-    assert summary["motivations_final"]["m"] == 0.5
-    assert [s["t"] for s in summary["said"]] == pytest.approx([2.0, 4.0, 6.0, 8.0])
+    assert summary.motivations_final["m"] == 0.5
+    assert [s["t"] for s in summary.said] == pytest.approx([2.0, 4.0, 6.0, 8.0])
 
 
 def test_the_same_scenario_and_seed_give_the_same_log_byte_for_byte(tmp_path):
@@ -274,7 +274,7 @@ def test_a_circadian_rhythm_follows_the_scenarios_time_of_day(tmp_path):
         process Sleepiness every 1 min { sleepiness = 0.5 - 0.5 * cos(2 * pi * clock / 24 h); }
         mission Day { start state Idle: Stop(); Idle -> Idle when false; }
     """, duration=130)
-    samples = {round(e.t): e.data["motivations"]["sleepiness"] for e in of(events, "sample")}
+    samples = {round(e.t): e.motivations["sleepiness"] for e in of(events, "sample")}
     for t in (60, 120):
         clock = 9 * 3600 + t  # the scenario starts at 09:00
         assert samples[t] == pytest.approx(0.5 - 0.5 * math.cos(2 * math.pi * clock / 86400), abs=1e-4)

@@ -46,17 +46,17 @@ def test_the_marc_scenarios_load_on_the_marc_floor(name: str) -> None:
 @pytest.mark.slow
 def test_no_helpers_on_the_marc_floor_tells_fig_7s_story_in_order() -> None:
     summary = simulate(prepare("marc3f_no_helpers"))
-    assert [(t["from"], t["to"]) for t in summary["transitions"]] == [
+    assert [(t["from"], t["to"]) for t in summary.transitions] == [
         ("Idle", "GoToFaxRoom"), ("GoToFaxRoom", "AskForHelp"), ("AskForHelp", "GoToCorridor"),
         ("GoToCorridor", "WaitInCorridor"), ("WaitInCorridor", "GiveUp"), ("GiveUp", "Home")]
-    assert summary["outcome"] == "returned_home"
-    assert [e["name"] for e in summary["exceptions"]] == ["Frustrated"]
+    assert summary.outcome == "returned_home"
+    assert [e["name"] for e in summary.exceptions] == ["Frustrated"]
 
 
 @pytest.mark.slow
 def test_with_helpers_on_the_marc_floor_the_fax_is_delivered_and_clapping_is_attended_then_warned_against() -> None:
-    assert simulate(prepare("marc3f_helpers"))["outcome"] == "delivered"
+    assert simulate(prepare("marc3f_helpers")).outcome == "delivered"
     clapping = simulate(prepare("marc3f_clapping"))
-    assert clapping["outcome"] == "delivered"
-    said = [s["text"] for s in clapping["said"]]
+    assert clapping.outcome == "delivered"
+    said = [s["text"] for s in clapping.said]
     assert "Yes? I heard you." in said and "Please stop clapping. I am working." in said

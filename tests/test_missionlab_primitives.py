@@ -18,6 +18,7 @@ from click.testing import CliRunner
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from missionctl.report.record import as_record
 from missionctl.app import prepare, simulate
 from missionctl.cli import main
 from missionctl.deliberative.loaders import load_map
@@ -210,7 +211,7 @@ mission Drive {{
     (tmp_path / "s.yaml").write_text(f"name: drive\nmap: {SIM_ROOM}\nmission: m.cdl\nseed: 2\n"
                                      f"duration: {seconds} s\nrobot: {{start: {start}}}\n")
     events: list[dict] = []
-    summary = simulate(prepare(str(tmp_path / "s.yaml")), listeners=[lambda e: events.append(e.record())])
+    summary = simulate(prepare(str(tmp_path / "s.yaml")), listeners=[lambda e: events.append(as_record(e))])
     return summary, [e for e in events if e["type"] == "sample"]
 
 
@@ -265,13 +266,13 @@ mission Told {
     (tmp_path / "s.yaml").write_text(f"name: told\nmap: {SIM_ROOM}\nmission: m.cdl\nseed: 2\nduration: 60 s\n"
                                      "robot: {start: home}\n")
     events: list[dict] = []
-    summary = simulate(prepare(str(tmp_path / "s.yaml")), listeners=[lambda e: events.append(e.record())])
+    summary = simulate(prepare(str(tmp_path / "s.yaml")), listeners=[lambda e: events.append(as_record(e))])
     told = [e for e in events if e["type"] == "localized"]
     assert told == [{"t": 0.0, "type": "localized", "state": "Tell", "belief": [15.0, 12.0, round(math.pi, 4)],
                      "by": "SetPose"}]
     first = next(e for e in events if e["type"] == "sample" and e["t"] == 1.0)
     assert first["belief"][:2] == pytest.approx([15.0, 12.0], abs=1e-3) and first["pose"][:2] == [1.0, 2.0]
-    assert summary["outcome"] == "There"
+    assert summary.outcome == "There"
     end = [e for e in events if e["type"] == "sample"][-1]
     # 1 m along the believed -x, which (facing "180 deg" while truly facing 0) is the true +x: (1, 2) -> (2, 2)
     assert end["belief"][:2] == pytest.approx([14.0, 12.0], abs=0.1)

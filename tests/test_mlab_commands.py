@@ -75,8 +75,8 @@ def test_a_command_list_that_drives_the_robot_becomes_a_scenario_and_a_mission_t
     assert warnings == ["18: robot_type Nomad200 is simulated as a Nomad 200",
                         "23: display and debugging settings are not used (line 23): they are MissionLab console's"]
     summary = simulate(prepare(str(tmp_path / "scout.yaml")))
-    assert summary["outcome"] == "quit"
-    assert [t["to"] for t in summary["transitions"]] == ["Step1", "Step2", "Step3", "Step4"]
+    assert summary.outcome == "quit"
+    assert [t["to"] for t in summary.transitions] == ["Step1", "Step2", "Step3", "Step4"]
 
 
 def test_a_file_with_several_robots_writes_one_scenario_and_mission_per_robot(tmp_path: Path) -> None:
@@ -100,7 +100,7 @@ def test_a_robot_built_from_a_cfgedit_mission_that_is_not_at_hand_needs_a_missio
     assert "START's two numbers (MissionLab's offsets from the place) are not used" in r.output
     sc = load_scenario(str(tmp_path / "s.yaml"))
     assert sc.mission_path == (DATA / "idle.cdl").resolve() and sc.start[:2] == (2.5, 2.0)
-    assert simulate(prepare(str(tmp_path / "s.yaml")))["outcome"] == "idle"
+    assert simulate(prepare(str(tmp_path / "s.yaml"))).outcome == "idle"
 
 
 def test_one_scenario_prints_on_stdout_with_paths_from_the_current_directory(tmp_path: Path,
@@ -236,8 +236,8 @@ def test_robot_lab1_drives_its_command_list_round_the_lab_at_its_own_crawl(tmp_p
     assert "base_speed = 0.05 m/s;  // NEW-ROBOT base_velocity (line 29)" in mission
     assert "max_speed = 0.05 m/s;  // NEW-ROBOT max_velocity (line 30)" in mission
     summary = simulate(prepare(str(tmp_path / "out" / "stimpy-the-robot.yaml")))
-    assert summary["outcome"] == "quit"
-    steps = [(t["t"], t["to"]) for t in summary["transitions"]]
+    assert summary.outcome == "quit"
+    steps = [(t["t"], t["to"]) for t in summary.transitions]
     assert [to for _, to in steps][:4] == ["Step1", "Step2", "Step3", "Step4"]
     # StartPlace -> NearDoor is 6.1 m: at 0.05 m/s it takes about two minutes, not the 14 s of 0.45 m/s
     assert 100 < steps[1][0] < 150

@@ -43,7 +43,7 @@ def drive(fm, mission: str, start: tuple[float, float, float], seconds: float, s
     robot = Visits(World(fm, start, seed=seed, odometry=EXACT))
     summary = Summary("navigation", seed)
     Executive(compile_source(mission), robot, EventStream([summary]), planner=planner_for(fm), seed=seed).run(seconds)
-    return summary.data, robot
+    return summary.result, robot
 
 
 @pytest.mark.parametrize("pillars", [False, True])
@@ -58,7 +58,7 @@ def test_the_standard_goto_arrives_without_touching_anything_between_random_plac
                            terminal state There: Stop() {{ on enter {{ outcome arrived; }} }}
                            Go -> There when AtGoal(({b.x}, {b.y})); }}"""
         summary, _ = drive(fm, mission, (a.x, a.y, float(rng.uniform(-3, 3))), 240, seed=k)
-        assert (summary["outcome"], summary["contacts"]) == ("arrived", 0), (a.name, b.name)
+        assert (summary.outcome, summary.contacts) == ("arrived", 0), (a.name, b.name)
 
 
 def test_wander_leaves_where_it_started_and_touches_nothing() -> None:
@@ -66,7 +66,7 @@ def test_wander_leaves_where_it_started_and_touches_nothing() -> None:
     start = fm.places["junction"]
     summary, robot = drive(fm, 'import "standard.cdl";\nmission M { start state W: Wander(); W -> W when false; }',
                            (start.x, start.y, 0.0), 300, seed=1)
-    assert summary["contacts"] == 0
+    assert summary.contacts == 0
     assert len(robot.cells) >= 12  # twelve square metres of floor, not a 1.5 m patch
 
 
@@ -77,8 +77,8 @@ def test_a_lasting_contact_is_one_exception() -> None:
         assemblage Ram { MoveToGoal((0, 0)); }  // straight into the room's corner: no avoidance
         mission M { start state Go: Ram(); Go -> Go when false;
                     exception Blocked when bumped -> replan; }""", (home.x, home.y, 0.0), 40, seed=1)
-    assert summary["contacts"] >= 1
-    assert len(summary["exceptions"]) == summary["contacts"]
+    assert summary.contacts >= 1
+    assert len(summary.exceptions) == summary.contacts
 
 
 def test_a_weak_command_steers_in_proportion_a_full_one_at_full_rate() -> None:

@@ -11,6 +11,7 @@ import math
 import textwrap
 from pathlib import Path
 
+from missionctl.report.record import as_record
 from missionctl.app import prepare, simulate
 from missionctl.console.controls import ConsoleInput
 from missionctl.events import Event
@@ -50,7 +51,7 @@ def run(tmp_path: Path, at: float, event: OperatorEvent) -> tuple[list[Event], l
 
 
 def records(events: list[Event], kind: str) -> list[dict]:
-    return [e.record() for e in events if e.type == kind]
+    return [as_record(e) for e in events if e.type == kind]
 
 
 def test_a_set_is_logged_and_applied_by_the_executive_in_the_tick_it_arrives(tmp_path):

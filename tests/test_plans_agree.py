@@ -84,7 +84,7 @@ def test_sim_refuses_a_mission_whose_static_goal_cannot_be_planned(tmp_path):
 def test_a_plan_that_fails_at_run_time_is_in_the_summary(tmp_path):
     w = world(tmp_path, lo=2.7, hi=3.3, goal="requester")  # known only when the request comes
     summary = simulate(prepare(str(w / "s.yaml")))
-    (fault,) = summary["faults"]
+    (fault,) = summary.faults
     assert fault["kind"] == "plan" and "east_room" in fault["detail"]
     code, out = cli("sim", "--scenario", str(w / "s.yaml"), "--quiet")
     assert code == 0 and "fault (plan)" in out

@@ -16,3 +16,22 @@ def test_the_readme_tour_compiles_cleanly(tmp_path):
     assert fsa.name == "Tour" and not fsa.warnings
     assert {s.name for s in fsa.states} == {"Idle", "Visit", "Listen", "Done"}
     assert fsa.state("Visit").behavior.planned_goal is not None
+
+
+def test_the_architecture_table_is_the_code_and_its_layers_are_the_import_contract():
+    import re
+    import tomllib
+
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    rows = re.findall(r"^\| (\d+) \| (.+?) \| .* \|$", readme, re.M)
+    layer_of = {name.strip("`/").removesuffix(".py"): int(n)
+                for n, names in rows for name in re.findall(r"`[^`]+`", names)}
+    package = ROOT / "missionctl"
+    top = {p.stem for p in package.iterdir()
+           if p.suffix == ".py" or (p / "__init__.py").exists()} - {"__init__", "__main__"}
+    assert set(layer_of) == top  # every module is in the table, and the table names nothing else
+    contract = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["importlinter"]["contracts"][0]
+    for n, layer in enumerate(contract["layers"], 1):
+        names = re.split(r"\s*[|:]\s*", layer)
+        assert {m: layer_of[m] for m in names} == {m: n for m in names}
+    assert len(contract["layers"]) == max(layer_of.values())

@@ -16,7 +16,7 @@ from conftest import interrupt
 
 from missionctl.app import prepare, simulate
 from missionctl.cli import main
-from missionctl.events import Event
+from missionctl.events import Sample
 from missionctl.report.log import JsonlLog
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -147,8 +147,8 @@ def test_a_plan_that_fails_in_simulation_holds_the_robot_still(tmp_path: Path) -
         """))
     seen: list[Event] = []
     summary = simulate(prepare(str(tmp_path / "s.yaml")), listeners=[seen.append])
-    assert summary["outcome"] == "gave_up" and [f["kind"] for f in summary["faults"]] == ["plan"]
-    poses = [e.data["pose"] for e in seen if e.type == "sample"]
+    assert summary.outcome == "gave_up" and [f["kind"] for f in summary.faults] == ["plan"]
+    poses = [e.pose for e in seen if e.type == "sample"]
     assert len(poses) > 3 and all(math.dist(p[:2], poses[0][:2]) < 0.01 for p in poses)
 
 
@@ -181,15 +181,19 @@ def test_a_condition_reading_an_infinite_distance_logs_null_and_the_log_is_json(
     assert trigger["values"] == {"at_goal(east, 0.5 m)": True, "object_distance(cup)": None}  # no cup: infinitely far
 
 
-def test_the_log_refuses_a_number_that_is_not_json(tmp_path: Path) -> None:
+def test_the_log_writes_a_number_that_is_not_finite_as_null_so_every_line_is_json(tmp_path: Path) -> None:
     log = JsonlLog(tmp_path / "run.jsonl")
     try:
-        log(Event(0.0, "sample", {"pose": [0.0, 0.0, 0.0]}))
-        with pytest.raises(ValueError):
-            log(Event(0.1, "sample", {"pose": [math.nan, 0.0, 0.0]}))
+        log(Sample(0.0, state="Idle", pose=(0.0, 0.0, 0.0), belief=(0.0, 0.0, 0.0)))
+        log(Sample(0.1, state="Idle", pose=(math.nan, 0.0, 0.0), belief=(math.inf, 1.23456, 0.0)))
     finally:
         log.close()
-    assert (tmp_path / "run.jsonl").read_text().count("\n") == 1
+
+    def refuse(token: str) -> None:
+        raise ValueError(token)
+
+    lines = [json.loads(line, parse_constant=refuse) for line in (tmp_path / "run.jsonl").read_text().splitlines()]
+    assert lines[1]["pose"] == [None, 0.0, 0.0] and lines[1]["belief"] == [None, 1.235, 0.0]
 
 
 def test_lockstep_and_a_speed_are_not_both_given(tmp_path: Path) -> None:

@@ -16,9 +16,10 @@ from hypothesis import strategies as st
 
 from missionctl.app import prepare, simulate
 from missionctl.cli import main
-from missionctl.compiler import compile_file, compile_source, planned_legs
+from missionctl.compiler import compile_file, compile_source
 from missionctl.compiler.timeline import Entry, TravelModel, timeline
 from missionctl.deliberative.loaders import load_map
+from missionctl.deliberative.preview import planned_legs
 from missionctl.events import Event
 from missionctl.fixedpoint import fixed
 from missionctl.resources import data_dir
@@ -49,7 +50,7 @@ def no_helpers() -> list[Event]:
 
 
 def entered(events: list[Event], state: str) -> float:
-    return next(e.t for e in events if e.type == "transition" and e.data["to"] == state)
+    return next(e.t for e in events if e.type == "transition" and e.to == state)
 
 
 def test_the_give_up_is_predicted_in_a_window_that_holds_the_simulated_one(no_helpers):
@@ -75,7 +76,7 @@ def test_from_where_the_run_entered_the_corridor_the_give_up_is_predicted_to_the
     """Given the entry the simulation had (time and motivations), the prediction is exact, well within a period."""
     fsa, _ = fax_timeline()
     t0 = entered(no_helpers, "WaitInCorridor")
-    values = [e for e in no_helpers if e.type == "sample" and e.t <= t0][-1].data["motivations"]
+    values = [e for e in no_helpers if e.type == "sample" and e.t <= t0][-1].motivations
     box = {m: (fixed(v), fixed(v)) for m, v in values.items()}
     entry = Entry((t0, t0), box, {m: (0, frozenset({lo})) for m, (lo, _) in box.items()})
     give_up = condition(timeline(fsa, start=("WaitInCorridor", entry)), "WaitInCorridor", "homesickness > 0.76")
@@ -220,7 +221,7 @@ def test_with_the_scenarios_request_time_the_expected_give_up_is_within_a_proces
     for seed in SEEDS:
         events: list[Event] = []
         simulate(prepared, seed, [events.append])
-        if any(e.type == "transition" and e.data["to"] == "GiveUp" for e in events):
+        if any(e.type == "transition" and e.to == "GiveUp" for e in events):
             waited[seed] = entered(events, "GiveUp") - entered(events, "WaitInCorridor")
     assert len(waited) >= len(SEEDS) - 1 and 1 in waited  # the scenario's own seed among them; a stuck robot has none
     off = {s: w for s, w in waited.items() if abs(w - expected) > 10.0 + 1e-6}
@@ -271,7 +272,7 @@ def test_with_only_processes_writing_the_predicted_earliest_time_is_the_simulate
     prepared = prepare(str(folder / "gen.yaml"))
     events: list[Event] = []
     simulate(prepared, None, [events.append])
-    taken = {e.data["from"]: e.t for e in events if e.type == "transition"}
+    taken = {e.from_: e.t for e in events if e.type == "transition"}
     tl = timeline(prepared.mission)
     t_in = 0.0
     for i in range(n - 1):

@@ -2,7 +2,7 @@
 
 All four show the same machine. Expressions are printed back as mission text
 (``language.printer``), so what a user reads is what they could have written.
-``legs`` (state -> waypoints, from ``compiler.planned_legs`` with ``--map``)
+``legs`` (state -> waypoints, from ``deliberative.preview.planned_legs`` with ``--map``)
 adds the planned route of each state with a static goal.
 """
 

@@ -18,6 +18,7 @@ from collections.abc import Callable
 from typing import Any
 
 from missionctl.events import Event
+from missionctl.report.record import as_record
 
 #: how often (wall-clock s) the live view of a simulated world is sent to the pages
 LIVE_PERIOD = 0.05
@@ -47,7 +48,7 @@ class Hub:
     # -- the run's thread ----------------------------------------------------------------------------
 
     def __call__(self, e: Event) -> None:
-        record = e.record()
+        record = as_record(e)
         with self._lock:
             self._apply(record)
             self._records.append(record)

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from missionctl import events as ev
 from missionctl.compiler import fsa as F
 from missionctl.deliberative.exception_manager import ExceptionManager, Passage, Repair, Route
 from missionctl.diagnostics import BadInput, Diagnostic
@@ -325,8 +326,8 @@ class Executive:
         """Write ``name op value`` (fixed point) to the motivational vector, and say so on the stream."""
         before = self.M[name]
         after = self.M.write(name, op, value)
-        self.stream.emit(self.C.t, "write", name=name, op=op, before=decimal(before), after=decimal(after), by=by,
-                         source=source)
+        self.stream.emit(ev.Write(self.C.t, name=name, op=op, before=decimal(before), after=decimal(after), by=by,
+                                  source=source))
 
     def _steps(self, actions: list[tuple[ast.Action, str]]) -> Callable[[], None]:
         steps: list[Callable[[], None]] = []
@@ -389,18 +390,18 @@ class Executive:
         """
         calls = [(self._expr(c.args[0]), self._expr(c.args[1])) for c in _at_goal_calls(condition)]
 
-        def goals() -> list[dict[str, Any]]:
+        def goals() -> list[ev.Goal]:
             C, M, P = self.C, self.M, self.C.percepts
             found = [(goal(C, M, P), float(tol(C, M, P))) for goal, tol in calls]
-            return [{"goal": [round(x, 3), round(y, 3)], "tolerance": round(tol, 4)} for (x, y), tol in found]
+            return [ev.Goal((float(x), float(y)), tol) for (x, y), tol in found]
 
         return goals
 
-    def _where(self, p: Percepts, goals: list[dict[str, Any]]) -> dict[str, Any]:
+    def _where(self, p: Percepts, goals: list[ev.Goal]) -> dict[str, Any]:
         """An event's say of goals: the goals, the belief, and (as in ``sample``) the true pose where it is known."""
         if not goals:
             return {}
-        return {"goals": goals, "belief": _pose(p.pose), **({"pose": _pose(p.true_pose)} if p.true_pose else {})}
+        return {"goals": tuple(goals), "belief": p.pose, "pose": p.true_pose}
 
     # ------------------------------------------------------------------ run
     def run(self, duration: float | None = None) -> RunResult:
@@ -408,11 +409,11 @@ class Executive:
         p = self.robot.sense()
         self._update(p)
         floor_map = getattr(self.deliberative.planner, "floor_map", None)
-        self.stream.emit(p.t, "start", mission=self.fsa.name, state=self.current.state.name, **self.about,
-                         source=Path(self.fsa.source).name, map=getattr(floor_map, "name", None),
-                         motivations=self.M.decimals(),
-                         ranges={m.name: [m.lo, m.hi] for m in self.fsa.motivations},
-                         thresholds={k: sorted(v) for k, v in self.fsa.thresholds().items()})
+        self.stream.emit(ev.Start(p.t, mission=self.fsa.name, state=self.current.state.name, about=self.about,
+                                  source=Path(self.fsa.source).name, map=getattr(floor_map, "name", None),
+                                  motivations=self.M.decimals(),
+                                  ranges={m.name: (m.lo, m.hi) for m in self.fsa.motivations},
+                                  thresholds={k: sorted(v) for k, v in self.fsa.thresholds().items()}))
         fault = None
         try:
             self._enter(self.current, p)
@@ -436,9 +437,8 @@ class Executive:
         outcome = self.outcome or ("timeout" if not self.done else self.current.state.name)
         error = math.dist(p.pose[:2], p.true_pose[:2]) if p.true_pose else None
         pursued = [] if self.done else [g for *_, goals in self.current.transitions for g in goals()]
-        self.stream.emit(p.t, "end", outcome=outcome, sim_time=round(p.t, 3), ticks=self.ticks,
-                         state=self.current.state.name, motivations=self.M.decimals(),
-                         pose_error=None if error is None else round(error, 4), **self._where(p, pursued))
+        self.stream.emit(ev.End(p.t, outcome=outcome, sim_time=p.t, ticks=self.ticks, state=self.current.state.name,
+                                motivations=self.M.decimals(), pose_error=error, **self._where(p, pursued)))
         if fault is not None:
             raise fault
         return RunResult(outcome, p.t, self.ticks)
@@ -447,8 +447,8 @@ class Executive:
         """The mission cannot go on: stop the robot at once, say where and why, end with outcome ``fault``."""
         self.robot.stop()
         state = self.current.state.name
-        self.stream.emit(p.t, "fault", kind="arithmetic", detail=fault.message, state=state,
-                         source=fault.span.short if fault.span else None)
+        self.stream.emit(ev.Fault(p.t, fault="arithmetic", detail=fault.message, state=state,
+                                  source=fault.span.short if fault.span else None))
         self.outcome, self.done = "fault", True
         return MissionFault(fault, state, p.t)
 
@@ -469,11 +469,11 @@ class Executive:
                 actions()
         for i, (r, cond, actions) in enumerate(self._reactions):
             if self._edges.rose(i, bool(cond(C, M, p))):
-                self.stream.emit(p.t, "reaction", label=r.label, state=run.state.name)
+                self.stream.emit(ev.Reaction(p.t, label=r.label, state=run.state.name))
                 actions()
         for i, (r, cond, actions) in enumerate(run.reactions):
             if self._edges.rose((run.state.name, i), bool(cond(C, M, p))):
-                self.stream.emit(p.t, "reaction", label=r.label, state=run.state.name)
+                self.stream.emit(ev.Reaction(p.t, label=r.label, state=run.state.name))
                 actions()
         if self._localizing:
             self._localize_step(p)
@@ -486,7 +486,7 @@ class Executive:
     def _operator_events(self, p: Percepts) -> None:
         """Log what the operator told the robot; a ``set`` writes the motivational vector here, in the tick."""
         for e in p.events:
-            self.stream.emit(p.t, "operator", **e.record())
+            self.stream.emit(ev.Operator(p.t, request=e.kind, name=e.name, place=e.place, value=e.value))
             if e.kind == "set" and e.name in self.M and e.value is not None:
                 self._record(e.name, "=", fixed(e.value), "operator", None)
 
@@ -509,19 +509,18 @@ class Executive:
         run = self.current
         goal = tuple(run.goal(C, M, p)) if run.goal is not None else None
         repair = self.deliberative.fire(rule, (C.x, C.y), self.legs, goal, run.assemblage.avoidance(C, M, p))
-        self.stream.emit(p.t, "exception", name=rule.name, state=name, target=repair.target, step=repair.step,
-                         blocked=[self._passage(b) for b in repair.blocked], failed=list(repair.failed),
-                         condition=format_expr(rule.condition), values=values,
-                         source=rule.span.short if rule.span else None)
+        self.stream.emit(ev.ExceptionFired(p.t, name=rule.name, state=name, target=repair.target, step=repair.step,
+                                           blocked=tuple(self._passage(b) for b in repair.blocked),
+                                           failed=tuple(repair.failed), condition=format_expr(rule.condition),
+                                           values=values, source=rule.span.short if rule.span else None))
         for kind, sym in rule.consumes:
             C.consume(kind, sym)
         effects()
         self._apply(repair, p, cause=rule.name)
         return True
 
-    def _passage(self, b: Passage) -> dict[str, Any]:
-        return {"at": [round(b.middle[0], 3), round(b.middle[1], 3)], "width": round(b.width, 3),
-                "door": self.deliberative.door_of(b)}
+    def _passage(self, b: Passage) -> ev.BlockedPassage:
+        return ev.BlockedPassage(b.middle, b.width, self.deliberative.door_of(b))
 
     def _apply(self, repair: Repair, p: Percepts, cause: str) -> None:
         strategy = repair.strategy
@@ -542,7 +541,7 @@ class Executive:
         if p.localizing:
             return
         self._localizing = False
-        self.stream.emit(p.t, "localized", state=self.current.state.name, belief=_pose(p.pose))
+        self.stream.emit(ev.Localized(p.t, state=self.current.state.name, belief=p.pose))
         if self.current.goal is not None:
             self._plan(p)
 
@@ -556,8 +555,9 @@ class Executive:
             values = reads()
             for kind, sym in tr.consumes:
                 C.consume(kind, sym)
-            self.stream.emit(p.t, "trigger", name=tr.cause, state=tr.source, condition=format_expr(tr.condition),
-                             values=values, source=tr.span.short if tr.span else None, **self._where(p, goals()))
+            self.stream.emit(ev.Trigger(p.t, name=tr.cause, state=tr.source, condition=format_expr(tr.condition),
+                                        values=values, source=tr.span.short if tr.span else None,
+                                        **self._where(p, goals())))
             if tr.target == "previous":
                 back = self._previous
                 self._leave(p, back.state, tr.cause)
@@ -581,7 +581,7 @@ class Executive:
         frm = self.current.state.name
         self.current.on_exit()
         self._edges.forget(lambda k: isinstance(k, tuple) and k[0] == frm)
-        self.stream.emit(p.t, "transition", **{"from": frm, "to": to, "cause": cause})
+        self.stream.emit(ev.Transition(p.t, from_=frm, to=to, cause=cause))
 
     def _enter(self, run: _StateRun, p: Percepts, resume: Legs | None = None) -> None:
         self.current = run
@@ -603,7 +603,7 @@ class Executive:
             pose = (float(location[0]), float(location[1]), float(heading))
             self.robot.set_pose(pose)
             self.C.belief_jumped()
-            self.stream.emit(p.t, "localized", state=run.state.name, belief=_pose(pose), by="SetPose")
+            self.stream.emit(ev.Localized(p.t, state=run.state.name, belief=pose, by="SetPose"))
         if run.assemblage.localizes:
             self.robot.stop()
             self.robot.localize()
@@ -635,10 +635,9 @@ class Executive:
         self.monitor.reset(p.t)
         self._stranded = route.failure is not None
         if route.failure:
-            self.stream.emit(p.t, "fault", kind="plan", detail=route.failure, state=run.state.name)
-        self.stream.emit(p.t, "plan", state=run.state.name, goal=[round(goal[0], 3), round(goal[1], 3)],
-                         waypoints=[[round(x, 3), round(y, 3)] for x, y in route.waypoints],
-                         start=[round(self.C.x, 3), round(self.C.y, 3)])
+            self.stream.emit(ev.Fault(p.t, fault="plan", detail=route.failure, state=run.state.name))
+        self.stream.emit(ev.Plan(p.t, state=run.state.name, goal=goal, waypoints=tuple(route.waypoints),
+                                 start=(self.C.x, self.C.y)))
 
     # ------------------------------------------------------------ acting
     def _drive(self, p: Percepts) -> None:
@@ -646,7 +645,7 @@ class Executive:
         if p.bumped != self._touching:
             self._touching = p.bumped
             if p.bumped:  # a contact is one event, however long it lasts
-                self.stream.emit(p.t, "contact", state=self.current.state.name, pose=_pose(p.true_pose or p.pose))
+                self.stream.emit(ev.Contact(p.t, state=self.current.state.name, pose=p.true_pose or p.pose))
         if self.legs is not None:
             if self.legs.follow(C.x, C.y, self.deliberative.sees):
                 C.waypoint = self.legs.waypoint
@@ -672,19 +671,19 @@ class Executive:
 
     def _say(self, text: str) -> None:
         self.robot.say(text)
-        self.stream.emit(self.C.t, "say", text=text, state=self.current.state.name)
+        self.stream.emit(ev.Say(self.C.t, text=text, state=self.current.state.name))
 
     def _outcome(self, name: str) -> None:
         self.outcome = name
-        self.stream.emit(self.C.t, "outcome", name=name, state=self.current.state.name)
+        self.stream.emit(ev.Outcome(self.C.t, name=name, state=self.current.state.name))
 
     def _sample(self, p: Percepts, force: bool = False) -> None:
         if p.t + 1e-9 < self._next_sample and not force:
             return
         self._next_sample = (math.floor(p.t / SAMPLE_PERIOD + 1e-9) + 1) * SAMPLE_PERIOD
         truth = p.true_pose or p.pose
-        self.stream.emit(p.t, "sample", state=self.current.state.name, pose=_pose(truth), belief=_pose(p.pose),
-                         motivations=self.M.decimals())
+        self.stream.emit(ev.Sample(p.t, state=self.current.state.name, pose=truth, belief=p.pose,
+                                   motivations=self.M.decimals()))
 
 
 def _at_goal_calls(e: ast.Expr) -> list[ast.Call]:
@@ -701,5 +700,3 @@ def _at_goal_calls(e: ast.Expr) -> list[ast.Call]:
     return []
 
 
-def _pose(pose: tuple[float, float, float]) -> list[float]:
-    return [round(pose[0], 3), round(pose[1], 3), round(pose[2], 4)]

@@ -29,7 +29,7 @@ from typing import Any, NamedTuple
 
 from missionctl.compiler.analysis import children, const_value
 from missionctl.diagnostics import Span
-from missionctl.fixedpoint import SCALE, NotFinite, fixed
+from missionctl.fixedpoint import SCALE, Exact, NotFinite, fixed
 from missionctl.language import ast
 
 Evaluator = Callable[[Any, dict[str, float], Any], Any]
@@ -234,7 +234,6 @@ def compile_reads(e: ast.Expr, motivations: frozenset[str]) -> Callable[[Any, An
     values = _compile(f"lambda C, M, P: ({''.join(source(x, motivations) + ', ' for x in leaves.values())})", e)
 
     def reads(C: Any, M: Any, P: Any) -> dict[str, Any]:
-        return {k: v if k in exact_keys or not isinstance(v, float) else round(v, 4) if math.isfinite(v) else None
-                for k, v in zip(keys, values(C, M, P))}
+        return {k: Exact(v) if k in exact_keys else v for k, v in zip(keys, values(C, M, P))}
 
     return reads

@@ -17,10 +17,16 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from typing import Literal
 
 from missionctl.diagnostics import Span
 from missionctl.language.limits import MAX_DEPTH, MAX_SIZE, TooComplex
 from missionctl.units import UNITS
+
+#: how an action writes a motivation
+AssignOp = Literal["=", "+=", "-="]
+#: what one step of an exception's chain does: go to a state, localize, or plan around the blocked passage
+StrategyKind = Literal["state", "localize", "replan"]
 
 
 @dataclass(frozen=True)
@@ -165,7 +171,7 @@ class Assign(Action):
     """``NAME += EXPR;`` / ``-=`` / ``=`` on a motivation."""
 
     target: str
-    op: str  # "+=" | "-=" | "="
+    op: AssignOp
     value: Expr
 
 
@@ -288,7 +294,7 @@ class Strategy(Node):
     """One repair of an exception's chain: ``kind`` is ``state`` (``target`` names it),
     ``localize`` (``recover localize``) or ``replan``."""
 
-    kind: str = "state"
+    kind: StrategyKind = "state"
     target: str | None = None
 
     def __str__(self) -> str:

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from missionctl.events import Event
+from missionctl.report.record import as_record
 
 _SHOWN = ("operator", "transition", "exception", "say", "outcome", "fault", "localized", "end")
 
@@ -18,7 +19,7 @@ class EventEcho:
     def __call__(self, e: Event) -> None:
         if e.type not in _SHOWN:
             return
-        d = e.data
+        d = as_record(e)
         text = {
             "operator": lambda: f"operator: {_told(d)}",
             "transition": lambda: f"{d['from']} -> {d['to']}  ({d['cause']})",

@@ -9,7 +9,7 @@ from __future__ import annotations
 import time
 from typing import Any
 
-from missionctl.events import Event
+from missionctl.events import Event, Sample, Say, Transition
 
 
 class LiveView:
@@ -24,7 +24,7 @@ class LiveView:
         self._title = title
         self._thresholds = thresholds
         self._last_draw = 0.0
-        self._sample: dict[str, Any] = {}
+        self._sample: Sample | None = None
         self._said: list[str] = []
         self._state = ""
         self._t = 0.0
@@ -39,13 +39,13 @@ class LiveView:
 
     def __call__(self, e: Event) -> None:
         self._t = e.t
-        if e.type == "sample":
-            self._sample = e.data
-            self._state = e.data["state"]
-        elif e.type == "transition":
-            self._state = e.data["to"]
-        elif e.type == "say":
-            self._said = (self._said + [f"{e.t:6.1f}s  {e.data['text']}"])[-3:]
+        if isinstance(e, Sample):
+            self._sample = e
+            self._state = e.state
+        elif isinstance(e, Transition):
+            self._state = e.to
+        elif isinstance(e, Say):
+            self._said = (self._said + [f"{e.t:6.1f}s  {e.text}"])[-3:]
         now = time.monotonic()
         if now - self._last_draw >= 0.1 or e.type == "end":
             self._last_draw = now
@@ -60,10 +60,10 @@ class LiveView:
         table.add_column()
         table.add_row("t", f"{self._t:7.1f} s")
         table.add_row("state", f"[cyan]{self._state}[/]")
-        if self._sample:
-            x, y, th = self._sample["belief"]
+        if self._sample is not None:
+            x, y, th = self._sample.belief
             table.add_row("pose", f"x {x:6.2f}  y {y:6.2f}  heading {th * 57.29578:6.1f} deg")
-            for name, value in self._sample["motivations"].items():
+            for name, value in self._sample.motivations.items():
                 table.add_row(name, _bar(value, self._thresholds.get(name, set())))
         for line in self._said:
             table.add_row("said", f"[italic]{line}[/]")

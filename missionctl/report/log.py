@@ -2,7 +2,7 @@
 
 Lines are written whole and flushed as they are made, so a run killed half-way
 leaves a valid prefix; with the same scenario and seed the file is the same
-byte for byte (floats are rounded where they are made, keys keep their order).
+byte for byte (values rounded by ``report.record``, keys in the events' order).
 ``why``, ``diff`` and ``plot`` read logs back with ``read_log``, so a simulated
 run and a run on the robot are explained and drawn the same way.
 """
@@ -15,6 +15,7 @@ from typing import IO, Any
 
 from missionctl.diagnostics import BadInput, Diagnostic, Span
 from missionctl.events import Event
+from missionctl.report.record import as_record
 
 
 class JsonlLog:
@@ -29,7 +30,7 @@ class JsonlLog:
         self._file: IO[str] = open(path, "w", encoding="utf-8", buffering=1)
 
     def __call__(self, event: Event) -> None:
-        self._file.write(json.dumps(event.record(), separators=(",", ":"), allow_nan=False) + "\n")
+        self._file.write(json.dumps(as_record(event), separators=(",", ":"), allow_nan=False) + "\n")
 
     def close(self) -> None:
         self._file.close()

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from missionctl.events import Event
+from missionctl.report.record import as_record
 
 _COLORS = ["tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple", "tab:brown", "tab:pink", "tab:olive"]
 
@@ -34,7 +35,7 @@ class Recorder:
     end: float = 0.0
 
     def __call__(self, e: Event) -> None:
-        self.take(e.record())
+        self.take(as_record(e))
 
     def take(self, r: dict[str, Any]) -> None:
         """One record, as the log has it."""
@@ -186,7 +187,8 @@ def _people_and_sounds(ax: Any, rec: Recorder) -> None:
         where[person["name"]] = route[0]
         ax.add_patch(Circle(route[0], 0.25, color="tab:purple", alpha=0.6, lw=0,
                             label="people" if i == 0 else None))
-        ax.annotate(person["name"], route[0], fontsize=5, color="tab:purple", xytext=(3, -7), textcoords="offset points")
+        ax.annotate(person["name"], route[0], fontsize=5, color="tab:purple", xytext=(3, -7),
+                    textcoords="offset points")
         if len(route) > 1:
             xs, ys = zip(*[*route, route[0]])
             ax.plot(xs, ys, color="tab:purple", lw=0.8, ls=":")

@@ -2,17 +2,21 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from dataclasses import dataclass, field
 from typing import Any
 
-from missionctl.events import Event
+from missionctl import events as ev
+from missionctl.report.record import as_record
 
 #: a logged belief within a goal's tolerance by this much (m) is within it: positions are logged to the millimetre
 _ROUNDING = 2e-3
 
 
-class Summary:
-    """A listener that keeps the transitions, exceptions, speech and the ending of a run.
+@dataclass
+class RunSummary:
+    """A run's transitions, exceptions, speech and ending, as the log has them (rounded as it writes them).
 
     Where the truth is known (the simulator), it also keeps every goal the robot believed it reached
     (``arrivals``) and, for a run that ended short of a terminal state, the goals it was still pursuing
@@ -20,37 +24,62 @@ class Summary:
     judges dead reckoning by.
     """
 
-    def __init__(self, scenario: str = "", seed: int | None = None) -> None:
-        self.data: dict[str, Any] = {
-            "scenario": scenario, "seed": seed, "outcome": None, "sim_time": 0.0, "ticks": 0,
-            "transitions": [], "exceptions": [], "said": [], "motivations_final": {}, "pose_error": None,
-            "faults": [], "contacts": 0, "outcome_t": None, "arrivals": [], "pursued": [],
-        }
+    scenario: str = ""
+    seed: int | None = None
+    outcome: str | None = None
+    sim_time: float = 0.0
+    ticks: int = 0
+    transitions: list[dict[str, Any]] = field(default_factory=list)
+    exceptions: list[dict[str, Any]] = field(default_factory=list)
+    said: list[dict[str, Any]] = field(default_factory=list)
+    motivations_final: dict[str, float] = field(default_factory=dict)
+    pose_error: float | None = None
+    faults: list[dict[str, Any]] = field(default_factory=list)
+    contacts: int = 0
+    outcome_t: float | None = None
+    arrivals: list[dict[str, Any]] = field(default_factory=list)
+    pursued: list[dict[str, Any]] = field(default_factory=list)
 
-    def __call__(self, e: Event) -> None:
-        d, t = e.data, round(e.t, 3)
-        if e.type == "transition":
-            self.data["transitions"].append({"t": t, "from": d["from"], "to": d["to"], "cause": d["cause"]})
-        elif e.type == "trigger" and "pose" in d:
-            self.data["arrivals"] += [{"t": t, "state": d["state"], **g} for g in _judged(d)
-                                      if math.dist(d["belief"][:2], g["goal"]) <= g["tolerance"] + _ROUNDING]
-        elif e.type == "exception":
-            self.data["exceptions"].append({"t": t, "name": d["name"], "state": d["state"], "target": d["target"]})
-        elif e.type == "say":
-            self.data["said"].append({"t": t, "text": d["text"]})
-        elif e.type == "outcome":
-            self.data["outcome_t"] = t
-        elif e.type == "fault":
-            self.data["faults"].append({"t": t, "kind": d["kind"], "detail": d["detail"]})
-        elif e.type == "contact":
-            self.data["contacts"] += 1
-        elif e.type == "end":
-            self.data.update(outcome=d["outcome"], sim_time=d["sim_time"], ticks=d["ticks"],
-                             motivations_final=d["motivations"], pose_error=d["pose_error"])
-            if self.data["outcome_t"] is None:  # the ending is a terminal state's name, or the timeout
-                self.data["outcome_t"] = d["sim_time"]
+    def as_json(self) -> dict[str, Any]:
+        """The summary as ``sim --json`` prints it (docs/formats.md)."""
+        return dataclasses.asdict(self)
+
+
+class Summary:
+    """A listener that builds a run's ``RunSummary`` from its events."""
+
+    _KEPT = (ev.Transition, ev.Trigger, ev.ExceptionFired, ev.Say, ev.Outcome, ev.Fault, ev.Contact, ev.End)
+
+    def __init__(self, scenario: str = "", seed: int | None = None) -> None:
+        self.result = RunSummary(scenario, seed)
+
+    def __call__(self, e: ev.Event) -> None:
+        if not isinstance(e, self._KEPT):
+            return
+        s, d = self.result, as_record(e)
+        t = d["t"]
+        if isinstance(e, ev.Transition):
+            s.transitions.append({"t": t, "from": d["from"], "to": d["to"], "cause": d["cause"]})
+        elif isinstance(e, ev.Trigger) and "pose" in d:
+            s.arrivals += [{"t": t, "state": d["state"], **g} for g in _judged(d)
+                           if math.dist(d["belief"][:2], g["goal"]) <= g["tolerance"] + _ROUNDING]
+        elif isinstance(e, ev.ExceptionFired):
+            s.exceptions.append({"t": t, "name": d["name"], "state": d["state"], "target": d["target"]})
+        elif isinstance(e, ev.Say):
+            s.said.append({"t": t, "text": d["text"]})
+        elif isinstance(e, ev.Outcome):
+            s.outcome_t = t
+        elif isinstance(e, ev.Fault):
+            s.faults.append({"t": t, "kind": d["kind"], "detail": d["detail"]})
+        elif isinstance(e, ev.Contact):
+            s.contacts += 1
+        elif isinstance(e, ev.End):
+            s.outcome, s.sim_time, s.ticks = d["outcome"], d["sim_time"], d["ticks"]
+            s.motivations_final, s.pose_error = d["motivations"], d["pose_error"]
+            if s.outcome_t is None:  # the ending is a terminal state's name, or the timeout
+                s.outcome_t = d["sim_time"]
             if "pose" in d:
-                self.data["pursued"] = [{"state": d["state"], **g} for g in _judged(d)]
+                s.pursued = [{"state": d["state"], **g} for g in _judged(d)]
 
 
 def _judged(d: dict[str, Any]) -> list[dict[str, Any]]:

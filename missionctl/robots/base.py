@@ -17,6 +17,7 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
+from missionctl.events import OperatorKind
 from missionctl.platform import MAX_SPEED, RADIUS
 
 Pose = tuple[float, float, float]
@@ -32,7 +33,7 @@ class OperatorEvent:
     applied by the executive; ``sound`` is a sound made in a simulated world.
     """
 
-    kind: str  # "request" | "button" | "set" | "sound"
+    kind: OperatorKind
     name: str  # fax_delivery, fax_loaded, a motivation's name; "" for a sound
     t: float  # mission time it arrived
     place: Point | None = None  # where a request came from (the requester); where a sound is made

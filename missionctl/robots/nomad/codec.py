@@ -14,6 +14,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, fields
 from enum import IntEnum
 
+from missionctl.events import LinkFaultKind
+
 START, END = 0x01, 0x5C
 #: the reference host wrote only the low length byte: keep frames under 256 bytes
 MAX_FRAME = 255
@@ -23,7 +25,7 @@ SONAR_NO_ECHO = 255
 #: an infrared reading of 15 inches means no return
 IR_NO_RETURN = 15
 
-FaultHandler = Callable[[str, str], None]
+FaultHandler = Callable[[LinkFaultKind, str], None]
 
 
 class Op(IntEnum):

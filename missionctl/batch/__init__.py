@@ -17,6 +17,8 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
+from missionctl.report.summary import RunSummary
+
 #: the ending of a run that reached no terminal state within the scenario's duration (the executive's name)
 TIMEOUT = "timeout"
 #: a failure's cause when the run shows the robot lost to its odometry (docs/trials.md)
@@ -75,7 +77,7 @@ def run_one(scenario: str, seed: int, overrides: str = "") -> dict[str, Any]:
 
     prepared, success = _prepared(scenario, overrides)
     s = simulate(prepared, seed)
-    return {"seed": seed, "outcome": s["outcome"], "sim_time": s["sim_time"], "pose_error": s["pose_error"],
+    return {"seed": seed, "outcome": s.outcome, "sim_time": s.sim_time, "pose_error": s.pose_error,
             **judge(s, success)}
 
 
@@ -85,7 +87,7 @@ def missed(goal: dict[str, Any]) -> bool:
     return goal["distance"] > goal["tolerance"] and goal["error"] > goal["tolerance"]
 
 
-def judge(summary: dict[str, Any], success: Collection[str]) -> dict[str, Any]:
+def judge(summary: RunSummary, success: Collection[str]) -> dict[str, Any]:
     """Success or the cause of failure of a run, from its own summary (docs/trials.md, "Outcomes").
 
     A success outcome fails as dead reckoning when the goal believed reached as it was named was truly
@@ -93,15 +95,15 @@ def judge(summary: dict[str, Any], success: Collection[str]) -> dict[str, Any]:
     goal believed reached on the way was missed, or when at the end the belief is off by more than the
     tolerance of every goal the robot still pursued: it could not arrive. ``lost`` is that goal, the evidence.
     """
-    arrivals, outcome = summary["arrivals"], summary["outcome"]
+    arrivals, outcome = summary.arrivals, summary.outcome
     if outcome in success:
-        lost = next((a for a in arrivals if a["t"] == summary["outcome_t"] and missed(a)), None)
+        lost = next((a for a in arrivals if a["t"] == summary.outcome_t and missed(a)), None)
         return {"success": lost is None, "failure": None if lost is None else DEAD_RECKONING, "lost": lost}
     if outcome == TIMEOUT:
-        pursued = summary["pursued"]
+        pursued = summary.pursued
         lost = next((a for a in arrivals if missed(a)), None)
         if lost is None and pursued and all(g["error"] > g["tolerance"] for g in pursued):
-            lost = {"t": summary["sim_time"], **max(pursued, key=lambda g: g["tolerance"])}
+            lost = {"t": summary.sim_time, **max(pursued, key=lambda g: g["tolerance"])}
         if lost is not None:
             return {"success": False, "failure": DEAD_RECKONING, "lost": lost}
     return {"success": False, "failure": outcome, "lost": None}
