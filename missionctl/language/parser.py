@@ -42,6 +42,8 @@ _MEANINGFUL = frozenset({"NAME", "NUMBER", "STRING", "START", "TERMINAL", "PLANN
 _NUMBER = re.compile(r"([0-9.eE+-]+)[ \t]*(\S*)")
 _ESCAPE = re.compile(r"\\(.)")
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+# Where a string or a comment may start: the scan for an unterminated one jumps from one to the next.
+_STRING_OR_COMMENT = re.compile(r'["/]')
 _current = threading.local()  # the path being parsed, for the spans the embedded Transformer builds
 
 
@@ -617,8 +619,9 @@ def _unterminated(text: str) -> tuple[str, int] | None:
             if j < 0:
                 return ("comment", i)
             i = j + 2
-        else:
-            i += 1
+        else:  # not a string or a comment: on to the next '"' or '/' (one regex step, not a loop per character)
+            m = _STRING_OR_COMMENT.search(text, i + 1)
+            i = n if m is None else m.start()
     return None
 
 
