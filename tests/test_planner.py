@@ -32,17 +32,38 @@ def component_of(planner: Planner, p: tuple[float, float]) -> int:
     return next(i for i, part in enumerate(parts) if part.distance(Point(p)) < 1e-9)
 
 
+class Visibility:
+    """The true shortest paths in a planner's free space: Dijkstra over the visibility graph of its vertices.
+
+    The edges between the free space's own vertices are found once; each query adds its two ends."""
+
+    def __init__(self, planner: Planner):
+        self.free = planner.free_space.buffer(1e-7, join_style="mitre")
+        shapely.prepare(self.free)
+        self.vertices = [tuple(c) for c in np.unique(shapely.get_coordinates(planner.free_space), axis=0)]
+        self.graph = nx.Graph()
+        self.graph.add_nodes_from(range(len(self.vertices)))
+        self._connect(list(combinations(range(len(self.vertices)), 2)), self.vertices)
+
+    def _connect(self, pairs: list[tuple], pts: list[tuple[float, float]]) -> None:
+        """Add an edge for each pair of points whose segment lies in free space."""
+        lines = shapely.linestrings([[pts[i], pts[j]] for i, j in pairs])
+        ok = shapely.covers(self.free, lines)
+        self.graph.add_weighted_edges_from((i, j, math.dist(pts[i], pts[j])) for (i, j), good in zip(pairs, ok) if good)
+
+    def length(self, a: tuple[float, float], b: tuple[float, float]) -> float:
+        pts = self.vertices + [a, b]
+        ia, ib = len(self.vertices), len(self.vertices) + 1
+        self._connect([(ia, ib)] + [(i, e) for e in (ia, ib) for i in range(ia)], pts)
+        try:
+            return nx.dijkstra_path_length(self.graph, ia, ib)
+        finally:
+            self.graph.remove_nodes_from([ia, ib])
+
+
 def visibility_length(planner: Planner, a: tuple[float, float], b: tuple[float, float]) -> float:
-    """The true shortest path in free space: Dijkstra over the visibility graph of its vertices."""
-    free = planner.free_space.buffer(1e-7, join_style="mitre")
-    shapely.prepare(free)
-    pts = [a, b] + [tuple(c) for c in np.unique(shapely.get_coordinates(planner.free_space), axis=0)]
-    pairs = list(combinations(range(len(pts)), 2))
-    lines = shapely.linestrings([[pts[i], pts[j]] for i, j in pairs])
-    ok = shapely.covers(free, lines)
-    g = nx.Graph()
-    g.add_weighted_edges_from((i, j, math.dist(pts[i], pts[j])) for (i, j), good in zip(pairs, ok) if good)
-    return nx.dijkstra_path_length(g, 0, 1)
+    """The true shortest path in free space from a to b."""
+    return Visibility(planner).length(a, b)
 
 
 @st.composite
@@ -96,13 +117,14 @@ def test_paths_are_near_the_true_shortest(fm: FloorMap, start: tuple, goal: tupl
 
 def test_office_paths_within_two_percent_of_optimal() -> None:
     planner = planner_for(OFFICE)
+    shortest = Visibility(planner)
     names = sorted(OFFICE.places)
     worst = 1.0
     for a, b in [(names[i], names[(i * 7 + 3) % len(names)]) for i in range(len(names))]:
         pa, pb = OFFICE.point(a), OFFICE.point(b)
         if a == b or not (planner.free(pa) and planner.free(pb)):
             continue
-        worst = max(worst, planner.plan(pa, pb).length / visibility_length(planner, pa, pb))
+        worst = max(worst, planner.plan(pa, pb).length / shortest.length(pa, pb))
     assert worst <= 1.02
 
 
