@@ -156,7 +156,13 @@ def test_ctrl_c_ends_sim_with_130_and_a_log_that_is_a_valid_prefix(tmp_path):
 
 @pytest.mark.parametrize("address", ["nowhere", "bogus://host:8786", "tcp://127.0.0.1:9"])
 def test_a_bad_dask_address_is_a_clear_error(address):
-    result = CliRunner().invoke(main, ["batch", "--scenario", "fax_trials", "--runs", "2", "--dask", address])
+    import dask.config
+
+    # the wait a user can set (docs/trials.md): nothing listens on port 9, so the default would wait all 5 s
+    with dask.config.set({"missionctl.dask-connect": "0.5s"}):
+        result = CliRunner().invoke(main, ["batch", "--scenario", "fax_trials", "--runs", "2", "--dask", address])
     assert result.exit_code == 1, result.output
     assert f"--dask {address}: no Dask scheduler there" in result.output
     assert "internal error" not in result.output and "Traceback" not in result.output
+    if address.startswith("tcp://"):
+        assert "after 0.5 s" in result.output, result.output  # it waited the configured time, not its default

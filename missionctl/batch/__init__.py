@@ -187,7 +187,8 @@ def _execute(scenario: str, seeds: list[int], workers: int | None, dask: str | N
         yield report(row)
 
 
-#: how long to wait for a Dask scheduler to answer before saying it cannot be reached
+#: how long to wait for a Dask scheduler to answer before saying it cannot be reached; Dask's configuration
+#: key ``missionctl.dask-connect`` overrides it (DASK_MISSIONCTL__DASK_CONNECT=30s, or a dask config file)
 DASK_CONNECT = "5s"
 
 
@@ -196,11 +197,12 @@ def _on_dask(address: str, scenario: str, seeds: list[int], overrides: str) -> I
     from missionctl.diagnostics import BadInput
 
     try:
+        import dask.config
         from distributed import Client, as_completed
     except ImportError:
         raise BadInput.at("--dask needs the dask extra: pip install 'missionctl[dask]'") from None
     try:
-        client = Client(address, timeout=DASK_CONNECT)
+        client = Client(address, timeout=dask.config.get("missionctl.dask-connect", default=DASK_CONNECT))
     except (OSError, ValueError, TypeError) as e:  # unreachable (OSError, TimeoutError), malformed (ValueError)
         raise BadInput.at(f"--dask {address}: no Dask scheduler there ({e})",
                           hint="give the scheduler's address, such as tcp://host:8786") from None
