@@ -15,6 +15,12 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+
+# A shell without job control starts its background jobs with SIGINT ignored (`pytest &` in a script), and the
+# processes the tests start would inherit that: the Ctrl-C sent to them would go unheard and the test would wait
+# out its limit. With a handler here, each child starts with the default, as from a terminal.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 CHROMIUM = "/usr/bin/chromium"
 #: the flags this machine's closed network needs (no background connections, no sandbox as root)
 CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
