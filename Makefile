@@ -39,7 +39,7 @@ browser:
 
 test: $(VENV)/.installed-test browser
 	$(BIN)/lint-imports --no-cache
-	$(BIN)/python -m pytest -p no:cacheprovider
+	PYTHONDONTWRITEBYTECODE= $(BIN)/python -m pytest -p no:cacheprovider -n 2 --dist loadscope
 
 bench: $(VENV)/.installed-test
 	$(BIN)/pip install -q -e '.[bench]'
