@@ -21,6 +21,8 @@ from conftest import ROOT, console_run
 expect = pytest.importorskip("playwright.sync_api", reason="the playwright package is missing: "
                              "pip install -e '.[test]'").expect
 
+pytestmark = pytest.mark.slow  # each test is a real run served to a real browser, seconds of mission each
+
 FAX_ROOM_AREA = (23.0, 6.0, 26.5, 10.0)  # maps/office.yaml's fax_room polygon: x0, y0, x1, y1
 OFFICE_12 = (8.75, 7.6)
 

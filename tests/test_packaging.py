@@ -16,6 +16,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+pytestmark = pytest.mark.slow  # a wheel built and installed, and missionctl run from it
 
 
 @pytest.fixture(scope="module")
