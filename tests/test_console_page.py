@@ -2,7 +2,8 @@
 
 Each test starts a real `missionctl sim` (or `run` against `nomad-sim`) with
 ``--console`` and clicks what a person would click. Simulations run at 20 to
-50 x real time; what the page shows is checked against the run's JSONL log.
+100 x real time (as fast as each test's window allows: fax_loaded must be pressed within the 30 s of
+AskForHelp); what the page shows is checked against the run's JSONL log.
 """
 
 from __future__ import annotations
@@ -43,7 +44,7 @@ def wait_past(page, t: float, timeout: float = 30.0) -> None:
         page.wait_for_timeout(50)
 
 
-def no_helpers(log: Path, speed: float = 20):
+def no_helpers(log: Path, speed: float = 40):
     """The no_helpers scenario at ``speed`` x real time, serving its console, logging to ``log``."""
     return console_run("sim", "--scenario", "no_helpers", "--quiet", "--console", "0", "--speed", str(speed),
                        "--log", str(log))
@@ -100,7 +101,7 @@ def test_a_request_from_the_page_starts_the_helpers_mission_and_it_delivers_to_t
     (tmp_path / "quiet_helpers.yaml").write_text(yaml.safe_dump(scenario))
     log = tmp_path / "run.jsonl"
     with console_run("sim", "--scenario", str(tmp_path / "quiet_helpers.yaml"), "--quiet", "--console", "0",
-                     "--speed", "50", "--log", str(log), "--hold") as s:
+                     "--speed", "100", "--log", str(log), "--hold") as s:
         page.goto(s.url)
         expect(page.get_by_test_id("time")).not_to_have_text("0.0 s")
         wait_past(page, 10)
@@ -186,12 +187,12 @@ def test_a_sound_made_on_the_map_is_attended_while_curious(page, tmp_path):
 
 def test_the_same_page_runs_a_nomad_against_nomad_sim(page, tmp_path):
     sim = subprocess.Popen([sys.executable, "-m", "missionctl", "nomad-sim", "--pty", "--scenario", "helpers",
-                            "--speed", "10"], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, cwd=ROOT)
+                            "--speed", "20"], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, cwd=ROOT)
     try:
         port = sim.stdout.readline().strip()
         assert port.startswith("/dev/")
         log = tmp_path / "run.jsonl"
-        with console_run("run", "--robot", "nomad", "--port", port, "--map", "office", "--speed", "10", "--quiet",
+        with console_run("run", "--robot", "nomad", "--port", port, "--map", "office", "--speed", "20", "--quiet",
                          "--console", "0", "--log", str(log), str(ROOT / "missions" / "fax_delivery.cdl")) as s:
             page.goto(s.url)
             expect(page.get_by_test_id("state")).to_have_text("Idle")
