@@ -22,8 +22,9 @@ pytestmark = pytest.mark.slow  # a wheel built and installed, and missionctl run
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory) -> Path:
     wheels = tmp_path_factory.mktemp("wheel")
-    build = subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(wheels), str(ROOT)],
-                           capture_output=True, text=True)
+    # with the project's build backend from the test extras: no isolated build environment made for it (3.3 s)
+    build = subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "--no-build-isolation", "-w",
+                            str(wheels), str(ROOT)], capture_output=True, text=True)
     if build.returncode != 0:
         pytest.fail(f"the wheel does not build: {build.stderr[-1500:]}")
     (wheel,) = wheels.glob("missionctl-*.whl")
