@@ -203,8 +203,9 @@ def _on_dask(address: str, scenario: str, seeds: list[int], overrides: str) -> I
         raise BadInput.at("--dask needs the dask extra: pip install 'missionctl[dask]'") from None
     try:
         client = Client(address, timeout=dask.config.get("missionctl.dask-connect", default=DASK_CONNECT))
-    except (OSError, ValueError, TypeError) as e:  # unreachable (OSError, TimeoutError), malformed (ValueError)
-        raise BadInput.at(f"--dask {address}: no Dask scheduler there ({e})",
+    except Exception as e:  # unreachable (OSError, TimeoutError), malformed (ValueError); and, seen on a loaded
+        # machine, an AssertionError from inside distributed's connect: whatever it is, no scheduler answered
+        raise BadInput.at(f"--dask {address}: no Dask scheduler there ({e or type(e).__name__})",
                           hint="give the scheduler's address, such as tcp://host:8786") from None
     with client:
         futures = client.map(run_one, [scenario] * len(seeds), seeds, [overrides] * len(seeds), pure=False)
