@@ -121,7 +121,7 @@ mission P2P {{
 
 def avoidance(kwargs: str) -> tuple[float, float, float, float] | None:
     """(move gain, avoid gain, sphere, safety margin) of a set's GoTo, read from the compiled behavior."""
-    from missionctl.compiler.analysis import const_value
+    from missionctl.compiler.folding import const_value
 
     fsa = compile_source(mission((0.0, 0.0), kwargs))
     schemas = {s.name: s for s in fsa.state("Go").behavior.schemas}

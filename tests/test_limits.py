@@ -25,7 +25,7 @@ from hypothesis import strategies as st
 from limits import subprocess_limits, time_limit
 
 from missionctl.cli import main
-from missionctl.compiler import analysis, compile_source
+from missionctl.compiler import compile_source, structure
 from missionctl.executive.expressions import compile_effect, compile_expr, compile_reads
 from missionctl.fixedpoint import SCALE, NotFinite, fixed
 from missionctl.language import ast
@@ -63,7 +63,8 @@ def where(text: str, expression: str) -> tuple[int, int]:
 
 def mission(condition: str = "t > 1 s", before: str = "", state: str = "Stop()") -> str:
     end = "" if state.endswith("}") else ";"
-    return f"{before}\nmission M {{\n    start state A: {state}{end}\n    terminal state B;\n    A -> B when {condition};\n}}\n"
+    return (f"{before}\nmission M {{\n    start state A: {state}{end}\n    terminal state B;\n"
+            f"    A -> B when {condition};\n}}\n")
 
 
 # ------------------------------------------------------------------ depth and length of expressions
@@ -242,7 +243,7 @@ def test_any_and_exceptions_beyond_the_edges_limit_are_an_error_where_it_is_cros
 
 
 def test_a_mission_at_the_edges_limit_is_accepted(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(analysis, "MAX_EDGES", 30 * 30)  # the same count as at 50,000, faster
+    monkeypatch.setattr(structure, "MAX_EDGES", 30 * 30)  # the same count as at 50,000, faster
     code, output, _ = checked(tmp_path, ring(30, 29))
     assert code == 0, output
     code, output, _ = checked(tmp_path, ring(30, 30))
@@ -372,7 +373,7 @@ def test_an_error_outside_the_missions_expressions_is_still_an_internal_error() 
     from missionctl.executive.expressions import fault_of
 
     try:
-        1 / 0
+        _ = 1 / 0
     except ZeroDivisionError as e:
         assert fault_of(e) is None
     f = compile_expr(ast.Binary("/", ast.Number(1.0), ast.Name("x")), frozenset({"x"}))

@@ -51,7 +51,7 @@ def _fires_first(earlier: ExceptionRule, later: ExceptionRule) -> bool:
 
 def _no_progress(e: ast.Expr) -> tuple[float, float] | None:
     """(window, distance) of a bare ``no_progress(...)`` with constant arguments."""
-    from missionctl.compiler.analysis import const_value
+    from missionctl.compiler.folding import const_value
 
     if not (isinstance(e, ast.Call) and e.func == "no_progress" and len(e.args) == 2):
         return None

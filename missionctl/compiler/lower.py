@@ -19,8 +19,11 @@ from __future__ import annotations
 from dataclasses import replace
 
 from missionctl.compiler import fsa
-from missionctl.compiler.analysis import Analysis, bind, children, const_value, expanded_transitions
+from missionctl.compiler.analysis import Analysis
 from missionctl.compiler.builtins import BUILTINS, CLASS, SCHEMAS
+from missionctl.compiler.folding import children, const_value
+from missionctl.compiler.inference import bind
+from missionctl.compiler.structure import expanded_transitions
 from missionctl.diagnostics import BadInput, Span
 from missionctl.language import ast
 from missionctl.language.limits import LIMITS_HINT, MAX_SCHEMAS, TooComplex

@@ -48,7 +48,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any
 
-from missionctl.compiler.analysis import const_value
+from missionctl.compiler.folding import const_value
 from missionctl.compiler.fsa import FSA, ExceptionRule, State, Transition
 from missionctl.diagnostics import Diagnostic, Span
 from missionctl.fixedpoint import decimal, fixed
@@ -782,7 +782,7 @@ def _reads(e: ast.Expr, names: frozenset[str]) -> bool:
 
 
 def _names_in(e: ast.Expr, names: frozenset[str]) -> list[str]:
-    from missionctl.compiler.analysis import children
+    from missionctl.compiler.folding import children
 
     found: dict[str, None] = {}
     stack = [e]

@@ -13,7 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from missionctl.compiler.analysis import const_value
+from missionctl.compiler.folding import const_value
 from missionctl.compiler.fsa import FSA
 from missionctl.deliberative.planner import pinch, planner_for, widest_route
 from missionctl.diagnostics import BadInput, Diagnostic

@@ -27,7 +27,7 @@ import traceback
 from collections.abc import Callable
 from typing import Any, NamedTuple
 
-from missionctl.compiler.analysis import children, const_value
+from missionctl.compiler.folding import children, const_value
 from missionctl.diagnostics import Span
 from missionctl.fixedpoint import SCALE, Exact, NotFinite, fixed
 from missionctl.language import ast
