@@ -11,6 +11,7 @@ from missionctl.diagnostics import BadInput
 from missionctl.language import ast
 from missionctl.language.imports import load_program
 from missionctl.language.parser import KEYWORDS, parse
+from missionctl.units import UNITS
 
 BROKEN = Path(__file__).parent / "broken"
 REPO = Path(__file__).parent.parent
@@ -108,6 +109,17 @@ def test_precedence_and_associativity() -> None:
 ])
 def test_numbers_carry_their_units(text: str, number: ast.Number) -> None:
     assert expr(text) == number
+
+
+@pytest.mark.parametrize("unit", list(UNITS))
+def test_every_unit_of_the_units_table_is_a_unit_of_the_language(unit: str) -> None:
+    """units.UNITS is the one list of units: the grammar's is made from it, so a unit added there is one here."""
+    assert expr(f"2.5 {unit}") == expr(f"2.5{unit}") == ast.Number(2.5, unit)
+
+
+@pytest.mark.parametrize("text", ["3 sec", "3 km", "3 kph", "3 hr"])
+def test_a_unit_outside_the_units_table_is_unknown(text: str) -> None:
+    assert f"unknown unit '{text.split()[1]}'" in error(f"motivation x = {text};")
 
 
 def test_units_never_swallow_names() -> None:

@@ -98,9 +98,16 @@ def _error_offset(e: UnexpectedInput, text: str) -> int:
 @cache
 def _parser() -> Lark:
     """The grammar, analysed once per process (and cached on disk by Lark across processes)."""
-    grammar = (data_dir("grammar") / "mission.lark").read_text(encoding="utf-8")
+    grammar = (data_dir("grammar") / "mission.lark").read_text(encoding="utf-8") + _unit_terminal()
     return Lark(grammar, parser="lalr", lexer="basic", keep_all_tokens=True, maybe_placeholders=True,
                 cache=True, transformer=_AstBuilder())
+
+
+def _unit_terminal() -> str:
+    """The grammar's UNIT terminal from ``units.UNITS``: longest first (``m/s`` before ``m``, ``min`` before
+    ``m``), and never the start of a name (``3 sec`` is 3 then the name ``sec``)."""
+    units = "|".join(re.escape(u).replace("/", "\\/") for u in sorted(UNITS, key=len, reverse=True))
+    return f"\n%override UNIT: /({units})(?![A-Za-z0-9_])/\n"
 
 
 # ------------------------------------------------------------------ AST building
@@ -215,7 +222,8 @@ class _AstBuilder(Transformer[Token, tuple[ast.Item, ...]]):
         name = _token(c, "NAME")
         initial = _exprs(c)[0]
         range_ = _pick(c, "range").items
-        return ast.MotivationDecl(str(name), initial, (range_[0], range_[1]) if range_ else None, span=_span(c), parts={"name": _tok_span(name)})
+        return ast.MotivationDecl(str(name), initial, (range_[0], range_[1]) if range_ else None, span=_span(c),
+                                  parts={"name": _tok_span(name)})
 
     def range_(self, c: list[Any]) -> _Seq:
         bounds = _exprs(c)
@@ -457,7 +465,8 @@ def _syntax_diagnostic(e: UnexpectedInput, text: str, path: str) -> Diagnostic:
     if unterminated is not None and unterminated[1] <= offset:
         kind, at = unterminated
         line, col = _line_col(text, at)
-        return Diagnostic(f"unterminated {kind}", Span(path, line, col, line, col + 2 if kind == "comment" else col + 1),
+        end = col + 2 if kind == "comment" else col + 1
+        return Diagnostic(f"unterminated {kind}", Span(path, line, col, line, end),
                           hint="a string ends with '\"' on the same line" if kind == "string" else
                           "a comment that starts with '/*' ends with '*/'")
     if isinstance(e, UnexpectedCharacters):
@@ -524,7 +533,8 @@ def _expected(accepts: set[str], previous: Token | None) -> str:
     rest = set(accepts)
     keywords = {t: _terminal_text(t) for t in rest}
     for group, word in _GROUPS:
-        found = {t for t, text in keywords.items() if text in group} | ({"NAME", "ANY"} & rest if "any" in group else set())
+        found = ({t for t, text in keywords.items() if text in group}
+                 | ({"NAME", "ANY"} & rest if "any" in group else set()))
         if len(found) == len(group) + ("any" in group):
             rest -= found
             words.append(word)
