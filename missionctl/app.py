@@ -95,29 +95,19 @@ def _world_of(robot: Any) -> dict[str, Any]:
 def start_pose(floor_map: Any, text: str) -> tuple[float, float, float]:
     """``--start``: a place of the map (its heading, else 0) or ``x,y,heading_deg``, where the robot can stand.
 
-    BadInput for anything else: not numbers, numbers that are not finite, or a
-    pose outside the map, inside a wall or an obstacle, or with no room for the
-    robot (no plan could start from it, and the robot must not move on a guess).
+    BadInput for anything else (``poses.parse_pose``: not numbers, numbers that are
+    not finite, a heading beyond ten turns), and for a pose outside the map, inside
+    a wall or an obstacle, or with no room for the robot (no plan could start from
+    it, and the robot must not move on a guess).
     """
-    import math
-
     from missionctl.deliberative.planner import PlanningError, planner_for
-    from missionctl.diagnostics import BadInput, did_you_mean
+    from missionctl.diagnostics import BadInput
+    from missionctl.poses import PoseError, parse_pose
 
-    pose: tuple[float, float, float]
-    if text in floor_map.places:
-        pose = floor_map.places[text].pose
-    else:
-        try:
-            x, y, *rest = (float(v) for v in text.split(","))
-            if len(rest) > 1:
-                raise ValueError
-        except ValueError:
-            raise BadInput.at(f"--start: expected a place of the map or x,y,heading_deg, got '{text}'",
-                              hint=did_you_mean(text, floor_map.places)) from None
-        if not all(math.isfinite(v) for v in (x, y, *rest)):
-            raise BadInput.at(f"--start: x, y and the heading must be finite numbers, got '{text}'")
-        pose = (x, y, math.radians(rest[0]) if rest else 0.0)
+    try:
+        pose = parse_pose(text, floor_map.places, floor_map.name)
+    except PoseError as e:
+        raise BadInput.at(f"--start: {e.message}", hint=e.hint) from None
     try:
         planner_for(floor_map).settle(pose[:2])
     except PlanningError as e:

@@ -19,7 +19,8 @@ import numpy as np
 import shapely
 from shapely.geometry import LinearRing, LineString, Point, Polygon
 
-from missionctl.diagnostics import BadInput, Diagnostic, did_you_mean
+from missionctl.diagnostics import BadInput, Diagnostic
+from missionctl.poses import PoseError, parse_pose
 
 #: how far (m) a door's end points may lie from its room's outline
 DOOR_TOLERANCE = 0.05
@@ -139,24 +140,12 @@ class FloorMap:
         return None
 
     def point(self, text_or_name: str) -> tuple[float, float]:
-        """A place name or ``"x,y"`` in metres, as a point; BadInput (with did-you-mean) otherwise."""
-        text = text_or_name.strip()
-        if text in self.places:
-            p = self.places[text]
-            return (p.x, p.y)
-        parts = text.split(",")
-        if len(parts) == 2:
-            try:
-                x, y = float(parts[0]), float(parts[1])
-            except ValueError:
-                pass
-            else:
-                if math.isfinite(x) and math.isfinite(y):
-                    return (x, y)
-        hint = did_you_mean(text, self.places) or (
-            f"places of map '{self.name}': {', '.join(sorted(self.places))}" if self.places else None)
-        raise BadInput.at(f"'{text}' is neither a place of map '{self.name}' nor a point x,y in metres",
-                          hint=hint)
+        """A place name or ``"x,y[,heading_deg]"`` in metres, as a point; BadInput (with did-you-mean) otherwise."""
+        try:
+            x, y, _ = parse_pose(text_or_name, self.places, self.name)
+        except PoseError as e:
+            raise BadInput.at(e.message, hint=e.hint) from None
+        return (x, y)
 
 
 def door_fault(outline: Polygon, door: tuple[tuple[float, float], tuple[float, float]],

@@ -4,7 +4,7 @@ On hardware there is no simulated person and no GUI, so the operator types
 what the paper's GUI would send, one command a line::
 
     request fax_delivery from office_12     # a request, and where it came from
-    request fax_delivery from 12.5,3        # ... or a point x,y in metres
+    request fax_delivery from 12.5,3        # ... or a point x,y in metres (x,y,heading_deg too)
     request fax_delivery                    # ... or no place at all
     press fax_loaded                        # a button press ("button NAME" too)
 
@@ -18,7 +18,6 @@ unknown name.
 
 from __future__ import annotations
 
-import math
 import queue
 import re
 import threading
@@ -27,15 +26,16 @@ from pathlib import Path
 from typing import TextIO
 
 from missionctl.diagnostics import BadInput, Diagnostic, Span, did_you_mean
+from missionctl.poses import PoseError, parse_pose
 from missionctl.robots.base import OperatorEvent, OperatorInput, Point
-from missionctl.units import parse_quantity
+from missionctl.units import UNITS, parse_quantity
 
 Resolver = Callable[[str], Point]
 
 USAGE = "commands: request NAME [from PLACE|x,y], press BUTTON"
 _VERBS = {"request": "request", "press": "button", "button": "button"}
-_POINT = re.compile(r"^\s*([-+]?\d*\.?\d+)\s*,\s*([-+]?\d*\.?\d+)\s*$")
-_TIMED = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(ms|s|min|h)?\s+(\S.*)$")
+_DURATIONS = "|".join(sorted((u for u, (dim, _) in UNITS.items() if dim == "duration"), key=len, reverse=True))
+_TIMED = re.compile(rf"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*({_DURATIONS})?\s+(\S.*)$")
 
 
 def parse_command(text: str, t: float, resolve: Resolver | None = None) -> OperatorEvent:
@@ -49,7 +49,8 @@ def parse_command(text: str, t: float, resolve: Resolver | None = None) -> Opera
         raise ValueError(f"unknown command {words[0]!r}" + (f" ({hint})" if hint else "") + f"; {USAGE}")
     kind = _VERBS[verb]
     if len(words) < 2:
-        raise ValueError(f"'{verb}' needs a name, e.g. '{verb} {'fax_delivery' if kind == 'request' else 'fax_loaded'}'")
+        example = "fax_delivery" if kind == "request" else "fax_loaded"
+        raise ValueError(f"'{verb}' needs a name, e.g. '{verb} {example}'")
     name, rest = words[1], words[2:]
     place: Point | None = None
     if kind == "request" and rest:
@@ -62,20 +63,20 @@ def parse_command(text: str, t: float, resolve: Resolver | None = None) -> Opera
 
 
 def _place(text: str, resolve: Resolver | None) -> Point:
-    m = _POINT.match(text)
-    if m:
-        x, y = float(m.group(1)), float(m.group(2))
-        if not (math.isfinite(x) and math.isfinite(y)):
-            raise ValueError(f"the point {text.strip()!r} is out of range: x and y must be finite numbers of metres")
-        return (x, y)
+    """Where a request came from: ``resolve(text)`` with a map (``FloorMap.point``), else x,y (``poses``)."""
     if resolve is None:
-        raise ValueError(f"no map to look up the place {text!r}; give x,y in metres")
+        try:
+            x, y, _ = parse_pose(text, None)
+        except PoseError as e:
+            raise ValueError(e.message) from None
+        return (x, y)
     try:
         return resolve(text)
     except BadInput as e:
         raise ValueError(e.diagnostics[0].message) from None
     except (KeyError, ValueError) as e:
-        raise ValueError(f"unknown place {text!r}" + (f": {e.args[0]}" if e.args and e.args[0] != text else "")) from None
+        why = f": {e.args[0]}" if e.args and e.args[0] != text else ""
+        raise ValueError(f"unknown place {text!r}{why}") from None
 
 
 class ScriptedEvents:

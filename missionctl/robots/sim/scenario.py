@@ -25,6 +25,7 @@ from pydantic import BaseModel, ConfigDict, Field, PlainValidator, ValidationInf
 from missionctl.diagnostics import BadInput, Span, did_you_mean
 from missionctl.fields import Choice, Flag, Number, Quantity, Text, Whole, is_number
 from missionctl.platform import RADIUS
+from missionctl.poses import Pose, PoseError, checked_pose, parse_pose
 from missionctl.resources import map_names, map_path, scenario_names, scenario_path
 from missionctl.robots.sim.odometry import OdometryModel
 from missionctl.robots.sim.people import EARSHOT, PERSON_RADIUS, RESPONSE, WALK_SPEED, Person
@@ -217,35 +218,34 @@ def _numbers(value: Any, sizes: tuple[int, ...]) -> list[float]:
     return [float(v) for v in value]
 
 
-def _place(value: str, info: ValidationInfo) -> Any:
-    fm = _map(info)
-    if fm is None:
-        return None  # the map could not be read: its errors say why
-    if value in fm.places:
-        return fm.places[value]
-    raise Invalid(f"{{what}}: '{_cut(value, 60)}' is not a place of map '{fm.name}'",
-                  did_you_mean(value, fm.places))
+def _pose(value: Any, info: ValidationInfo, sizes: tuple[int, ...]) -> Pose | None:
+    """A place of the map or ``x,y[,heading_deg]`` as text (``poses.parse_pose``), or a list of ``sizes`` numbers;
+    None when the map could not be read (its errors say why)."""
+    if isinstance(value, str):
+        fm = _map(info)
+        if fm is None:
+            return None
+        try:
+            return parse_pose(value, fm.places, fm.name)
+        except PoseError as e:
+            raise Invalid(f"{{what}}: {e.message}", e.hint) from None
+    nums = _numbers(value, sizes)
+    try:
+        return checked_pose(nums[0], nums[1], nums[2] if len(nums) == 3 else 0.0, describe(value))
+    except PoseError as e:
+        raise Invalid(f"{{what}}: {e.message}") from None
 
 
 def _point(value: Any, info: ValidationInfo) -> tuple[float, float]:
-    """A place of the map or [x, y] (m)."""
-    if isinstance(value, str):
-        p = _place(value, info)
-        return (0.0, 0.0) if p is None else (p.x, p.y)
-    x, y = _numbers(value, (2,))
-    return (x, y)
+    """A place of the map, "x,y" or [x, y] (m)."""
+    pose = _pose(value, info, (2,))
+    return (0.0, 0.0) if pose is None else (pose[0], pose[1])
 
 
 def _start(value: Any, info: ValidationInfo) -> tuple[float, float, float]:
-    """A place of the map (its heading, else facing +x) or [x, y] or [x, y, heading_deg]."""
-    if isinstance(value, str):
-        p = _place(value, info)
-        return (0.0, 0.0, 0.0) if p is None else p.pose
-    nums = _numbers(value, (2, 3))
-    heading = nums[2] if len(nums) == 3 else 0.0
-    if abs(heading) > 3600:
-        raise Invalid(f"{{what}}: a heading of {heading:g} deg: give it within -3600..3600")
-    return (nums[0], nums[1], math.radians(heading))
+    """A place of the map (its heading, else facing +x), "x,y[,heading_deg]", [x, y] or [x, y, heading_deg]."""
+    pose = _pose(value, info, (2, 3))
+    return (0.0, 0.0, 0.0) if pose is None else pose
 
 
 def _route(value: Any, info: ValidationInfo) -> tuple[tuple[float, float], ...]:
