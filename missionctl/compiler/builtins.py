@@ -2,11 +2,17 @@
 
 The compiler checks calls against it and fills in defaults; the executive
 implements exactly these and nothing else (MissionLab's split: primitives in
-code, everything combined from them in the language, ``behaviors/standard.cdl``).
+code, everything combined from them in the language, ``behaviors/standard.cdl``),
+and reads from here where each comes from: a percept of this tick's sensing
+(``sensed``), one the executive keeps or works out (its ``Context``), a function
+(``function``, folded by the compiler where its arguments are constants), a
+constant (``value``).
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from missionctl.compiler.types import ANGLE, BOOL, DURATION, LENGTH, NUMBER, POINT, SPEED, Type
@@ -43,29 +49,42 @@ class Builtin:
     params: tuple[BuiltinParam, ...] | None = None
     doc: str = ""
     variadic: bool = False  # min / max: the last parameter repeats
+    sensed: bool = False  # a percept read straight from this tick's sensing (the robot's Percepts record)
+    function: Callable[..., float] | None = None  # a function's arithmetic: the compiler's and the executive's
+    value: float | None = None  # a constant's value
 
     @property
     def callable(self) -> bool:
         return self.params is not None
+
+    @property
+    def symbolic(self) -> bool:
+        """Its first argument is a bare name (``button(fax_loaded)``, ``door(fax_room)``), not a value."""
+        return bool(self.params) and self.params[0].type in (SYMBOL, ROOM, CLASS)  # type: ignore[index]
 
 
 def _p(name: str, type_: ParamType, default: Expr | None = None) -> BuiltinParam:
     return BuiltinParam(name, type_, default)
 
 
+def clamp(x: float, lo: float, hi: float) -> float:
+    """``x`` within ``lo .. hi``: ``lo`` when below it, else ``hi`` when above it."""
+    return lo if x < lo else hi if x > hi else x
+
+
 _TABLE = (
     # percepts read as values
-    Builtin("sound_level", "percept", NUMBER, doc="loudest sound this tick, 0..5, 0 when silent"),
-    Builtin("sound_bearing", "percept", ANGLE, doc="bearing of that sound, robot frame"),
+    Builtin("sound_level", "percept", NUMBER, doc="loudest sound this tick, 0..5, 0 when silent", sensed=True),
+    Builtin("sound_bearing", "percept", ANGLE, doc="bearing of that sound, robot frame", sensed=True),
     Builtin("sound_source", "percept", POINT, doc="estimated world position of the last sound heard"),
     Builtin("requester", "percept", POINT, doc="the place given with the last consumed request"),
-    Builtin("bumped", "percept", BOOL, doc="a bumper is in contact"),
+    Builtin("bumped", "percept", BOOL, doc="a bumper is in contact", sensed=True),
     Builtin("time_in_state", "percept", DURATION, doc="time since the current state was entered"),
     Builtin("moved_distance", "percept", LENGTH,
             doc="how far the robot moved since the current state was entered (MissionLab's MOVED_DISTANCE)"),
     Builtin("t", "percept", DURATION, doc="mission time"),
     Builtin("clock", "percept", DURATION, doc="time of day"),
-    Builtin("pi", "constant", NUMBER, doc="3.14159..."),
+    Builtin("pi", "constant", NUMBER, doc="3.14159...", value=math.pi),
     # percepts and deliberative queries that take arguments
     Builtin("at_goal", "percept", BOOL, (_p("goal", POINT), _p("tolerance", LENGTH, Number(0.5, "m"))),
             doc="believed pose within tolerance of goal"),
@@ -88,13 +107,13 @@ _TABLE = (
     Builtin("outside", "percept", POINT, (_p("room", ROOM), _p("offset", LENGTH, Number(1, "m"))),
             doc="the free point offset beyond a room's door, in the adjacent corridor"),
     # functions
-    Builtin("sin", "function", NUMBER, (_p("x", TRIG),)),
-    Builtin("cos", "function", NUMBER, (_p("x", TRIG),)),
-    Builtin("exp", "function", NUMBER, (_p("x", NUMBER),)),
-    Builtin("abs", "function", None, (_p("x", SAME),)),
-    Builtin("min", "function", None, (_p("a", SAME), _p("b", SAME)), variadic=True),
-    Builtin("max", "function", None, (_p("a", SAME), _p("b", SAME)), variadic=True),
-    Builtin("clamp", "function", None, (_p("x", SAME), _p("lo", SAME), _p("hi", SAME))),
+    Builtin("sin", "function", NUMBER, (_p("x", TRIG),), function=math.sin),
+    Builtin("cos", "function", NUMBER, (_p("x", TRIG),), function=math.cos),
+    Builtin("exp", "function", NUMBER, (_p("x", NUMBER),), function=math.exp),
+    Builtin("abs", "function", None, (_p("x", SAME),), function=abs),
+    Builtin("min", "function", None, (_p("a", SAME), _p("b", SAME)), variadic=True, function=min),
+    Builtin("max", "function", None, (_p("a", SAME), _p("b", SAME)), variadic=True, function=max),
+    Builtin("clamp", "function", None, (_p("x", SAME), _p("lo", SAME), _p("hi", SAME)), function=clamp),
     # primitive motor schemas (their mathematics: design/architecture.md)
     Builtin("MoveToGoal", "schema", None, (_p("goal", POINT),), doc="unit vector toward the goal"),
     Builtin("AvoidStaticObstacles", "schema", None,
@@ -120,6 +139,10 @@ _TABLE = (
 
 BUILTINS: dict[str, Builtin] = {b.name: b for b in _TABLE}
 SCHEMAS: dict[str, Builtin] = {b.name: b for b in _TABLE if b.kind == "schema"}
+#: the functions' arithmetic, by name
+FUNCTIONS: dict[str, Callable[..., float]] = {b.name: b.function for b in _TABLE if b.function is not None}
+#: the constants' values, by name
+CONSTANTS: dict[str, float] = {b.name: b.value for b in _TABLE if b.value is not None}
 
 
 @dataclass(frozen=True)

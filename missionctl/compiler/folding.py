@@ -13,6 +13,7 @@ import math
 from collections.abc import Iterator
 from typing import Any
 
+from missionctl.compiler.builtins import CONSTANTS, FUNCTIONS
 from missionctl.compiler.checker import Checker, fmt
 from missionctl.language import ast
 
@@ -23,8 +24,8 @@ def const_value(e: ast.Expr) -> float | bool | None:
         return e.si
     if isinstance(e, ast.Bool):
         return e.value
-    if isinstance(e, ast.Name) and e.id == "pi":
-        return math.pi
+    if isinstance(e, ast.Name) and e.id in CONSTANTS:
+        return CONSTANTS[e.id]
     if isinstance(e, ast.Unary):
         v = const_value(e.operand)
         if v is None:
@@ -54,8 +55,6 @@ BINARY: dict[str, Any] = {
     "<": lambda a, b: a < b, "<=": lambda a, b: a <= b, ">": lambda a, b: a > b, ">=": lambda a, b: a >= b,
     "==": lambda a, b: a == b, "!=": lambda a, b: a != b,
     "and": lambda a, b: bool(a) and bool(b), "or": lambda a, b: bool(a) or bool(b)}
-FUNCTIONS: dict[str, Any] = {"sin": math.sin, "cos": math.cos, "exp": math.exp, "abs": abs, "min": min,
-                             "max": max, "clamp": lambda x, lo, hi: min(max(x, lo), hi)}
 
 
 def children(e: ast.Expr) -> Iterator[ast.Expr]:
@@ -83,7 +82,7 @@ def value(ck: Checker, e: ast.Expr) -> float | None:
     if isinstance(e, ast.Number):
         return e.si
     if isinstance(e, ast.Name):
-        return math.pi if e.id == "pi" else None
+        return CONSTANTS.get(e.id)
     known = ck.consts.get(id(e))
     return known[1] if known is not None and known[0] is e else None
 

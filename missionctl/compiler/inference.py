@@ -13,9 +13,9 @@ its condition, a map's place is a point.
 from __future__ import annotations
 
 from missionctl.compiler import types as ty
-from missionctl.compiler.builtins import BUILTINS, CLASS, ROOM, SAME, SCHEMAS, SYMBOL, TRIG, Builtin
+from missionctl.compiler.builtins import BUILTINS, CLASS, FUNCTIONS, ROOM, SAME, SCHEMAS, SYMBOL, TRIG, Builtin
 from missionctl.compiler.checker import Checker, ParamInfo, Scope, fmt
-from missionctl.compiler.folding import FUNCTIONS, fold, fold_call, is_zero, threshold, value
+from missionctl.compiler.folding import fold, fold_call, is_zero, threshold, value
 from missionctl.compiler.names import builtin_kind, describe
 from missionctl.compiler.types import BOOL, LENGTH, NUMBER, POINT, STRING, UNKNOWN, Type
 from missionctl.diagnostics import Span, did_you_mean

@@ -27,6 +27,7 @@ import traceback
 from collections.abc import Callable
 from typing import Any, NamedTuple
 
+from missionctl.compiler.builtins import BUILTINS, CONSTANTS, FUNCTIONS
 from missionctl.compiler.folding import children, const_value
 from missionctl.diagnostics import Span
 from missionctl.fixedpoint import SCALE, Exact, NotFinite, fixed
@@ -34,20 +35,17 @@ from missionctl.language import ast
 
 Evaluator = Callable[[Any, dict[str, float], Any], Any]
 
-#: built-in names read straight from the Percepts record
-_PERCEPT_ATTRS = {"sound_level", "sound_bearing", "bumped"}
-#: built-in names the executive context answers
-_CONTEXT_ATTRS = {"t", "clock", "time_in_state", "moved_distance", "requester", "sound_source"}
-_MATH = {"sin": "_m.sin", "cos": "_m.cos", "exp": "_m.exp", "abs": "abs", "min": "min", "max": "max",
-         "clamp": "_clamp"}
+#: built-in values read straight from the Percepts record (the rest of the table's percepts: the Context's)
+_PERCEPT_ATTRS = frozenset(b.name for b in BUILTINS.values() if b.sensed)
+#: built-in values the executive context answers
+_CONTEXT_ATTRS = frozenset(b.name for b in BUILTINS.values() if b.kind == "percept" and not b.callable
+                           and not b.sensed)
+#: built-in functions, each called in compiled code by its name in the globals (``_f_sin``)
+_MATH = {name: f"_f_{name}" for name in FUNCTIONS}
 #: percept functions whose first argument is a bare symbol, not a value
-_SYMBOLIC = {"button", "request", "door", "outside", "detected", "object_count", "object_distance"}
+_SYMBOLIC = frozenset(b.name for b in BUILTINS.values() if b.symbolic)
 _OPS = {"and": "and", "or": "or", "==": "==", "!=": "!=", "<": "<", "<=": "<=", ">": ">", ">=": ">=",
         "+": "+", "-": "-", "*": "*", "/": "/"}
-
-
-def _clamp(x: float, lo: float, hi: float) -> float:
-    return lo if x < lo else hi if x > hi else x
 
 
 def source(e: ast.Expr, motivations: frozenset[str]) -> str:
@@ -61,8 +59,8 @@ def source(e: ast.Expr, motivations: frozenset[str]) -> str:
             return repr(v)
         case ast.Waypoint():
             return "C.waypoint"
-        case ast.Name(id="pi"):
-            return repr(math.pi)
+        case ast.Name(id=n) if n in CONSTANTS:
+            return repr(CONSTANTS[n])
         case ast.Name(id=n) if n in motivations:
             return f"(M[{n!r}] / {float(SCALE)!r})"
         case ast.Name(id=n) if n in _PERCEPT_ATTRS:
@@ -140,7 +138,7 @@ def _reads(e: ast.Expr, motivations: frozenset[str]) -> bool:
 
 
 _COMPARE = ("<", "<=", ">", ">=", "==", "!=")
-_GLOBALS = {"_m": math, "_clamp": _clamp, "_fixed": fixed, "__builtins__": {"abs": abs, "min": min, "max": max}}
+_GLOBALS = {**{code: FUNCTIONS[name] for name, code in _MATH.items()}, "_fixed": fixed, "__builtins__": {}}
 #: the name, in a compiled expression's globals, of where the expression was written
 _WHERE = "__mission_span__"
 
