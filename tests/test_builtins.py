@@ -63,4 +63,4 @@ def test_every_builtin_the_compiler_accepts_the_executive_evaluates(tmp_path: Pa
     (tmp_path / "s.yaml").write_text("map: two_rooms.yaml\nmission: every.cdl\nduration: 60 s\nrobot: {start: home}\n"
                                      "events:\n  - {at: 0 s, request: go, from: east}\n")
     summary = simulate(prepare(str(tmp_path / "s.yaml")))
-    assert summary["outcome"] == "done", summary  # through every state: each is left only for the next
+    assert summary.outcome == "done", summary  # through every state: each is left only for the next
