@@ -15,6 +15,7 @@ from typing import Any
 
 from missionctl.compiler import bodies, names, statements, structure
 from missionctl.compiler.checker import Analysis, Checker, ParamInfo
+from missionctl.language import ast
 
 __all__ = ["Analysis", "ParamInfo", "analyse"]
 
@@ -39,9 +40,10 @@ def _check(ck: Checker) -> None:
     """Declarations first (one namespace), then motivations (their ranges are read by thresholds), the main
     file's triggers and assemblages, processes, reactions, and the mission."""
     names.declare(ck)
-    for decl, *_ in list(ck.a.motivations.values()):
-        statements.motivation(ck, decl)
-    for decl in list(ck.a.triggers.values()) + list(ck.a.assemblages.values()):
+    for m, *_ in list(ck.a.motivations.values()):
+        statements.motivation(ck, m)
+    decls: list[ast.TriggerDecl | ast.AssemblageDecl] = [*ck.a.triggers.values(), *ck.a.assemblages.values()]
+    for decl in decls:
         if decl.span is None or decl.span.path == ck.main_path:
             bodies.ensure_checked(ck, decl.name, None)
     for p in ck.a.processes:

@@ -30,6 +30,7 @@ SAME = "same quantity"
 TRIG = "number or angle"
 
 ParamType = Type | str
+_BARE: tuple[ParamType, ...] = (SYMBOL, ROOM, CLASS)
 
 
 @dataclass(frozen=True)
@@ -60,7 +61,7 @@ class Builtin:
     @property
     def symbolic(self) -> bool:
         """Its first argument is a bare name (``button(fax_loaded)``, ``door(fax_room)``), not a value."""
-        return bool(self.params) and self.params[0].type in (SYMBOL, ROOM, CLASS)  # type: ignore[index]
+        return self.params is not None and len(self.params) > 0 and self.params[0].type in _BARE
 
 
 def _p(name: str, type_: ParamType, default: Expr | None = None) -> BuiltinParam:

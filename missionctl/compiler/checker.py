@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Literal
 
 from missionctl.compiler.types import UNKNOWN, Type
 from missionctl.diagnostics import Diagnostic, Span
@@ -109,7 +109,7 @@ class Checker:
     def warn(self, message: str, span: Span | None, hint: str | None = None) -> None:
         self._add(message, span, hint, "warning")
 
-    def _add(self, message: str, span: Span | None, hint: str | None, severity: str) -> None:
+    def _add(self, message: str, span: Span | None, hint: str | None, severity: Literal["error", "warning"]) -> None:
         line = None
         if span is not None and span.path in self.sources:
             if span.path not in self.lines:

@@ -104,8 +104,9 @@ def fold(ck: Checker, e: ast.Binary) -> None:
 
 def fold_call(ck: Checker, c: ast.Call) -> None:
     """A function of constants: its value, or an error where it overflows (``exp(800)``)."""
-    args = [value(ck, a) for a in c.args]
-    if any(v is None for v in args):
+    got = [value(ck, a) for a in c.args]
+    args = [v for v in got if v is not None]
+    if len(args) < len(got):
         return
     try:
         v = FUNCTIONS[c.func](*args)

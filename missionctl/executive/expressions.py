@@ -22,7 +22,6 @@ adds one, the code around it three).
 
 from __future__ import annotations
 
-import math
 import traceback
 from collections.abc import Callable
 from typing import Any, NamedTuple
@@ -43,7 +42,7 @@ _CONTEXT_ATTRS = frozenset(b.name for b in BUILTINS.values() if b.kind == "perce
 #: built-in functions, each called in compiled code by its name in the globals (``_f_sin``)
 _MATH = {name: f"_f_{name}" for name in FUNCTIONS}
 #: percept functions whose first argument is a bare symbol, not a value
-_SYMBOLIC = frozenset(b.name for b in BUILTINS.values() if b.symbolic)
+_SYMBOLIC = frozenset(b.name for b in BUILTINS.values() if b.kind == "percept" and b.symbolic)
 _OPS = {"and": "and", "or": "or", "==": "==", "!=": "!=", "<": "<", "<=": "<=", ">": ">", ">=": ">=",
         "+": "+", "-": "-", "*": "*", "/": "/"}
 
