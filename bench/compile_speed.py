@@ -21,6 +21,7 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 
 from missionctl.compiler import compile_file
@@ -99,7 +100,7 @@ def cpu_figures() -> dict[str, float]:
             big = Path(tmp) / f"{label}.cdl"
             big.write_text(make(5000), encoding="utf-8")
             compile_file(big)
-            out[f"5,000-line {label}"] = median_ms(lambda: compile_file(big), 5, time.process_time)
+            out[f"5,000-line {label}"] = median_ms(partial(compile_file, big), 5, time.process_time)
     return out
 
 
@@ -145,9 +146,9 @@ def main() -> None:
             big.write_text(text, encoding="utf-8")
             count = text.count("\n")
             fsa = compile_file(big)
-            big_ms = median_ms(lambda: compile_file(big), 5)
-            big_cpu = median_ms(lambda: compile_file(big), 5, time.process_time)
-            big_parse = median_ms(lambda: load_program(big), 5)
+            big_ms = median_ms(partial(compile_file, big), 5)
+            big_cpu = median_ms(partial(compile_file, big), 5, time.process_time)
+            big_parse = median_ms(partial(load_program, big), 5)
             print(f"{count}-line {label} mission ({len(text) // 1024} KB, {len(fsa.states)} states, "
                   f"{len(fsa.transitions)} transitions): {big_ms:.0f} ms median of 5 (target < 1000 ms), "
                   f"{big_cpu:.0f} ms CPU; baseline parse+imports only: {big_parse:.0f} ms")

@@ -102,7 +102,8 @@ def main() -> None:
     ap.add_argument("--ref-queries", type=int, default=30)
     args = ap.parse_args()
     print("map -> path: decomposition + first query (median / min of 5); query: median of "
-          f"{args.queries}, first pass (cold) and again (warm); speed-up: reference / warm; reference = extremitypathfinder on the same free space, {args.ref_queries} queries")
+          f"{args.queries}, first pass (cold) and again (warm); speed-up: reference / warm; "
+          f"reference = extremitypathfinder on the same free space, {args.ref_queries} queries")
     head = (f"{'rooms':>5} {'pillars':>7} {'regions':>7} {'map->path ms':>13} {'query ms cold/warm':>18} "
             f"{'ref prep s':>10} {'ref query ms':>12} {'speed-up':>8} {'length/opt med':>14} {'max':>6} {'ref bad':>7}")
     print(head)
@@ -110,7 +111,8 @@ def main() -> None:
         for pillars in (False, True):
             r = bench(rooms, pillars, args.queries, args.ref_queries)
             print(f"{rooms:>5} {str(pillars):>7} {r['regions']:>7} "
-                  f"{r['build_med_ms']:>6.1f} /{r['build_min_ms']:>5.1f} {r['query_med_ms']:>9.3f} /{r['warm_med_ms']:>6.3f} "
+                  f"{r['build_med_ms']:>6.1f} /{r['build_min_ms']:>5.1f} "
+                  f"{r['query_med_ms']:>9.3f} /{r['warm_med_ms']:>6.3f} "
                   f"{r['ref_prep_s']:>10.2f} {r['ref_query_med_ms']:>12.1f} "
                   f"{r['ref_query_med_ms'] / r['warm_med_ms']:>7.0f}x {r['ratio_med']:>14.4f} "
                   f"{r['ratio_max']:>6.4f} {r['ref_invalid']:>7}",

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -42,12 +43,13 @@ def main() -> None:
     print(f"{'file':36} {'load ms':>9} {'read ms':>9} {'safe_load ms':>13}")
     for path in (data_dir("maps") / "office.yaml", data_dir("maps") / "marc3f.yaml", big):
         text = path.read_text()
-        print(f"{path.name:36} {best_ms(lambda: load_map(path)):9.1f} {best_ms(lambda: read(text, str(path))):9.1f} "
-              f"{best_ms(lambda: yaml.load(text, Loader=yaml.CSafeLoader)):13.1f}")
+        print(f"{path.name:36} {best_ms(partial(load_map, path)):9.1f} {best_ms(partial(read, text, str(path))):9.1f} "
+              f"{best_ms(partial(yaml.load, text, Loader=yaml.CSafeLoader)):13.1f}")
     path = data_dir("missions") / "scenarios" / "no_helpers.yaml"
     text = path.read_text()
     print(f"{'no_helpers (and its map)':36} {best_ms(lambda: load_scenario('no_helpers')):9.1f} "
-          f"{best_ms(lambda: read(text, str(path))):9.1f} {best_ms(lambda: yaml.load(text, Loader=yaml.CSafeLoader)):13.1f}")
+          f"{best_ms(lambda: read(text, str(path))):9.1f} "
+          f"{best_ms(lambda: yaml.load(text, Loader=yaml.CSafeLoader)):13.1f}")
 
 
 if __name__ == "__main__":

@@ -649,7 +649,8 @@ def nomad_sim_cmd(use_pty: bool, listen: str | None, scenario: str, empty: bool,
 @click.option("--workers", type=click.IntRange(min=1), help="Local worker processes (default: all cores).")
 @click.option("--dask", "dask_address", metavar="tcp://HOST:8786", help="Run on this Dask scheduler instead.")
 @click.option("--compare", nargs=2, metavar="A B",
-              help="Two scenarios, or two variants KEY=VALUE[,...] of --scenario (values as in the file: duration=10 min, robot.start=home; docs/formats.md), side by side.")
+              help="Two scenarios, or two variants KEY=VALUE[,...] of --scenario (values as in the file: "
+                   "duration=10 min, robot.start=home; docs/formats.md), side by side.")
 @click.option("--json", "as_json", is_flag=True)
 @_reports_errors
 def batch_cmd(scenario: str | None, runs: int, seed: int, workers: int | None, dask_address: str | None,

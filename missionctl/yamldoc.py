@@ -372,7 +372,7 @@ class Invalid(ValueError):
         self.message, self.hint, self.at, self.key = message, hint, at, key
 
 
-Noun = Union[str, tuple[str, ...]]
+Noun = str | tuple[str, ...]
 
 
 class Nouns:

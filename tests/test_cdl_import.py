@@ -219,7 +219,8 @@ CONSTRUCTS = [  # (construct, file text, "used: text in the mission" | "warning:
     ("initializer", mission(states="society[$AN_2]|Go| = [ %New_Location = {15.0, 12.0}, %New_Heading = {180},"
                                    " Localize ]"),
      "used: Localize(New_Location = (15.0 m, 12.0 m), New_Heading = 180 deg)"),
-    ("pushed_up", mission(rules="rules[Start] = if [ %Delay = ^, Wait ] goto $AN_2"), "error: Wait's %Delay is pushed up"),
+    ("pushed_up", mission(rules="rules[Start] = if [ %Delay = ^, Wait ] goto $AN_2"),
+     "error: Wait's %Delay is pushed up"),
     ("pushed_up", mission(rules="rules[Start] = if [ %Delay = {^Time_30 %Delay}, Wait ] goto $AN_2"),
      "error: Wait's %Delay is pushed up"),
     ("pushed_up", mission(rules="rules[Start] = if [ %Delay = {@^Time_30 %Delay}, Wait ] goto $AN_2"),

@@ -63,7 +63,8 @@ def where(text: str, expression: str) -> tuple[int, int]:
 
 def mission(condition: str = "t > 1 s", before: str = "", state: str = "Stop()") -> str:
     end = "" if state.endswith("}") else ";"
-    return f"{before}\nmission M {{\n    start state A: {state}{end}\n    terminal state B;\n    A -> B when {condition};\n}}\n"
+    return (f"{before}\nmission M {{\n    start state A: {state}{end}\n    terminal state B;\n"
+            f"    A -> B when {condition};\n}}\n")
 
 
 # ------------------------------------------------------------------ depth and length of expressions
@@ -372,7 +373,7 @@ def test_an_error_outside_the_missions_expressions_is_still_an_internal_error() 
     from missionctl.executive.expressions import fault_of
 
     try:
-        1 / 0
+        raise ZeroDivisionError("division by zero")
     except ZeroDivisionError as e:
         assert fault_of(e) is None
     f = compile_expr(ast.Binary("/", ast.Number(1.0), ast.Name("x")), frozenset({"x"}))

@@ -107,7 +107,8 @@ def test_move_to_object_heads_for_the_nearest_of_its_class_and_nothing_without_o
 
 
 def test_avoid_objects_is_avoid_static_obstacles_over_the_objects_of_its_class() -> None:
-    s = S(objects=[SeenObject("Red", 0.8, 0.0, 0.8), SeenObject("Red", 0.0, 0.2, 0.2), SeenObject("Blue", -0.5, 0, 0.5)])
+    s = S(objects=[SeenObject("Red", 0.8, 0.0, 0.8), SeenObject("Red", 0.0, 0.2, 0.2),
+                   SeenObject("Blue", -0.5, 0, 0.5)])
     vx, vy = avoid_objects(s, "Red", 1.0, 0.5)
     assert vx == pytest.approx(-(1.0 - (0.8 - 0.5)) / 1.0)  # falling off over the sphere
     assert vy == pytest.approx(-AVOID_INFINITY)  # inside the margin

@@ -39,7 +39,8 @@ def write_outputs(outputs, out: Path) -> None:  # type: ignore[no-untyped-def]
         (out / o.name).write_text(o.text)
 
 
-def command_file(tmp_path: Path, statements: str = "", steps: str = "", robot: str = 'NEW-ROBOT r "mlab-robot"') -> Path:
+def command_file(tmp_path: Path, statements: str = "", steps: str = "",
+                 robot: str = 'NEW-ROBOT r "mlab-robot"') -> Path:
     """A command file beside a copy of lab.ovl: one robot ``r`` in unit ``all``, then ``steps``."""
     (tmp_path / "lab.ovl").write_text((DATA / "lab.ovl").read_text())
     p = tmp_path / "cmd"

@@ -269,10 +269,10 @@ def test_robot_watchdog_stops_a_robot_whose_host_went_quiet(pair: PairedRobot) -
 
 def test_close_sends_st_once_and_an_exception_still_stops_the_robot(pair: PairedRobot) -> None:
     robot = pair.connect(config=FAST)
-    with pytest.raises(ZeroDivisionError):
+    with pytest.raises(RuntimeError):
         with robot:
             robot.drive(0.3, 0.0)
-            1 / 0
+            raise RuntimeError("the mission failed while the robot was driving")
     robot.close()
     assert pair.commands()[-1] == "st" and pair.commands().count("st") == 1
     assert pair.server.velocity == (0, 0, 0)
@@ -285,7 +285,7 @@ def test_tcp_link_with_the_daemon_greeting() -> None:
     server = NomadServer(body, clock=clock)
     stop = threading.Event()
     listener = listen("127.0.0.1", 0)
-    url = "socket://127.0.0.1:%d" % listener.getsockname()[1]
+    url = f"socket://127.0.0.1:{listener.getsockname()[1]}"
     thread = threading.Thread(target=serve_tcp, args=(server, listener, stop), daemon=True)
     thread.start()
     try:

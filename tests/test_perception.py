@@ -1,4 +1,5 @@
-"""Obstacle perception: echoes placed where they were measured from, grouped into objects the robot cannot pass between."""
+"""Obstacle perception: echoes placed where they were measured from, grouped into objects the robot cannot pass
+between."""
 
 from __future__ import annotations
 

@@ -98,11 +98,11 @@ def _layers(start: str, nodes: dict[str, Node], edges: list[dict[str, Any]]) -> 
             pos = {n: j for layer in layers for j, n in enumerate(layer)}
             adjacent = set(layers[i - 1] if i > 0 else []) | set(layers[i + 1] if i + 1 < len(layers) else [])
 
-            def centre(n: str) -> float:
+            centre: dict[str, float] = {}
+            for n in layers[i]:
                 near = [pos[m] for m in neighbours[n] if m in adjacent]
-                return sum(near) / len(near) if near else pos[n]
-
-            layers[i].sort(key=centre)
+                centre[n] = sum(near) / len(near) if near else pos[n]
+            layers[i].sort(key=centre.__getitem__)
     return [layer for layer in layers if layer]
 
 

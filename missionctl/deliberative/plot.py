@@ -29,7 +29,7 @@ def draw_plan(ax: Axes, planner: Planner, plan: Plan | None = None, labels: bool
     for r in range(len(d.regions)):
         xs, ys = zip(*(d.polygon(r) + d.polygon(r)[:1]))
         ax.plot(xs, ys, color="#9db8d9", lw=0.4, zorder=2)
-    for r, ports in enumerate(d.region_portals):
+    for ports in d.region_portals:
         mids = [planner.nodes[p] for p in ports]
         for i, (x0, y0) in enumerate(mids):
             for x1, y1 in mids[i + 1:]:

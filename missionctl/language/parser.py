@@ -215,7 +215,8 @@ class _AstBuilder(Transformer[Token, tuple[ast.Item, ...]]):
         name = _token(c, "NAME")
         initial = _exprs(c)[0]
         range_ = _pick(c, "range").items
-        return ast.MotivationDecl(str(name), initial, (range_[0], range_[1]) if range_ else None, span=_span(c), parts={"name": _tok_span(name)})
+        return ast.MotivationDecl(str(name), initial, (range_[0], range_[1]) if range_ else None, span=_span(c),
+                                  parts={"name": _tok_span(name)})
 
     def range_(self, c: list[Any]) -> _Seq:
         bounds = _exprs(c)
@@ -457,7 +458,8 @@ def _syntax_diagnostic(e: UnexpectedInput, text: str, path: str) -> Diagnostic:
     if unterminated is not None and unterminated[1] <= offset:
         kind, at = unterminated
         line, col = _line_col(text, at)
-        return Diagnostic(f"unterminated {kind}", Span(path, line, col, line, col + 2 if kind == "comment" else col + 1),
+        end = col + 2 if kind == "comment" else col + 1
+        return Diagnostic(f"unterminated {kind}", Span(path, line, col, line, end),
                           hint="a string ends with '\"' on the same line" if kind == "string" else
                           "a comment that starts with '/*' ends with '*/'")
     if isinstance(e, UnexpectedCharacters):
@@ -524,7 +526,8 @@ def _expected(accepts: set[str], previous: Token | None) -> str:
     rest = set(accepts)
     keywords = {t: _terminal_text(t) for t in rest}
     for group, word in _GROUPS:
-        found = {t for t, text in keywords.items() if text in group} | ({"NAME", "ANY"} & rest if "any" in group else set())
+        found = {t for t, text in keywords.items() if text in group}
+        found |= {"NAME", "ANY"} & rest if "any" in group else set()
         if len(found) == len(group) + ("any" in group):
             rest -= found
             words.append(word)

@@ -31,7 +31,6 @@ import re
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
-from typing import Union
 
 from lark import Token, Tree
 
@@ -122,8 +121,8 @@ class Links:
     span: Span
 
 
-Agent = Union[Ref, Group]
-Value = Union[Ref, Group, Init, Pushed, Rule, Links]
+Agent = Ref | Group
+Value = Ref | Group | Init | Pushed | Rule | Links
 
 
 @dataclass
@@ -138,7 +137,7 @@ class Link:
     index_span: Span | None = None
 
 
-Item = Union[Ref, Group, Link]
+Item = Ref | Group | Link
 
 
 @dataclass
@@ -715,8 +714,8 @@ class _Importer:
                        did_you_mean(ref.name, known) or f"behaviors/missionlab.cdl has: {', '.join(sorted(known))}")
             return None
         if (agent.kind == "trigger") != (kind == "trigger"):
-            self.error(f"'{ref.name}' is a {'trigger' if agent.kind == 'trigger' else 'behavior'}, used as a "
-                       f"{'transition' if kind == 'trigger' else 'state'}'s {kind if kind == 'trigger' else 'behavior'}",
+            role = "transition's trigger" if kind == "trigger" else "state's behavior"
+            self.error(f"'{ref.name}' is a {'trigger' if agent.kind == 'trigger' else 'behavior'}, used as a {role}",
                        ref.span)
             return None
         m.motivations.update(dict.fromkeys(agent.motivations))
@@ -1046,7 +1045,8 @@ def convert(path: Path, text: str) -> tuple[list[Output], list[Diagnostic]]:
     imp = _Importer(cdl)
     for n, line in enumerate(text.splitlines(), 1):
         if line.startswith("#"):
-            imp.warn("a C preprocessor line marker is not used (line numbers are this file's own)", Span(str(path), n, 1))
+            imp.warn("a C preprocessor line marker is not used (line numbers are this file's own)",
+                     Span(str(path), n, 1))
     robots = imp.robots()
     outputs = [Output(f"{file_stem(r.name)}.cdl", imp.mission(r)) for r in robots]
     imp.unused()

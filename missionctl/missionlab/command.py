@@ -40,7 +40,8 @@ FORMAT = syntax.Format(
            "STEP_NUMBER": "a step number ('1.')", "COMMAND_LIST": "'COMMAND LIST:'", "MISSION_NAME": "'MISSION NAME'",
            "IMMEDIATE_COMMAND": "'IMMEDIATE COMMAND:'", "BOOLEAN": "ON or OFF", "TIME": "a time",
            "DATE": "a date", "FORMATION_TYPE": "a formation", "TECHNIQUE_TYPE": "a technique",
-           "$END": "the end", "LPAR": "'('", "RPAR": "')'", "COMMA": "','", "EQUAL": "'='", "LESSTHAN": "'<'", "MORETHAN": "'>'"},
+           "$END": "the end", "LPAR": "'('", "RPAR": "')'", "COMMA": "','", "EQUAL": "'='", "LESSTHAN": "'<'",
+           "MORETHAN": "'>'"},
     groups=(("a statement (MISSION NAME, OVERLAY, NEW-ROBOT, UNIT, SET, ...)", _INFO),))
 
 #: robot parameters that set the generated GoTo's arguments (MissionLab's name -> ours, unit)

@@ -134,7 +134,7 @@ class Robot(ABC):
         """
         raise NotImplementedError(f"{type(self).__name__} cannot be told its pose")
 
-    def localize(self) -> None:
+    def localize(self) -> None:  # noqa: B027 (not abstract: a no-op is right for a robot that cannot localize)
         """Ask for the believed pose to be corrected (operator or map, if any).
 
         While it is under way ``Percepts.localizing`` is true; a robot that

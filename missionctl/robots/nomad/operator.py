@@ -49,7 +49,8 @@ def parse_command(text: str, t: float, resolve: Resolver | None = None) -> Opera
         raise ValueError(f"unknown command {words[0]!r}" + (f" ({hint})" if hint else "") + f"; {USAGE}")
     kind = _VERBS[verb]
     if len(words) < 2:
-        raise ValueError(f"'{verb}' needs a name, e.g. '{verb} {'fax_delivery' if kind == 'request' else 'fax_loaded'}'")
+        example = "fax_delivery" if kind == "request" else "fax_loaded"
+        raise ValueError(f"'{verb}' needs a name, e.g. '{verb} {example}'")
     name, rest = words[1], words[2:]
     place: Point | None = None
     if kind == "request" and rest:
@@ -75,7 +76,8 @@ def _place(text: str, resolve: Resolver | None) -> Point:
     except BadInput as e:
         raise ValueError(e.diagnostics[0].message) from None
     except (KeyError, ValueError) as e:
-        raise ValueError(f"unknown place {text!r}" + (f": {e.args[0]}" if e.args and e.args[0] != text else "")) from None
+        why = f": {e.args[0]}" if e.args and e.args[0] != text else ""
+        raise ValueError(f"unknown place {text!r}{why}") from None
 
 
 class ScriptedEvents:
