@@ -147,6 +147,7 @@ def test_every_keyword_is_reserved() -> None:
 
 @pytest.mark.parametrize("text, where, message", [
     ("motivation x = 1", "1:17", "expected ';', 'range' or an operator, found the end of the file"),
+    ("mission M { A ->", "1:17", "expected a state name or 'previous', found the end of the file"),  # was a TypeError
     ("mission M { state A: Stop() }", "1:29", "expected ';' or '{', found '}'"),
     ("mission M { state 3; }", "1:19", "expected a state name, found the number 3"),
     ("mission M { A -> start when x; }", "1:18", "expected a state name, found the reserved keyword 'start'"),

@@ -36,7 +36,7 @@ class Node:
     span: Span | None = field(default=None, compare=False, repr=False, kw_only=True)
     #: spans of the names a node holds as plain strings (``name``, ``target``, ``path``;
     #: ``sources``, ``during``, ``kwargs`` are tuples, one span per name), for precise errors
-    parts: dict[str, Span | tuple[Span, ...]] = field(
+    parts: dict[str, Span | tuple[Span | None, ...]] = field(
         default_factory=dict, compare=False, repr=False, kw_only=True)
 
     def span_of(self, part: str, index: int | None = None) -> Span | None:

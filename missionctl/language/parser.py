@@ -17,7 +17,7 @@ import math
 import re
 import threading
 from functools import cache
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, cast
 
 from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
@@ -77,7 +77,8 @@ def parse(text: str, path: str = "<string>") -> ast.Module:
         return True
 
     try:
-        items = _parser().parse(text, on_error=recover)
+        # the embedded _AstBuilder turns the tree into the module's items as it parses
+        items = cast("tuple[ast.Item, ...]", _parser().parse(text, on_error=recover))
     except TooComplex as e:
         raise BadInput.at(f"expression {e.message}", e.node.span, hint=LIMITS_HINT) from None
     except UnexpectedInput as e:
@@ -109,7 +110,7 @@ class _Seq(NamedTuple):
 
     kind: str
     items: tuple[Any, ...]
-    spans: tuple[Span, ...]
+    spans: tuple[Span | None, ...]
     span: Span | None
 
 
@@ -129,8 +130,8 @@ def _span(children: list[Any]) -> Span | None:
             break
     if first is None or last is None:
         return None
-    if isinstance(first, Token):
-        line, col = first.line, first.column
+    if isinstance(first, Token):  # the lexer's tokens all have positions
+        line, col = first.line or 1, first.column or 1
     else:
         line, col = first.span.line, first.span.col
     if isinstance(last, Token):
@@ -141,7 +142,7 @@ def _span(children: list[Any]) -> Span | None:
 
 
 def _tok_span(tok: Token) -> Span:
-    return Span(_current.path, tok.line, tok.column, tok.end_line, tok.end_column)
+    return Span(_current.path, tok.line or 1, tok.column or 1, tok.end_line, tok.end_column)
 
 
 def _meaning(children: list[Any]) -> list[Any]:
@@ -162,6 +163,11 @@ def _token(children: list[Any], kind: str) -> Token | None:
     return next((c for c in children if isinstance(c, Token) and c.type == kind), None)
 
 
+def _name(children: list[Any]) -> Token:
+    """The NAME token of a rule whose grammar requires one."""
+    return next(c for c in children if isinstance(c, Token) and c.type == "NAME")
+
+
 def _exprs(children: list[Any]) -> list[Any]:
     return [c for c in children if isinstance(c, ast.Node)]
 
@@ -173,9 +179,10 @@ def _unescape(tok: Token) -> str:
 
     def one(m: re.Match[str]) -> str:
         if m.group(1) not in ESCAPES:
-            col = tok.column + m.start()
+            at = _tok_span(tok)
+            col = at.col + m.start()
             raise BadInput.at(f"unknown escape '\\{m.group(1)}' in a string (escapes: \\\" \\\\ \\n \\t)",
-                              Span(_current.path, tok.line, col, tok.line, col + 2))
+                              Span(at.path, at.line, col, at.line, col + 2))
         return ESCAPES[m.group(1)]
 
     return _ESCAPE.sub(one, tok.value[1:-1])
@@ -197,7 +204,7 @@ def _assign(op: str) -> Any:
     return build
 
 
-def _seq(kind: str, items: list[Any], spans: list[Span], children: list[Any]) -> _Seq:
+def _seq(kind: str, items: list[Any], spans: list[Span | None], children: list[Any]) -> _Seq:
     return _Seq(kind, tuple(items), tuple(spans), _span(children))
 
 
@@ -212,7 +219,7 @@ class _AstBuilder(Transformer[Token, tuple[ast.Item, ...]]):
         return ast.Import(_unescape(path), span=_span(c), parts={"path": _tok_span(path)})
 
     def motivation(self, c: list[Any]) -> ast.MotivationDecl:
-        name = _token(c, "NAME")
+        name = _name(c)
         initial = _exprs(c)[0]
         range_ = _pick(c, "range").items
         return ast.MotivationDecl(str(name), initial, (range_[0], range_[1]) if range_ else None, span=_span(c),
@@ -223,7 +230,7 @@ class _AstBuilder(Transformer[Token, tuple[ast.Item, ...]]):
         return _seq("range", bounds, [b.span for b in bounds], c)
 
     def process(self, c: list[Any]) -> ast.ProcessDecl:
-        name = _token(c, "NAME")
+        name = _name(c)
         period, *effects = _exprs(c)
         during = _pick(c, "during")
         return ast.ProcessDecl(str(name), period, during.items, tuple(effects), span=_span(c),
@@ -238,7 +245,7 @@ class _AstBuilder(Transformer[Token, tuple[ast.Item, ...]]):
         return ast.Reaction(condition, _pick(c, "block").items, span=_span(c))
 
     def trigger(self, c: list[Any]) -> ast.TriggerDecl:
-        name = _token(c, "NAME")
+        name = _name(c)
         (condition,) = _exprs(c)
         return ast.TriggerDecl(str(name), _pick(c, "params").items, condition, _pick(c, "block").items,
                                has_params=_has(c, "params"), span=_span(c), parts={"name": _tok_span(name)})
@@ -248,13 +255,13 @@ class _AstBuilder(Transformer[Token, tuple[ast.Item, ...]]):
         return _seq("params", params, [p.span for p in params], c)
 
     def param(self, c: list[Any]) -> ast.Param:
-        name = _token(c, "NAME")
+        name = _name(c)
         default = next(iter(_exprs(c)), None)
         return ast.Param(str(name), default, _token(c, "PLANNED") is not None, span=_span(c),
                          parts={"name": _tok_span(name)})
 
     def assemblage(self, c: list[Any]) -> ast.AssemblageDecl:
-        name = _token(c, "NAME")
+        name = _name(c)
         return ast.AssemblageDecl(str(name), _pick(c, "params").items, tuple(_exprs(c)),
                                   has_params=_has(c, "params"), span=_span(c), parts={"name": _tok_span(name)})
 
@@ -267,11 +274,11 @@ class _AstBuilder(Transformer[Token, tuple[ast.Item, ...]]):
         return ast.Call(str(name), span=_span(c))
 
     def mission(self, c: list[Any]) -> ast.MissionDecl:
-        name = _token(c, "NAME")
+        name = _name(c)
         return ast.MissionDecl(str(name), tuple(_exprs(c)), span=_span(c), parts={"name": _tok_span(name)})
 
     def state(self, c: list[Any]) -> ast.StateDecl:
-        name = _token(c, "NAME")
+        name = _name(c)
         call = next(iter(_exprs(c)), None)
         return ast.StateDecl(str(name), _token(c, "START") is not None, _token(c, "TERMINAL") is not None, call,
                              _pick(c, "body").items, has_body=_has(c, "body"),
@@ -300,7 +307,7 @@ class _AstBuilder(Transformer[Token, tuple[ast.Item, ...]]):
                               parts={"sources": sources.spans, "target": _tok_span(target)})
 
     def setting(self, c: list[Any]) -> ast.Setting:
-        name = _token(c, "NAME")
+        name = _name(c)
         (value,) = _exprs(c)
         return ast.Setting(str(name), value, span=_span(c), parts={"name": _tok_span(name)})
 
@@ -308,12 +315,12 @@ class _AstBuilder(Transformer[Token, tuple[ast.Item, ...]]):
         names = _meaning(c)
         return _seq("sources", [str(n) for n in names], [_tok_span(n) for n in names], c)
 
-    def target(self, c: list[Any]) -> Token:
+    def target(self, c: list[Token]) -> Token:
         (name,) = c
         return name
 
     def exception(self, c: list[Any]) -> ast.ExceptionDecl:
-        name = _token(c, "NAME")
+        name = _name(c)
         (condition,) = _exprs(c)
         during = _pick(c, "during")
         strategies = _pick(c, "strategies")
@@ -402,6 +409,7 @@ class _AstBuilder(Transformer[Token, tuple[ast.Item, ...]]):
 
     def atom(self, c: list[Any]) -> ast.Expr:
         """``( expr )``: the parentheses only group."""
+        inner: ast.Expr
         (inner,) = _meaning(c)
         return inner
 
@@ -416,7 +424,7 @@ class _AstBuilder(Transformer[Token, tuple[ast.Item, ...]]):
         return ast.Call(str(name), positional, tuple((k, v) for k, v, _ in keywords), span=_span(c),
                         parts={"kwargs": tuple(s for _, _, s in keywords)})
 
-    def arg(self, c: list[Any]) -> ast.Expr:
+    def arg(self, c: list[ast.Expr]) -> ast.Expr:
         (value,) = c
         return value
 
@@ -463,11 +471,11 @@ def _syntax_diagnostic(e: UnexpectedInput, text: str, path: str) -> Diagnostic:
                           hint="a string ends with '\"' on the same line" if kind == "string" else
                           "a comment that starts with '/*' ends with '*/'")
     if isinstance(e, UnexpectedCharacters):
-        name = _NAME.match(text, e.pos_in_stream)
+        name = _NAME.match(text, offset)
         if name is not None and len(name.group()) > MAX_NAME:  # the NAME terminal matches MAX_NAME at most
             return Diagnostic(f"name too long: {len(name.group()):,} characters, at most {MAX_NAME}",
                               Span(path, e.line, e.column, e.line, e.column + len(name.group())), hint=LIMITS_HINT)
-        char = text[e.pos_in_stream] if e.pos_in_stream < len(text) else ""
+        char = text[offset] if offset < len(text) else ""
         return Diagnostic(f"unexpected character {char!r}", Span(path, e.line, e.column, e.line, e.column + 1))
     assert isinstance(e, UnexpectedToken)
     return _token_diagnostic(e, text, path)
@@ -478,7 +486,7 @@ def _token_diagnostic(e: UnexpectedToken, text: str, path: str) -> Diagnostic:
     accepts = set(e.accepts or e.expected)
     previous = _previous_token(text, tok)
     if tok.type == "$END":
-        line, col = (previous.end_line, previous.end_column) if previous else (1, 1)
+        line, col = (previous.end_line or 1, previous.end_column or 1) if previous else (1, 1)
         span = Span(path, line, col, line, col + 1)
         found = "the end of the file"
     else:
@@ -589,7 +597,7 @@ def _describe(tok: Token) -> str:
 def _previous_token(text: str, tok: Token) -> Token | None:
     """The token before ``tok`` (Lark's LALR errors do not say); lexing again only on the error path."""
     previous = None
-    end = tok.start_pos if tok.type != "$END" else len(text)
+    end = len(text) if tok.type == "$END" or tok.start_pos is None else tok.start_pos
     try:
         for t in _parser().lex(text):
             if t.start_pos is None or t.start_pos >= end:
@@ -598,7 +606,7 @@ def _previous_token(text: str, tok: Token) -> Token | None:
     except UnexpectedInput:
         pass
     if previous is not None and previous.type.startswith("__ANON") and _terminal_text(previous.type) == "->":
-        return Token("__ARROW", "->")
+        return Token.new_borrow_pos("__ARROW", "->", previous)
     return previous
 
 
