@@ -15,7 +15,7 @@ import re
 from dataclasses import dataclass, field
 from functools import cache
 
-from lark import Lark, Token, Tree
+from lark import Lark, ParseTree, Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from missionctl.diagnostics import BadInput, Diagnostic, Span, did_you_mean
@@ -38,7 +38,7 @@ def _parser(grammar: str) -> Lark:
     return Lark(text, parser="lalr", lexer="contextual", keep_all_tokens=True, cache=True)
 
 
-def parse(fmt: Format, text: str, path: str) -> Tree:
+def parse(fmt: Format, text: str, path: str) -> ParseTree:
     """The parse tree of ``text``; BadInput at the first syntax error, in words."""
     try:
         return _parser(fmt.grammar).parse(text)
@@ -46,12 +46,12 @@ def parse(fmt: Format, text: str, path: str) -> Tree:
         raise BadInput(_diagnostic(fmt, e, text, path)) from None
 
 
-def tokens(tree: Tree) -> list[Token]:
+def tokens(tree: ParseTree) -> list[Token]:
     """The tokens directly under ``tree``."""
     return [c for c in tree.children if isinstance(c, Token)]
 
 
-def subtrees(tree: Tree, rule: str | None = None) -> list[Tree]:
+def subtrees(tree: ParseTree, rule: str | None = None) -> list[ParseTree]:
     """The subtrees directly under ``tree`` (of one rule, if given)."""
     return [c for c in tree.children if isinstance(c, Tree) and (rule is None or c.data == rule)]
 
@@ -68,16 +68,17 @@ def unquote(tok: Token) -> str:
 
 def _diagnostic(fmt: Format, e: UnexpectedInput, text: str, path: str) -> Diagnostic:
     if isinstance(e, UnexpectedCharacters):
-        char = text[e.pos_in_stream] if e.pos_in_stream < len(text) else ""
+        pos: int = e.pos_in_stream  # type: ignore[assignment]  # lark types it None; this error sets the offset
+        char = text[pos] if pos < len(text) else ""
         at = Span(path, e.line, e.column, e.line, e.column + 1)
         if char == '"':
             return Diagnostic("unterminated name in quotes", at, hint='a quoted name ends with \'"\' on its line')
-        if text.startswith("/*", e.pos_in_stream):
+        if text.startswith("/*", pos):
             return Diagnostic("unterminated comment: this /* has no */", Span(path, e.line, e.column, e.line,
                                                                                e.column + 2))
-        accepts = _accepts(fmt, text, e.pos_in_stream) or set(e.allowed or ())
+        accepts = _accepts(fmt, text, pos) or set(e.allowed or ())
         expected = _expected(fmt, accepts)
-        word = _word_at(text, e.pos_in_stream)
+        word = _word_at(text, pos)
         hint = did_you_mean(word.upper(), _keywords(fmt, accepts)) if word else None
         found = f"'{word}'" if word else f"the character {char!r}"
         return Diagnostic(f"expected {expected}, found {found}", at, hint=hint)

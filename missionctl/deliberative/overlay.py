@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from lark import Token, Tree
+from lark import ParseTree, Token, Tree
 from shapely.geometry import LineString, Point, Polygon
 from shapely.ops import nearest_points
 
@@ -122,7 +122,7 @@ def read_statements(text: str, path: str) -> list[Statement]:
         last_was_point = False
         for child in node.children[1:]:
             if isinstance(child, Tree) and child.data == "name":
-                name = syntax.unquote(child.children[0]).rstrip("*")  # a trailing * only hides the label
+                name = syntax.unquote(syntax.tokens(child)[0]).rstrip("*")  # a trailing * only hides the label
             elif isinstance(child, Tree) and child.data == "point":
                 p = _point(child, origin, path, errors)
                 if not last_was_point:
@@ -147,7 +147,7 @@ def read_statements(text: str, path: str) -> list[Statement]:
     return out
 
 
-def _point(node: Tree, origin: XY, path: str, errors: list[Diagnostic]) -> XY:
+def _point(node: ParseTree, origin: XY, path: str, errors: list[Diagnostic]) -> XY:
     nums = syntax.tokens(node)
     if len(nums) != 2:
         errors.append(_utm_error(syntax.subtrees(node)[0], path))
@@ -155,7 +155,7 @@ def _point(node: Tree, origin: XY, path: str, errors: list[Diagnostic]) -> XY:
     return (round(float(nums[0]) + origin[0], DECIMALS), round(float(nums[1]) + origin[1], DECIMALS))
 
 
-def _utm_error(node: Tree, path: str) -> Diagnostic:
+def _utm_error(node: ParseTree, path: str) -> Diagnostic:
     tok = syntax.tokens(node)[0]
     return Diagnostic("UTM latitude/longitude coordinates are not supported: missionctl's maps are in metres",
                       syntax.span(tok, path), hint="give the point as x y in metres from the overlay's origin")

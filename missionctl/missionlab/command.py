@@ -151,7 +151,7 @@ def read_command_file(path: Path, text: str) -> CommandFile:
 
 
 def _names(node: Tree) -> list[str]:
-    return [syntax.unquote(n.children[0]) for n in syntax.subtrees(node, "name")]
+    return [syntax.unquote(syntax.tokens(n)[0]) for n in syntax.subtrees(node, "name")]
 
 
 def _first(node: Tree) -> Token:
@@ -172,9 +172,9 @@ def _statement(cf: CommandFile, node: Tree, p: str, errors: list[Diagnostic], di
         params = {}
         for par in syntax.subtrees(node, "parameter"):
             key_node = par.children[0]
-            key = syntax.unquote(key_node.children[0]) if isinstance(key_node, Tree) else str(key_node).lower()
+            key = syntax.unquote(syntax.tokens(key_node)[0]) if isinstance(key_node, Tree) else str(key_node).lower()
             value = par.children[-1]
-            text = (syntax.unquote(value.children[0]) if isinstance(value, Tree) else str(value))
+            text = syntax.unquote(syntax.tokens(value)[0]) if isinstance(value, Tree) else str(value)
             params[key] = (text, syntax.span(_first(par), p))
         if name in cf.robots:
             errors.append(Diagnostic(f"NEW-ROBOT '{name}' is defined twice", at))
