@@ -118,8 +118,10 @@ class Transition:
 
 
 class _Named(Protocol):
-    name: str
-    terminal: bool
+    @property
+    def name(self) -> str: ...
+    @property
+    def terminal(self) -> bool: ...
 
 
 def guarded(during: tuple[str, ...], states: Iterable[_Named]) -> tuple[str, ...]:

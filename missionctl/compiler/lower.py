@@ -36,7 +36,7 @@ class _TooManySchemas(Exception):
 
 def lower(a: Analysis) -> fsa.FSA:
     """The FSA of an analysis without errors."""
-    return _Lowering(a).fsa()
+    return _Lowering(a).build()
 
 
 class _Lowering:
@@ -44,7 +44,8 @@ class _Lowering:
         self.a = a
         self.at: ast.Node | None = None  # the statement being lowered, for an error beyond the limits
 
-    def fsa(self) -> fsa.FSA:
+    def build(self) -> fsa.FSA:
+        """The FSA, or BadInput at the statement that, written out, is beyond the limits."""
         try:
             return self.lowered()
         except TooComplex as e:
@@ -174,8 +175,13 @@ class _Lowering:
     def user_args(self, call: ast.Call, params: tuple[ast.Param, ...], subst: Subst) -> Subst:
         """A trigger's or assemblage's parameters bound to this call's inlined arguments (or defaults)."""
         bound, _ = bind(call, [p.name for p in params])
-        return {p.name: self.inline(bound[p.name], subst, None) if p.name in bound
-                else self.inline(p.default, {}, None) for p in params if p.name in bound or p.default is not None}
+        args: Subst = {}
+        for p in params:
+            if p.name in bound:
+                args[p.name] = self.inline(bound[p.name], subst, None)
+            elif p.default is not None:
+                args[p.name] = self.inline(p.default, {}, None)
+        return args
 
     def builtin_args(self, call: ast.Call, subst: Subst, effects: list[tuple[str, ast.Action]] | None) -> ast.Call:
         spec = BUILTINS[call.func]

@@ -138,7 +138,7 @@ def to_mermaid(fsa: FSA, legs: Legs | None = None) -> str:
         out.append(f"    {t.source} --> {target} : {_m(t.cause)}")
     for x, step, st in strategy_steps(fsa):
         for src in fsa.guarded(x):
-            target = st.target if st.kind == "state" else src
+            target = st.target if st.kind == "state" and st.target is not None else src
             what = "" if st.kind == "state" else f" / {st}"
             out.append(f"    {src} --> {target} : {_m(f'exception {x.name}{step}: {format_expr(x.condition)}{what}')}")
     for s in fsa.states:

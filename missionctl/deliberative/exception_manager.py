@@ -20,11 +20,14 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 from missionctl.compiler.fsa import ExceptionRule
 from missionctl.diagnostics import BadInput
 from missionctl.language.ast import Strategy
+
+if TYPE_CHECKING:  # the planner brings numpy and shapely: imported by whoever builds one
+    from missionctl.deliberative.planner import Planner
 
 Point = tuple[float, float]
 
@@ -54,6 +57,15 @@ class Passage:
     def width(self) -> float:
         """Free width for the robot's centre (the opening less the planner's margin on each side)."""
         return math.dist(self.a, self.b)
+
+
+class Followed(Protocol):
+    """The plan the robot is following, as the manager reads it (``executive.legs.Legs``)."""
+
+    @property
+    def crossings(self) -> tuple[tuple[Passage, float], ...]: ...
+
+    def travelled(self, x: float, y: float) -> float: ...
 
 
 @dataclass(frozen=True)
@@ -100,7 +112,7 @@ class _Stay:
 class ExceptionManager:
     """Plans legs for planned states, and repairs plans when exceptions arise."""
 
-    def __init__(self, planner: Any | None = None, guarded: dict[str, Sequence[str]] | None = None) -> None:
+    def __init__(self, planner: Planner | None = None, guarded: dict[str, Sequence[str]] | None = None) -> None:
         self.planner = planner
         self._guarded = {name: frozenset(states) for name, states in (guarded or {}).items()}
         self._stays: dict[str, _Stay] = {}
@@ -141,7 +153,7 @@ class ExceptionManager:
         stay = self._stays.get(rule.name) or _Stay()
         return rule.strategies[min(stay.step, len(rule.strategies) - 1)]
 
-    def fire(self, rule: ExceptionRule, pose: Point, legs: Any | None, goal: Point | None,
+    def fire(self, rule: ExceptionRule, pose: Point, legs: Followed | None, goal: Point | None,
              avoidance: tuple[float, float] | None = None) -> Repair:
         """Fire ``rule``: disarm it and choose the repair, trying the chain's next steps while replans find no way.
 
@@ -172,7 +184,7 @@ class ExceptionManager:
             if last:
                 return Repair(rule, index + 1, None, blocked=tuple(stay.blocked), failed=tuple(failed))
 
-    def _replan(self, stay: _Stay, pose: Point, legs: Any | None, goal: Point | None,
+    def _replan(self, stay: _Stay, pose: Point, legs: Followed | None, goal: Point | None,
                 avoidance: tuple[float, float] | None) -> tuple[Route | None, str]:
         """The deliberative repair: block the passage where progress stopped, and plan around it."""
         if goal is None or legs is None:
@@ -186,7 +198,7 @@ class ExceptionManager:
         return route, ""
 
     @staticmethod
-    def obstructed(legs: Any, pose: Point) -> Passage | None:
+    def obstructed(legs: Followed, pose: Point) -> Passage | None:
         """The passage where progress stopped: the narrowest crossing of the plan just ahead of the robot.
 
         Ahead means from ``PASSAGE_BEHIND`` behind the robot's progress along the plan to
@@ -234,7 +246,7 @@ class ExceptionManager:
         except BadInput as e:
             return Route([goal], math.dist(start, goal), failure="; ".join(d.message for d in e.diagnostics))
         crossings = tuple((Passage(q, *self.planner.passage(q)), at) for q, at in plan.crossings)
-        return Route([tuple(p) for p in plan.waypoints[1:]] or [goal], plan.length, crossings)
+        return Route([(x, y) for x, y in plan.waypoints[1:]] or [goal], plan.length, crossings)
 
     def door_of(self, passage: Passage) -> str | None:
         """The room whose door ``passage`` is a mouth of, if any (for the log).

@@ -316,14 +316,14 @@ def what_closes(floor_map: FloorMap, start: XY, goal: XY, radius: float, clearan
     walls_only = FloorMap(floor_map.name, floor_map.path, floor_map.walls, [], floor_map.rooms, floor_map.places)
     way = _try_plan(walls_only, start, goal, radius, clearance)
     if way is not None:
-        line = LineString(way.waypoints)
+        line = LineString(way[0].waypoints)
         culprits = [o for o in floor_map.obstacles if o.buffer(radius + clearance, join_style="mitre").intersects(line)]
         if culprits:
             names = [f"the obstacle at ({o.centroid.x:.2f}, {o.centroid.y:.2f}){_in_front(floor_map, o)}"
                      for o in culprits[:3]]
             return (f"{' and '.join(names)} close{'s' if len(culprits) == 1 else ''} the way "
                     f"({robot} to pass)", "move the obstacle, or plan to another place")
-    tight = _try_plan(floor_map, start, goal, radius, 0.0, keep=True)
+    tight = _try_plan(floor_map, start, goal, radius, 0.0)
     if tight is None:
         return (f"walls close the way: no opening a robot of radius {radius:g} m fits through joins them",
                 "is a room without a door, or a door not in its wall?")
@@ -356,22 +356,24 @@ def pinch(floor_map: FloorMap, plan: Plan, planner: Planner, radius: float) -> t
     return width, middle, None
 
 
-def widest_route(floor_map: FloorMap, start: XY, goal: XY, lo: float, hi: float) -> tuple[float, Any]:
-    """The largest growth in [lo, hi] (to 5 mm) with which ``goal`` can still be planned to, and that plan.
+def widest_route(floor_map: FloorMap, start: XY, goal: XY, lo: float,
+                 hi: float) -> tuple[float, tuple[Plan, Planner]]:
+    """The largest growth in [lo, hi] (to 5 mm) with which ``goal`` can still be planned to, that plan and planner.
 
     ``lo`` must be plannable. Each try builds a planner: for the rare checks that need it (``check --map``).
     """
-    best = _try_plan(floor_map, start, goal, lo, 0.0, keep=True)
+    best = _try_plan(floor_map, start, goal, lo, 0.0)
+    assert best is not None, f"widest_route needs a plannable lo ({lo} m)"
     while hi - lo > 0.005:
         mid = (lo + hi) / 2
-        found = _try_plan(floor_map, start, goal, mid, 0.0, keep=True)
+        found = _try_plan(floor_map, start, goal, mid, 0.0)
         lo, hi, best = (mid, hi, found) if found is not None else (lo, mid, best)
     return lo, best
 
 
-def _try_plan(floor_map: FloorMap, start: XY, goal: XY, radius: float, clearance: float,
-              keep: bool = False) -> Any:
-    """A plan on a variant of the map (with its planner if ``keep``), or None; never asks ``what_closes``."""
+def _try_plan(floor_map: FloorMap, start: XY, goal: XY, radius: float,
+              clearance: float) -> tuple[Plan, Planner] | None:
+    """A plan on a variant of the map and its planner, or None; never asks ``what_closes``."""
     planner = Planner(floor_map, radius, clearance)
     try:
         (a, _), (b, _) = planner._settle(start, "start"), planner._settle(goal, "goal")
@@ -379,8 +381,7 @@ def _try_plan(floor_map: FloorMap, start: XY, goal: XY, radius: float, clearance
         return None
     if planner.decomposition.component[a] != planner.decomposition.component[b]:
         return None
-    plan = planner.plan(start, goal)
-    return (plan, planner) if keep else plan
+    return planner.plan(start, goal), planner
 
 
 def _in_front(floor_map: FloorMap, obstacle: Any) -> str:
@@ -398,7 +399,8 @@ def _polygons(d: Decomposition) -> np.ndarray:
         return np.empty(0, dtype=object)
     order = np.concatenate([np.asarray(r) for r in d.regions])
     ring = np.repeat(np.arange(len(d.regions)), [len(r) for r in d.regions])
-    return shapely.polygons(shapely.linearrings(np.asarray(d.vertices)[order], indices=ring))
+    polygons: np.ndarray = shapely.polygons(shapely.linearrings(np.asarray(d.vertices)[order], indices=ring))
+    return polygons
 
 
 def _crossings(path: list[XY], portals: list[int], ends: list[tuple[XY, XY]]) -> tuple[tuple[int, float], ...]:
@@ -480,7 +482,8 @@ def plan_between(floor_map: FloorMap, start: str, goal: str, **kw: float) -> Pla
                             d.hint) from None
 
 
-_PLANNERS: weakref.WeakKeyDictionary[FloorMap, dict[tuple, Planner]] = weakref.WeakKeyDictionary()
+_Settings = tuple[tuple[str, float], ...]  # planner_for's keywords, sorted
+_PLANNERS: weakref.WeakKeyDictionary[FloorMap, dict[_Settings, Planner]] = weakref.WeakKeyDictionary()
 
 
 def planner_for(floor_map: FloorMap, **kw: float) -> Planner:

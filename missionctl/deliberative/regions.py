@@ -76,6 +76,7 @@ def _merge(vertices: list[tuple[float, float]], triangles: list[list[int]]) -> l
     for u, v in diagonals:
         a, b = owner[(u, v)], owner[(v, u)]
         P, Q = regions[a], regions[b]
+        assert P is not None and Q is not None  # owner names live regions only: a merge hands b's edges to a
         i, j = P.index(u), Q.index(v)
         p_chain = P[i + 1:] + P[:i + 1]  # v ... u
         q_chain = Q[j + 1:] + Q[:j + 1]  # u ... v

@@ -10,7 +10,8 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+
+from missionctl.deliberative.exception_manager import Passage
 
 Point = tuple[float, float]
 
@@ -28,7 +29,7 @@ class Legs:
     waypoints: list[Point]
     tolerance: float = 0.5
     length: float = 0.0
-    crossings: tuple[tuple[Any, float], ...] = ()
+    crossings: tuple[tuple[Passage, float], ...] = ()
     leg: int = 0
     _suffix: list[float] = field(default_factory=list, repr=False)
 
