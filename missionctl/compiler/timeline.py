@@ -242,13 +242,13 @@ def _events(writers: list[_Writer], t: tuple[float, float], until: float) -> dic
     return out
 
 
-def _step(x: int, w: _Writer, lo: int, hi: int) -> int:
-    v = x + w.value if w.op == "+=" else x - w.value if w.op == "-=" else w.value
+def _step(x: int, op: str, value: int, lo: int, hi: int) -> int:
+    v = x + value if op == "+=" else x - value if op == "-=" else value
     return lo if v < lo else hi if v > hi else v
 
 
-def _rises(w: _Writer) -> bool:
-    return (w.op == "+=" and w.value > 0) or (w.op == "-=" and w.value < 0)
+def _rises(op: str, value: int) -> bool:
+    return (op == "+=" and value > 0) or (op == "-=" and value < 0)
 
 
 def _drift(writers: list[_Writer], m: str) -> float:
@@ -267,29 +267,29 @@ def _bound(x: int, events: list[_Event], tau: float, lo: int, hi: int, upper: bo
     An assignment or a non-constant effect whose time is not known makes any
     value in the range possible from its earliest time on.
     """
-    scheduled = []
+    scheduled: list[tuple[float, float, str, int]] = []  # (when, order within the tick, op, value)
     unknown_from = INF
     for e in events:  # in order of their start
         if e.start > tau + _EPS:
             break
-        w = e.writer
-        if w.value is None or (w.op == "=" and not e.exact):
+        op, value = e.writer.op, e.writer.value
+        if value is None or (op == "=" and not e.exact):
             if e.start <= tau + _EPS:
                 unknown_from = min(unknown_from, e.start)
             continue
         if e.exact:
             if e.end <= tau + _EPS:
-                scheduled.append((e.end, w.rank, w))
+                scheduled.append((e.end, e.writer.rank, op, value))
             continue
-        helps = _rises(w) == upper  # moves the value the way this bound goes
+        helps = _rises(op, value) == upper  # moves the value the way this bound goes
         if helps and e.start <= tau + _EPS:
-            scheduled.append((min(e.end, tau), math.inf, w))
+            scheduled.append((min(e.end, tau), math.inf, op, value))
         elif not helps and e.end <= tau + _EPS:
-            scheduled.append((e.start, -math.inf, w))
+            scheduled.append((e.start, -math.inf, op, value))
     if unknown_from <= tau + _EPS:
         return hi if upper else lo
-    for _, _, w in sorted(scheduled, key=lambda s: (s[0], s[1])):
-        x = _step(x, w, lo, hi)
+    for _, _, op, value in sorted(scheduled, key=lambda s: (s[0], s[1])):
+        x = _step(x, op, value, lo, hi)
     return x
 
 
@@ -485,8 +485,8 @@ def travel_times(legs: dict[str, list[tuple[float, float]]], heading: float | No
     starts facing the way that one arrived."""
     arriving: dict[tuple[float, float], float] = {}
     for points in legs.values():
-        arriving[tuple(points[-1])] = TravelModel.geometry(points, None).heading
-    return {state: travel.time(TravelModel.geometry(points, arriving.get(tuple(points[0]), heading)))
+        arriving[points[-1]] = TravelModel.geometry(points, None).heading
+    return {state: travel.time(TravelModel.geometry(points, arriving.get(points[0], heading)))
             for state, points in legs.items()}
 
 
@@ -602,8 +602,7 @@ class _Analysis:
             if v is None:
                 box[a.target], lat[a.target] = (lo_r, hi_r), (1, frozenset({0}))
                 continue
-            w = _Writer(a.target, a.op, v, 0.0, False, 0)
-            box[a.target] = (_step(lo, w, lo_r, hi_r), _step(hi, w, lo_r, hi_r))
+            box[a.target] = (_step(lo, a.op, v, lo_r, hi_r), _step(hi, a.op, v, lo_r, hi_r))
             if a.op == "=":
                 lat[a.target] = (0, frozenset({v}))
             else:
@@ -695,14 +694,14 @@ class _Analysis:
         lat = dict(entry.lattice)
         for m in lat:
             lo_r, hi_r = self.ranges[m]
-            mine = [w for w in writers if w.target == m]
-            if any(w.value is None for w in mine) or any(a.target == m and _constant(a.value) is None
-                                                         for a in reacting):
+            effects = [(w.op, w.value) for w in writers if w.target == m]
+            effects += [(a.op, _constant(a.value)) for a in reacting if a.target == m]
+            known = [(op, v) for op, v in effects if v is not None]
+            if len(known) < len(effects):  # an operand that is not a constant: any value in the range
                 lat[m] = (1, frozenset({0}))
                 continue
-            theirs = [(a.op, _constant(a.value)) for a in reacting if a.target == m]
-            steps = [v for op, v in [*((w.op, w.value) for w in mine), *theirs] if op != "=" and v]
-            values = [v for op, v in [*((w.op, w.value) for w in mine), *theirs] if op == "="]
+            steps = [v for op, v in known if op != "=" and v]
+            values = [v for op, v in known if op == "="]
             lat[m] = _shift(lat[m], steps, [*values, *((lo_r, hi_r) if steps else ())])
         return lat
 
@@ -726,7 +725,8 @@ class _Analysis:
         for (state, i), runs in self.found.items():
             rule = self.exits(self.fsa.state(state), ())[i][0]
             earliest = min((r.earliest for r in runs if r.earliest is not None), default=None)
-            latest = None if any(r.latest is None for r in runs) else max(r.latest for r in runs)
+            latests = [r.latest for r in runs if r.latest is not None]
+            latest = max(latests) if len(latests) == len(runs) else None
             entry = {m: (min(r.entry[m][0] for r in runs), max(r.entry[m][1] for r in runs)) for m in runs[0].entry}
             exact = sorted({x for r in runs for x in r.exact})
             text = format_expr(rule.condition)
