@@ -132,7 +132,7 @@ def _furniture(kind: str, x0: float, back_y: float, inward: float, rng: np.rando
                pillars: bool) -> list[dict[str, Any]]:
     """A room's furniture against its back wall, clear of the door side."""
     y_in = back_y - inward * (WALL / 2 + 0.05)  # the back wall's inner face, plus a gap
-    out = []
+    out: list[dict[str, Any]] = []
     if kind == "office":
         w, d = 1.6, 0.8
         dx = float(rng.uniform(0.2, ROOM_WIDTH - w - 0.2))

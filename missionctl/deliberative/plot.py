@@ -14,6 +14,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import shapely  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import PathPatch  # noqa: E402
 from matplotlib.path import Path as MplPath  # noqa: E402
 
@@ -93,7 +94,7 @@ def save_map_plot(path: str | Path, fm: FloorMap) -> None:
         plt.close(fig)
 
 
-def _figure(fm: FloorMap) -> tuple[object, Axes]:
+def _figure(fm: FloorMap) -> tuple[Figure, Axes]:
     x0, y0, x1, y1 = fm.bounds()
     width = 10.0
     return plt.subplots(figsize=(width, max(2.5, width * (y1 - y0) / max(x1 - x0, 1e-9)) + 0.8))
