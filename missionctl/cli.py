@@ -199,7 +199,7 @@ def check_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...], time
     """Report the errors and warnings of MISSION, nothing else (with --timeline, its motivational timeline)."""
     if (as_json or scenario) and not timeline:
         raise click.UsageError(f"{'--json' if as_json else '--scenario'} goes with --timeline")
-    events = None
+    events: dict[tuple[str, str], tuple[float, ...]] | None = None
     start: str | tuple[float, ...] = "home"  # runs and scenarios start at `home` unless told otherwise
     if scenario is not None:
         from missionctl.robots.sim.scenario import load_scenario
@@ -287,8 +287,8 @@ def import_cmd(source: Path, output: Path | None, mission: Path | None) -> None:
     from missionctl.missionlab.convert import import_file
 
     as_dir = output is not None and (output.is_dir() or not output.suffix)
-    out_dir = output if as_dir else (output.parent if output is not None else Path("."))
-    outputs, warnings = import_file(source, out_dir, mission)  # type: ignore[arg-type]
+    out_dir = Path(".") if output is None else output if as_dir else output.parent
+    outputs, warnings = import_file(source, out_dir, mission)
     for w in warnings:
         click.echo(w.render(), err=True)
     if len(outputs) > 1 and not as_dir:
@@ -458,7 +458,7 @@ def plot_cmd(log_path: Path, fig7: Path | None, trajectory: Path | None, map_pat
         named = recorder.about.get("map")
         if map_path is None and not named:
             raise BadInput.at(f"{log_path} does not say which map the run was on: give --map MAP")
-        where = map_path or shipped(named)
+        where = map_path or shipped(str(named))
         if map_path is None and not where.exists():
             raise BadInput.at(f"{log_path} ran on map '{named}', which is not a shipped map: give --map MAP")
         floor_map = load_map(where)
@@ -663,10 +663,11 @@ def batch_cmd(scenario: str | None, runs: int, seed: int, workers: int | None, d
 
     if not scenario and not compare:
         raise click.UsageError("give --scenario, or --compare A B")
-    variants = []
+    variants: list[tuple[str, str]] = []
     for v in compare or ():
         variants.append((scenario, v) if scenario and "=" in v else (v, ""))
     if not variants:
+        assert scenario is not None  # refused above without --scenario or --compare
         variants = [(scenario, "")]
     tables = []
     with signals_unwind():  # SIGTERM, SIGHUP: the workers are ended on the way out, as on Ctrl-C

@@ -264,9 +264,8 @@ def read(text: str, path: str, what: str = "document", column: int = 0) -> Docum
                 raise refuse(f"the tag {shown} is not read here: write a plain value", span(ev))
             if isinstance(ev, yaml.CollectionEndEvent):
                 _, ended, _ = stack.pop()
-                start = doc.spans[ended]
-                doc.spans[ended] = Span(path, start.line, start.col, ev.end_mark.line + 1,
-                                      ev.end_mark.column + 1 + column)
+                start, end = doc.spans[ended], span(ev)
+                doc.spans[ended] = Span(path, start.line, start.col, end.end_line, end.end_col)
                 continue
             # a key, or a value (scalar or a new container)
             parent = stack[-1] if stack else None

@@ -62,12 +62,14 @@ BY_NAME: dict[str, Type] = {"number": NUMBER, "length": LENGTH, "duration": DURA
 
 def product(a: Type, b: Type) -> Type:
     """``a * b``: number * X = X, length/duration * duration = length, ..."""
-    return Type("quantity", tuple(x + y for x, y in zip(a.dims, b.dims)))  # type: ignore[arg-type]
+    (la, ta, aa), (lb, tb, ab) = a.dims, b.dims
+    return Type("quantity", (la + lb, ta + tb, aa + ab))
 
 
 def quotient(a: Type, b: Type) -> Type:
     """``a / b``: duration / duration = number, length / duration = speed, ..."""
-    return Type("quantity", tuple(x - y for x, y in zip(a.dims, b.dims)))  # type: ignore[arg-type]
+    (la, ta, aa), (lb, tb, ab) = a.dims, b.dims
+    return Type("quantity", (la - lb, ta - tb, aa - ab))
 
 
 def compatible(actual: Type, expected: Type) -> bool:

@@ -126,7 +126,8 @@ class FloorMap:
             pts = [(p.x, p.y) for p in self.places.values()] or [(0.0, 0.0)]
             xs, ys = zip(*pts)
             return (min(xs), min(ys), max(xs), max(ys))
-        return tuple(float(v) for v in self.solid.bounds)  # type: ignore[return-value]
+        x0, y0, x1, y1 = self.solid.bounds
+        return (float(x0), float(y0), float(x1), float(y1))
 
     def obstruction(self, x: float, y: float, radius: float) -> str | None:
         """Why a disc of ``radius`` cannot stand at (x, y): outside the map, or on a wall or obstacle; else None."""

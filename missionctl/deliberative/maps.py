@@ -218,7 +218,8 @@ def _coordinates(value: Any, info: ValidationInfo, sizes: tuple[int, ...]) -> tu
 
 
 def _xy(value: Any, info: ValidationInfo) -> tuple[float, float]:
-    return _coordinates(value, info, (2,))  # type: ignore[return-value]
+    x, y = _coordinates(value, info, (2,))
+    return (x, y)
 
 
 def _pose(value: Any, info: ValidationInfo) -> tuple[float, float, float | None]:

@@ -25,7 +25,7 @@ from __future__ import annotations
 import math
 import traceback
 from collections.abc import Callable
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, TypeGuard
 
 from missionctl.compiler.analysis import children, const_value
 from missionctl.diagnostics import Span
@@ -121,7 +121,8 @@ def _constant(e: ast.Expr) -> str | None:
     return None if v is None or isinstance(v, bool) else repr(fixed(v))
 
 
-def _integral(k: object) -> bool:
+def _integral(k: object) -> TypeGuard[float]:
+    """A number (not a bool) with no fractional part."""
     return isinstance(k, (int, float)) and not isinstance(k, bool) and float(k).is_integer()
 
 

@@ -28,6 +28,7 @@ places the box on cfgedit's canvas.
 from __future__ import annotations
 
 import re
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
@@ -181,7 +182,7 @@ class _Reader:
             if kind == "bind_arch":
                 self.cdl.architecture = (str(syntax.tokens(node)[1]), at)
             elif kind == "configuration":
-                self.cdl.configuration.append(self.agent(node.children[0]))
+                self.cdl.configuration.append(self.agent(syntax.subtrees(node)[0]))
             elif kind.startswith("inst_"):
                 self.instance(node, at)
             else:
@@ -339,7 +340,7 @@ def library() -> dict[str, LibraryAgent]:
     return out
 
 
-def _walk(node: object):  # type: ignore[no-untyped-def]
+def _walk(node: object) -> Iterator[object]:
     """Every AST node under ``node`` (dataclass fields, tuples)."""
     from dataclasses import fields, is_dataclass
 
@@ -962,7 +963,7 @@ def _contents(value: Value | None) -> list[Item]:
     return [value] if isinstance(value, Ref) else []
 
 
-def _agents_in(ref: Ref):  # type: ignore[no-untyped-def]
+def _agents_in(ref: Ref) -> Iterator[Ref]:
     """Every Ref called inside ``ref``'s parameters (depth first)."""
     for item in ref.parms or []:
         v = item.value if isinstance(item, Link) else item

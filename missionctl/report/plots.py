@@ -130,7 +130,7 @@ def plot_motivations(rec: Recorder, path: Path | str) -> None:
 
 
 def _state_bands(ax: Any, rec: Recorder, lo: float = 0.0, hi: float = 1.0) -> None:
-    cmap = {}
+    cmap: dict[str, str] = {}
     palette = ["#e8eef7", "#f7efe4", "#e9f5e9", "#f6e6ee", "#eeeaf7", "#f4f4df", "#e3f3f3", "#f1e4e0"]
     spans = rec.states + [(rec.end, "")]
     for (t0, state), (t1, _) in zip(spans, spans[1:]):

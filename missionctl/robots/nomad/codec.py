@@ -129,7 +129,7 @@ class Frame:
     payload: bytes = b""
 
 
-def checksum(data: bytes) -> int:
+def checksum(data: bytes | bytearray) -> int:
     """Sum of the bytes from the leading 0x01 through the last payload byte, mod 256."""
     return sum(data) & 0xFF
 
@@ -298,7 +298,8 @@ def decode_command(frame: Frame) -> Command:
         op = Op(frame.op)
     except ValueError:
         raise FrameError(f"unknown opcode {frame.op}") from None
-    p, at, args = frame.payload, 0, []
+    p, at = frame.payload, 0
+    args: list[int | tuple[int, ...] | str] = []
     try:
         for kind in command_layout(op):
             if kind == "U":

@@ -145,7 +145,7 @@ class NomadRobot(Robot):
         while True:
             reply = self.link.transact(op, *args, timeout=timeout)
             if reply is not None:
-                return reply  # type: ignore[return-value]
+                return reply
 
     def _zero_axes(self) -> None:
         """zr, whether it answers at once or when done: wait for the reply, then for the motors to idle."""

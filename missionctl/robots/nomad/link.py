@@ -38,7 +38,7 @@ _SLICE = 0.05
 class NdirectLink:
     """A serial (or TCP) link to a Nomad speaking Ndirect."""
 
-    def __init__(self, port: serial.SerialBase, *, on_fault: FaultHandler | None = None,
+    def __init__(self, port: serial.Serial, *, on_fault: FaultHandler | None = None,
                  reply_timeout: float = 1.0, misses_allowed: int = 3, name: str = "", clock: Clock | None = None):
         self.port = port
         self.clock = clock or WallClock()

@@ -122,7 +122,7 @@ class ScriptedEvents:
         return cls(timed, resolve)
 
     def poll(self, t: float) -> list[OperatorEvent]:
-        out = []
+        out: list[OperatorEvent] = []
         while self._due and self._due[0][0] <= t:
             due, _, line = self._due.pop(0)
             out.append(parse_command(line, due, self._resolve))
@@ -152,7 +152,7 @@ class TerminalInput:
             pass
 
     def poll(self, t: float) -> list[OperatorEvent]:
-        out = []
+        out: list[OperatorEvent] = []
         while True:
             try:
                 line = self._lines.get_nowait().split("#", 1)[0]

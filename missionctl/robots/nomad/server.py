@@ -143,7 +143,7 @@ class WorldBody:
         return sum(1 << i for i, touching in enumerate(self.world.bumpers()) if touching)
 
     def odometry(self) -> Pose:
-        return tuple(self.world.odometry_pose)  # type: ignore[return-value]
+        return self.world.odometry_pose
 
     def hear(self, text: str) -> None:
         self.world.hear(text)
