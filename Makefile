@@ -37,7 +37,10 @@ browser:
 	    echo "chromium could not be installed: the browser tests will be skipped"; \
 	fi
 
+# The checks that keep the contracts come first: lint, types (strict for the core), the layers (pyproject.toml).
 test: $(VENV)/.installed-test browser
+	$(BIN)/ruff check missionctl tests bench
+	$(BIN)/python -m mypy
 	$(BIN)/lint-imports --no-cache
 	PYTHONDONTWRITEBYTECODE= $(BIN)/python -m pytest -p no:cacheprovider -n 2 --dist loadscope
 

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any, NamedTuple, TypeGuard
 
 from missionctl.compiler.analysis import children, const_value
@@ -32,7 +32,8 @@ from missionctl.diagnostics import Span
 from missionctl.fixedpoint import SCALE, Exact, NotFinite, fixed
 from missionctl.language import ast
 
-Evaluator = Callable[[Any, dict[str, float], Any], Any]
+#: a compiled expression: f(context, motivations in units of 1e-9, percepts)
+Evaluator = Callable[[Any, Mapping[str, int], Any], Any]
 
 #: built-in names read straight from the Percepts record
 _PERCEPT_ATTRS = {"sound_level", "sound_bearing", "bumped"}
@@ -146,11 +147,12 @@ _GLOBALS = {"_m": math, "_clamp": _clamp, "_fixed": fixed, "__builtins__": {"abs
 _WHERE = "__mission_span__"
 
 
-def _compile(code: str, e: ast.Expr) -> Any:
-    """``eval(code)`` under ``e``'s position, which ``fault_of`` reads back from a traceback."""
+def _compile(code: str, e: ast.Expr) -> Evaluator:
+    """``eval(code)`` (a ``lambda C, M, P``) under ``e``'s position, which ``fault_of`` reads back from a traceback."""
     where = _where(e)
     namespace = {**_GLOBALS, _WHERE: where}
-    return eval(compile(code, str(where) if where else "<mission>", "eval"), namespace)
+    evaluator: Evaluator = eval(compile(code, str(where) if where else "<mission>", "eval"), namespace)
+    return evaluator
 
 
 def _where(e: ast.Expr) -> Span | None:

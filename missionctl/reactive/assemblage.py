@@ -8,7 +8,7 @@ curiosity)``) and returns the weighted vector sum, not normalised.
 from __future__ import annotations
 
 import random
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any
 
 from missionctl.compiler.fsa import Behavior
@@ -47,7 +47,7 @@ class Assemblage:
         #: (location, heading) of the pose the state declares on entry (MissionLab's Localize), if any
         self.sets_pose = (tuple(compile_expr(e) for _, e in poses[0].args)) if poses else None
 
-    def avoidance(self, C: Any, M: dict[str, float], P: Any) -> tuple[float, float] | None:
+    def avoidance(self, C: Any, M: Mapping[str, int], P: Any) -> tuple[float, float] | None:
         """(sphere, safety_margin) of the avoidance this tick (the widest margin if several), None if none.
 
         The planner asks it, so that the plan leaves the room the avoidance needs.
@@ -56,7 +56,7 @@ class Assemblage:
                  if weight(C, M, P) != 0]
         return max(found, key=lambda f: f[1]) if found else None
 
-    def within_margin(self, C: Any, M: dict[str, float], P: Any) -> bool:
+    def within_margin(self, C: Any, M: Mapping[str, int], P: Any) -> bool:
         """Whether a sensed point is inside the safety margin of one of its (weighted) avoidance schemas."""
         for name, args, weight in self._margins:
             if weight(C, M, P) == 0:
@@ -68,7 +68,7 @@ class Assemblage:
                 return True
         return False
 
-    def velocity(self, C: Any, M: dict[str, float], P: Any) -> schemas.Vector:
+    def velocity(self, C: Any, M: Mapping[str, int], P: Any) -> schemas.Vector:
         """The weighted sum of the members' vectors for this tick."""
         vx = vy = 0.0
         for schema, args, weight in self._members:
