@@ -115,9 +115,11 @@ class Hub:
         """Send the latest live view now (the simulation is held: show where it stopped)."""
         with self._lock:
             live = self.live
-            subscribers = list(self._subscribers.items()) if live is not None else []
+            subscribers = list(self._subscribers.items())
+        if live is None:
+            return
         for q, loop in subscribers:
-            _hand(loop, q, ("live", None, live))  # type: ignore[arg-type]
+            _hand(loop, q, ("live", None, live))
 
     def close(self) -> None:
         """The run is over: every stream ends after what it has been sent."""

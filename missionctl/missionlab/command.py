@@ -376,7 +376,8 @@ def _robot_parameters(robot: Robot, generated: bool, errors: list[Diagnostic], w
                 warnings.append(Diagnostic(f"run_type {value}: the scenario is a simulation; run the mission on "
                                            "the robot with `missionctl run`", at, "warning"))
         elif key in SPEED_PARAMETERS:
-            if _number(value) is None or _number(value) <= 0:  # type: ignore[operator]
+            speed = _number(value)
+            if speed is None or speed <= 0:
                 errors.append(Diagnostic(f"robot parameter '{key}' must be a speed in m/s above 0, got {value}", at))
             elif not generated:
                 warnings.append(Diagnostic(f"robot parameter '{key}' is not used: the robot's mission comes from "

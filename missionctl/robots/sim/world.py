@@ -249,8 +249,9 @@ class World:
         self.t = t = round(self.t + dt, 9)  # so that ten 0.1 s ticks make exactly 1 s
         for w in self.people:
             w.walk(dt, x, y, r)
-            if w.asked_at is not None and t >= w.asked_at + w.spec.response:
-                self._answer(w)
+            due = w.asked_at + w.spec.response if w.asked_at is not None else None
+            if due is not None and t >= due:
+                self._answer(w, due)
         if t >= self._next_fire:
             self._fire()
             if self._map is not None:
@@ -357,10 +358,9 @@ class World:
         return (math.hypot(w.x - x, w.y - y) <= w.spec.earshot
                 and self.grid.entries(x, y, w.x, w.y) == 0)
 
-    def _answer(self, w: Walker) -> None:
-        """A person asked a while ago answers, if the robot is still there to be handed the fax."""
+    def _answer(self, w: Walker, due: float) -> None:
+        """A person asked a while ago answers (at ``due``), if the robot is still there to be handed the fax."""
         x, y, _ = self.body.pose
-        due = w.asked_at + w.spec.response  # type: ignore[operator]
         w.asked_at = None
         if self._within_earshot(w, x, y):
             w.answered = True
