@@ -11,10 +11,10 @@ from click.testing import CliRunner
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from missionctl import events as ev
 from missionctl.batch import DEAD_RECKONING, Comparison, Table, judge, run_batch, run_seed, wilson
 from missionctl.cli import main
 from missionctl.deliberative.generate import office_data
-from missionctl import events as ev
 from missionctl.report.summary import RunSummary, Summary
 
 # short trials: a normal fax run ends in 180-250 s, so 300 s still shows deliveries and returns home

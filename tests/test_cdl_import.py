@@ -16,7 +16,6 @@ import test_broken as broken_corpus
 import yaml
 from click.testing import CliRunner
 
-from missionctl.report.record import as_record
 from missionctl import syntax
 from missionctl.app import prepare, simulate
 from missionctl.cli import main
@@ -24,6 +23,7 @@ from missionctl.compiler import compile_file
 from missionctl.diagnostics import BadInput
 from missionctl.missionlab import cdl
 from missionctl.missionlab.convert import import_file
+from missionctl.report.record import as_record
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA = ROOT / "tests" / "data" / "missionlab"

@@ -18,7 +18,6 @@ from click.testing import CliRunner
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from missionctl.report.record import as_record
 from missionctl.app import prepare, simulate
 from missionctl.cli import main
 from missionctl.deliberative.loaders import load_map
@@ -33,6 +32,7 @@ from missionctl.reactive.schemas import (
     move_to_free_space,
     move_to_object,
 )
+from missionctl.report.record import as_record
 from missionctl.robots.base import Percepts, Sighting
 from missionctl.robots.sim.camera import CAMERA_RANGE
 from missionctl.robots.sim.world import World

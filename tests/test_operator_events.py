@@ -11,10 +11,10 @@ import math
 import textwrap
 from pathlib import Path
 
-from missionctl.report.record import as_record
 from missionctl.app import prepare, simulate
 from missionctl.console.controls import ConsoleInput
 from missionctl.events import Event
+from missionctl.report.record import as_record
 from missionctl.robots.base import OperatorEvent
 
 DATA = Path(__file__).parent / "data" / "exec"

@@ -16,7 +16,7 @@ from conftest import interrupt
 
 from missionctl.app import prepare, simulate
 from missionctl.cli import main
-from missionctl.events import Sample
+from missionctl.events import Event, Sample
 from missionctl.report.log import JsonlLog
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -75,7 +75,7 @@ def plan_preview(fsa: FSA, floor_map: Any, start: str | tuple[float, ...] = "hom
             continue  # the robot comes from a goal known only at run time: no legs to show
         origin, where = (goals[before], f"the goal of state '{before}'") if before else (home, start)
         try:
-            legs[name] = [tuple(w) for w in planner.plan(origin, goal).waypoints]
+            legs[name] = [(x, y) for x, y in planner.plan(origin, goal).waypoints]
         except BadInput as e:
             problems += [Diagnostic(f"cannot plan state '{name}' from {where} on map '{floor_map.name}': "
                                     f"{d.message}", fsa.state(name).span, hint=d.hint) for d in e.diagnostics]

@@ -196,7 +196,7 @@ def _binary(op: str) -> Any:
     return build
 
 
-def _assign(op: str) -> Any:
+def _assign(op: ast.AssignOp) -> Any:
     def build(self: _AstBuilder, c: list[Any]) -> ast.Assign:
         target, value = _meaning(c)
         return ast.Assign(str(target), op, value, span=_span(c), parts={"target": _tok_span(target)})

@@ -16,7 +16,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 from missionctl.compiler.fsa import Motivation
-from missionctl.fixedpoint import decimal, fixed
+from missionctl.fixedpoint import Exact, decimal, fixed
 
 
 class MotivationalVector(dict[str, int]):
@@ -42,6 +42,6 @@ class MotivationalVector(dict[str, int]):
         self[name] = value
         return value
 
-    def decimals(self) -> dict[str, float]:
+    def decimals(self) -> dict[str, Exact]:
         """Every value as its decimal (what the log and the plots show)."""
         return {k: decimal(v) for k, v in self.items()}

@@ -33,9 +33,10 @@ def as_record(e: Event) -> dict[str, Any]:
     return out
 
 
-def _fields(obj: Any) -> dict[str, Any]:
+def _fields(obj: object) -> dict[str, Any]:
     out: dict[str, Any] = {}
-    for name, key, shape, optional in _layout(type(obj)):
+    cls: type = type(obj)  # as a plain type: mypy does not see type[X] as Hashable, which @cache asks for
+    for name, key, shape, optional in _layout(cls):
         value = getattr(obj, name)
         if value is None and optional:
             continue

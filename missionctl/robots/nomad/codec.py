@@ -221,7 +221,7 @@ class FrameReader:
         if self._buf:
             self._drop(len(self._buf))
 
-    def _reject(self, kind: str, detail: str, size: int) -> None:
+    def _reject(self, kind: LinkFaultKind, detail: str, size: int) -> None:
         """Drop the rejected start; the rest of its frame is quiet, as is what remains of an enclosing one.
 
         (A byte inside a corrupted frame may look like a start whose own frame

@@ -23,6 +23,7 @@ from typing import TypeVar
 import serial
 
 from missionctl.diagnostics import BadInput, RobotFailure
+from missionctl.events import LinkFaultKind
 from missionctl.robots.clock import Clock, WallClock
 from missionctl.robots.nomad.codec import FaultHandler, Frame, FrameError, FrameReader, Op, encode_command, frame_size
 
@@ -156,7 +157,7 @@ class NdirectLink:
                     self._on_fault("timeout", f"no reply to {op.name} within {timeout:g} s")
                 return None
 
-    def _framing_fault(self, kind: str, detail: str) -> None:
+    def _framing_fault(self, kind: LinkFaultKind, detail: str) -> None:
         self._damaged |= kind == "checksum"
         self._on_fault(kind, detail)
 

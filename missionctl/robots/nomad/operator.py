@@ -27,13 +27,14 @@ from pathlib import Path
 from typing import TextIO
 
 from missionctl.diagnostics import BadInput, Diagnostic, Span, did_you_mean
+from missionctl.events import OperatorKind
 from missionctl.robots.base import OperatorEvent, OperatorInput, Point
 from missionctl.units import parse_quantity
 
 Resolver = Callable[[str], Point]
 
 USAGE = "commands: request NAME [from PLACE|x,y], press BUTTON"
-_VERBS = {"request": "request", "press": "button", "button": "button"}
+_VERBS: dict[str, OperatorKind] = {"request": "request", "press": "button", "button": "button"}
 _POINT = re.compile(r"^\s*([-+]?\d*\.?\d+)\s*,\s*([-+]?\d*\.?\d+)\s*$")
 _TIMED = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(ms|s|min|h)?\s+(\S.*)$")
 

@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
@@ -72,7 +72,7 @@ class ScheduledEvent:
     """An operator event of the scenario: a request (from a place) or a button press, at a mission time."""
 
     at: float
-    kind: str  # "request" | "button"
+    kind: Literal["request", "button"]
     name: str
     place: Point | None = None
 
