@@ -1,4 +1,5 @@
-"""The docs point at tests and files that exist: a renamed test or a moved module shows here, not in a reader's hands."""
+"""The docs point at tests and files that exist: a renamed test or a moved module shows here, not in a reader's
+hands."""
 
 from __future__ import annotations
 
@@ -22,7 +23,8 @@ def test_every_test_the_docs_name_exists():
 def test_every_module_path_the_docs_name_exists():
     missing = []
     for doc in DOCS:
-        for path in re.findall(r"`((?:missionctl/)?(?:[a-z_]+/)+[a-z_]+\.(?:py|lark|cdl|yaml))`", doc.read_text("utf-8")):
+        named = re.findall(r"`((?:missionctl/)?(?:[a-z_]+/)+[a-z_]+\.(?:py|lark|cdl|yaml))`", doc.read_text("utf-8"))
+        for path in named:
             candidates = [ROOT / path, ROOT / "missionctl" / path]
             if not any(c.exists() for c in candidates):
                 missing.append(f"{doc.name}: {path}")
