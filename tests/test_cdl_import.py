@@ -16,7 +16,6 @@ import test_broken as broken_corpus
 import yaml
 from click.testing import CliRunner
 
-from missionctl.report.record import as_record
 from missionctl import syntax
 from missionctl.app import prepare, simulate
 from missionctl.cli import main
@@ -24,6 +23,7 @@ from missionctl.compiler import compile_file
 from missionctl.diagnostics import BadInput
 from missionctl.missionlab import cdl
 from missionctl.missionlab.convert import import_file
+from missionctl.report.record import as_record
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA = ROOT / "tests" / "data" / "missionlab"
@@ -219,7 +219,8 @@ CONSTRUCTS = [  # (construct, file text, "used: text in the mission" | "warning:
     ("initializer", mission(states="society[$AN_2]|Go| = [ %New_Location = {15.0, 12.0}, %New_Heading = {180},"
                                    " Localize ]"),
      "used: Localize(New_Location = (15.0 m, 12.0 m), New_Heading = 180 deg)"),
-    ("pushed_up", mission(rules="rules[Start] = if [ %Delay = ^, Wait ] goto $AN_2"), "error: Wait's %Delay is pushed up"),
+    ("pushed_up", mission(rules="rules[Start] = if [ %Delay = ^, Wait ] goto $AN_2"),
+     "error: Wait's %Delay is pushed up"),
     ("pushed_up", mission(rules="rules[Start] = if [ %Delay = {^Time_30 %Delay}, Wait ] goto $AN_2"),
      "error: Wait's %Delay is pushed up"),
     ("pushed_up", mission(rules="rules[Start] = if [ %Delay = {@^Time_30 %Delay}, Wait ] goto $AN_2"),

@@ -18,7 +18,6 @@ from click.testing import CliRunner
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from missionctl.report.record import as_record
 from missionctl.app import prepare, simulate
 from missionctl.cli import main
 from missionctl.deliberative.loaders import load_map
@@ -33,6 +32,7 @@ from missionctl.reactive.schemas import (
     move_to_free_space,
     move_to_object,
 )
+from missionctl.report.record import as_record
 from missionctl.robots.base import Percepts, Sighting
 from missionctl.robots.sim.camera import CAMERA_RANGE
 from missionctl.robots.sim.world import World
@@ -107,7 +107,8 @@ def test_move_to_object_heads_for_the_nearest_of_its_class_and_nothing_without_o
 
 
 def test_avoid_objects_is_avoid_static_obstacles_over_the_objects_of_its_class() -> None:
-    s = S(objects=[SeenObject("Red", 0.8, 0.0, 0.8), SeenObject("Red", 0.0, 0.2, 0.2), SeenObject("Blue", -0.5, 0, 0.5)])
+    s = S(objects=[SeenObject("Red", 0.8, 0.0, 0.8), SeenObject("Red", 0.0, 0.2, 0.2),
+                   SeenObject("Blue", -0.5, 0, 0.5)])
     vx, vy = avoid_objects(s, "Red", 1.0, 0.5)
     assert vx == pytest.approx(-(1.0 - (0.8 - 0.5)) / 1.0)  # falling off over the sphere
     assert vy == pytest.approx(-AVOID_INFINITY)  # inside the margin

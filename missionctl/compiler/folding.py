@@ -36,9 +36,10 @@ def const_value(e: ast.Expr) -> float | bool | None:
         if a is None or b is None:
             return None
         try:
-            return BINARY[e.op](a, b)
+            folded: float | bool = BINARY[e.op](a, b)
         except (ZeroDivisionError, KeyError, TypeError):
             return None
+        return folded
     if isinstance(e, ast.Call) and e.func in FUNCTIONS and not e.kwargs:
         args = [const_value(x) for x in e.args]
         if any(v is None for v in args):

@@ -14,6 +14,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import shapely  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import PathPatch  # noqa: E402
 from matplotlib.path import Path as MplPath  # noqa: E402
 
@@ -29,7 +30,7 @@ def draw_plan(ax: Axes, planner: Planner, plan: Plan | None = None, labels: bool
     for r in range(len(d.regions)):
         xs, ys = zip(*(d.polygon(r) + d.polygon(r)[:1]))
         ax.plot(xs, ys, color="#9db8d9", lw=0.4, zorder=2)
-    for r, ports in enumerate(d.region_portals):
+    for ports in d.region_portals:
         mids = [planner.nodes[p] for p in ports]
         for i, (x0, y0) in enumerate(mids):
             for x1, y1 in mids[i + 1:]:
@@ -93,7 +94,7 @@ def save_map_plot(path: str | Path, fm: FloorMap) -> None:
         plt.close(fig)
 
 
-def _figure(fm: FloorMap) -> tuple[object, Axes]:
+def _figure(fm: FloorMap) -> tuple[Figure, Axes]:
     x0, y0, x1, y1 = fm.bounds()
     width = 10.0
     return plt.subplots(figsize=(width, max(2.5, width * (y1 - y0) / max(x1 - x0, 1e-9)) + 0.8))

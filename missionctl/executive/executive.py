@@ -88,7 +88,7 @@ class Context:
     def __init__(self, places: dict[str, Point], planner: Any | None, monitor: ProcessMonitor) -> None:
         self._places = places
         self._planner = planner
-        self._queries: dict[tuple, Point] = {}
+        self._queries: dict[tuple[Any, ...], Point] = {}
         self.monitor = monitor
         self.t = 0.0
         self.clock = 0.0
@@ -99,7 +99,8 @@ class Context:
         self._objects: list[SeenObject] | None = []
         self._moved = (0.0, 0.0)  # MissionLab's MOVED_DISTANCE: |dx| and |dy| summed since the state began
         self._last: tuple[float, float] | None = None  # the believed position the last tick, None after a jump
-        self._radius, self._bearings = 0.0, ()
+        self._radius = 0.0
+        self._bearings: tuple[float, ...] = ()
         self.percepts: Percepts | None = None
         self.time_in_state = 0.0
         self.waypoint: Point = (0.0, 0.0)
@@ -217,6 +218,7 @@ class Context:
         """
         if self._obstacles is None:
             p = self.percepts
+            assert p is not None, "obstacles are asked for after the first sense"
             fired = (p.sonar, p.sonar_pose or p.pose)
             if fired != self._fired:  # the ring fired again (it holds its readings between firings)
                 points = echo_points(p.sonar, _unit_vectors(self._bearings), fired[1], self._radius, SONAR_MAX)
@@ -248,7 +250,7 @@ class _StateRun:
     goal: Evaluator | None
     exceptions: list[tuple[F.ExceptionRule, Evaluator, Callable[[], None], Callable[[], dict[str, Any]]]]
     transitions: list[tuple[F.Transition, Evaluator, Callable[[], None], Callable[[], dict[str, Any]],
-                            Callable[[], list[dict[str, Any]]]]]
+                            Callable[[], list[ev.Goal]]]]
     reactions: list[tuple[F.Reaction, Evaluator, Callable[[], None]]]
     every: list[tuple[float, Callable[[], None]]]
     on_enter: Callable[[], None]
@@ -336,9 +338,9 @@ class Executive:
                 steps.append(self._write(a, by))
             elif isinstance(a, ast.Say):
                 f = self._expr(a.text)
-                steps.append(lambda f=f: self._say(str(f(self.C, self.M, self.C.percepts))))
+                steps.append(functools.partial(self._say_of, f))
             elif isinstance(a, ast.Outcome):
-                steps.append(lambda a=a: self._outcome(a.name))
+                steps.append(functools.partial(self._outcome, a.name))
 
         def run() -> None:
             for step in steps:
@@ -382,7 +384,7 @@ class Executive:
 
         return reads
 
-    def _goals(self, condition: ast.Expr) -> Callable[[], list[dict[str, Any]]]:
+    def _goals(self, condition: ast.Expr) -> Callable[[], list[ev.Goal]]:
         """The AtGoals a condition reads, evaluated now: each goal and its tolerance.
 
         Logged where a goal is believed reached (``trigger``) or still pursued (``end``), beside the belief and
@@ -435,10 +437,10 @@ class Executive:
         self.robot.stop()
         self._sample(p, force=True)
         outcome = self.outcome or ("timeout" if not self.done else self.current.state.name)
-        error = math.dist(p.pose[:2], p.true_pose[:2]) if p.true_pose else None
+        pose_error = math.dist(p.pose[:2], p.true_pose[:2]) if p.true_pose else None
         pursued = [] if self.done else [g for *_, goals in self.current.transitions for g in goals()]
         self.stream.emit(ev.End(p.t, outcome=outcome, sim_time=p.t, ticks=self.ticks, state=self.current.state.name,
-                                motivations=self.M.decimals(), pose_error=error, **self._where(p, pursued)))
+                                motivations=self.M.decimals(), pose_error=pose_error, **self._where(p, pursued)))
         if fault is not None:
             raise fault
         return RunResult(outcome, p.t, self.ticks)
@@ -560,6 +562,7 @@ class Executive:
                                         **self._where(p, goals())))
             if tr.target == "previous":
                 back = self._previous
+                assert back is not None  # a transition to previous without one was skipped above
                 self._leave(p, back.state, tr.cause)
                 actions()
                 self._previous = back.previous
@@ -615,7 +618,9 @@ class Executive:
     def _plan(self, p: Percepts) -> None:
         """Ask the deliberative subsystem for this state's waypoints from the believed pose."""
         run = self.current
-        goal = tuple(run.goal(self.C, self.M, p))
+        assert run.goal is not None, "only planned states plan"
+        x, y = run.goal(self.C, self.M, p)
+        goal = (float(x), float(y))
         route = self.deliberative.plan((self.C.x, self.C.y), goal, self._blocked(),
                                        run.assemblage.avoidance(self.C, self.M, p))
         self._follow(route, p, goal)
@@ -668,6 +673,9 @@ class Executive:
         got = {name: float(f(self.C, self.M, p)) for name, f in self._settings.items()}
         return drive.speeds(got.get("base_speed", self.base_speed), got.get("max_speed", self.max_speed),
                             got.get("cautious_speed"), self.robot.max_speed)
+
+    def _say_of(self, text: Evaluator) -> None:
+        self._say(str(text(self.C, self.M, self.C.percepts)))
 
     def _say(self, text: str) -> None:
         self.robot.say(text)

@@ -23,8 +23,8 @@ adds one, the code around it three).
 from __future__ import annotations
 
 import traceback
-from collections.abc import Callable
-from typing import Any, NamedTuple
+from collections.abc import Callable, Mapping
+from typing import Any, NamedTuple, TypeGuard
 
 from missionctl.compiler.builtins import BUILTINS, CONSTANTS, FUNCTIONS
 from missionctl.compiler.folding import children, const_value
@@ -32,7 +32,8 @@ from missionctl.diagnostics import Span
 from missionctl.fixedpoint import SCALE, Exact, NotFinite, fixed
 from missionctl.language import ast
 
-Evaluator = Callable[[Any, dict[str, float], Any], Any]
+#: a compiled expression: f(context, motivations in units of 1e-9, percepts)
+Evaluator = Callable[[Any, Mapping[str, int], Any], Any]
 
 #: built-in values read straight from the Percepts record (the rest of the table's percepts: the Context's)
 _PERCEPT_ATTRS = frozenset(b.name for b in BUILTINS.values() if b.sensed)
@@ -118,7 +119,8 @@ def _constant(e: ast.Expr) -> str | None:
     return None if v is None or isinstance(v, bool) else repr(fixed(v))
 
 
-def _integral(k: object) -> bool:
+def _integral(k: object) -> TypeGuard[float]:
+    """A number (not a bool) with no fractional part."""
     return isinstance(k, (int, float)) and not isinstance(k, bool) and float(k).is_integer()
 
 
@@ -142,11 +144,12 @@ _GLOBALS = {**{code: FUNCTIONS[name] for name, code in _MATH.items()}, "_fixed":
 _WHERE = "__mission_span__"
 
 
-def _compile(code: str, e: ast.Expr) -> Any:
-    """``eval(code)`` under ``e``'s position, which ``fault_of`` reads back from a traceback."""
+def _compile(code: str, e: ast.Expr) -> Evaluator:
+    """``eval(code)`` (a ``lambda C, M, P``) under ``e``'s position, which ``fault_of`` reads back from a traceback."""
     where = _where(e)
     namespace = {**_GLOBALS, _WHERE: where}
-    return eval(compile(code, str(where) if where else "<mission>", "eval"), namespace)
+    evaluator: Evaluator = eval(compile(code, str(where) if where else "<mission>", "eval"), namespace)
+    return evaluator
 
 
 def _where(e: ast.Expr) -> Span | None:

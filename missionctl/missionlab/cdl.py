@@ -28,10 +28,10 @@ places the box on cfgedit's canvas.
 from __future__ import annotations
 
 import re
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
-from typing import Union
 
 from lark import Token, Tree
 
@@ -122,8 +122,8 @@ class Links:
     span: Span
 
 
-Agent = Union[Ref, Group]
-Value = Union[Ref, Group, Init, Pushed, Rule, Links]
+Agent = Ref | Group
+Value = Ref | Group | Init | Pushed | Rule | Links
 
 
 @dataclass
@@ -138,7 +138,7 @@ class Link:
     index_span: Span | None = None
 
 
-Item = Union[Ref, Group, Link]
+Item = Ref | Group | Link
 
 
 @dataclass
@@ -182,7 +182,7 @@ class _Reader:
             if kind == "bind_arch":
                 self.cdl.architecture = (str(syntax.tokens(node)[1]), at)
             elif kind == "configuration":
-                self.cdl.configuration.append(self.agent(node.children[0]))
+                self.cdl.configuration.append(self.agent(syntax.subtrees(node)[0]))
             elif kind.startswith("inst_"):
                 self.instance(node, at)
             else:
@@ -340,7 +340,7 @@ def library() -> dict[str, LibraryAgent]:
     return out
 
 
-def _walk(node: object):  # type: ignore[no-untyped-def]
+def _walk(node: object) -> Iterator[object]:
     """Every AST node under ``node`` (dataclass fields, tuples)."""
     from dataclasses import fields, is_dataclass
 
@@ -715,8 +715,8 @@ class _Importer:
                        did_you_mean(ref.name, known) or f"behaviors/missionlab.cdl has: {', '.join(sorted(known))}")
             return None
         if (agent.kind == "trigger") != (kind == "trigger"):
-            self.error(f"'{ref.name}' is a {'trigger' if agent.kind == 'trigger' else 'behavior'}, used as a "
-                       f"{'transition' if kind == 'trigger' else 'state'}'s {kind if kind == 'trigger' else 'behavior'}",
+            role = "transition's trigger" if kind == "trigger" else "state's behavior"
+            self.error(f"'{ref.name}' is a {'trigger' if agent.kind == 'trigger' else 'behavior'}, used as a {role}",
                        ref.span)
             return None
         m.motivations.update(dict.fromkeys(agent.motivations))
@@ -963,7 +963,7 @@ def _contents(value: Value | None) -> list[Item]:
     return [value] if isinstance(value, Ref) else []
 
 
-def _agents_in(ref: Ref):  # type: ignore[no-untyped-def]
+def _agents_in(ref: Ref) -> Iterator[Ref]:
     """Every Ref called inside ``ref``'s parameters (depth first)."""
     for item in ref.parms or []:
         v = item.value if isinstance(item, Link) else item
@@ -1046,7 +1046,8 @@ def convert(path: Path, text: str) -> tuple[list[Output], list[Diagnostic]]:
     imp = _Importer(cdl)
     for n, line in enumerate(text.splitlines(), 1):
         if line.startswith("#"):
-            imp.warn("a C preprocessor line marker is not used (line numbers are this file's own)", Span(str(path), n, 1))
+            imp.warn("a C preprocessor line marker is not used (line numbers are this file's own)",
+                     Span(str(path), n, 1))
     robots = imp.robots()
     outputs = [Output(f"{file_stem(r.name)}.cdl", imp.mission(r)) for r in robots]
     imp.unused()

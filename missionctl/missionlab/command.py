@@ -40,7 +40,8 @@ FORMAT = syntax.Format(
            "STEP_NUMBER": "a step number ('1.')", "COMMAND_LIST": "'COMMAND LIST:'", "MISSION_NAME": "'MISSION NAME'",
            "IMMEDIATE_COMMAND": "'IMMEDIATE COMMAND:'", "BOOLEAN": "ON or OFF", "TIME": "a time",
            "DATE": "a date", "FORMATION_TYPE": "a formation", "TECHNIQUE_TYPE": "a technique",
-           "$END": "the end", "LPAR": "'('", "RPAR": "')'", "COMMA": "','", "EQUAL": "'='", "LESSTHAN": "'<'", "MORETHAN": "'>'"},
+           "$END": "the end", "LPAR": "'('", "RPAR": "')'", "COMMA": "','", "EQUAL": "'='", "LESSTHAN": "'<'",
+           "MORETHAN": "'>'"},
     groups=(("a statement (MISSION NAME, OVERLAY, NEW-ROBOT, UNIT, SET, ...)", _INFO),))
 
 #: robot parameters that set the generated GoTo's arguments (MissionLab's name -> ours, unit)
@@ -150,7 +151,7 @@ def read_command_file(path: Path, text: str) -> CommandFile:
 
 
 def _names(node: Tree) -> list[str]:
-    return [syntax.unquote(n.children[0]) for n in syntax.subtrees(node, "name")]
+    return [syntax.unquote(syntax.tokens(n)[0]) for n in syntax.subtrees(node, "name")]
 
 
 def _first(node: Tree) -> Token:
@@ -171,9 +172,9 @@ def _statement(cf: CommandFile, node: Tree, p: str, errors: list[Diagnostic], di
         params = {}
         for par in syntax.subtrees(node, "parameter"):
             key_node = par.children[0]
-            key = syntax.unquote(key_node.children[0]) if isinstance(key_node, Tree) else str(key_node).lower()
+            key = syntax.unquote(syntax.tokens(key_node)[0]) if isinstance(key_node, Tree) else str(key_node).lower()
             value = par.children[-1]
-            text = (syntax.unquote(value.children[0]) if isinstance(value, Tree) else str(value))
+            text = syntax.unquote(syntax.tokens(value)[0]) if isinstance(value, Tree) else str(value)
             params[key] = (text, syntax.span(_first(par), p))
         if name in cf.robots:
             errors.append(Diagnostic(f"NEW-ROBOT '{name}' is defined twice", at))
@@ -375,7 +376,8 @@ def _robot_parameters(robot: Robot, generated: bool, errors: list[Diagnostic], w
                 warnings.append(Diagnostic(f"run_type {value}: the scenario is a simulation; run the mission on "
                                            "the robot with `missionctl run`", at, "warning"))
         elif key in SPEED_PARAMETERS:
-            if _number(value) is None or _number(value) <= 0:  # type: ignore[operator]
+            speed = _number(value)
+            if speed is None or speed <= 0:
                 errors.append(Diagnostic(f"robot parameter '{key}' must be a speed in m/s above 0, got {value}", at))
             elif not generated:
                 warnings.append(Diagnostic(f"robot parameter '{key}' is not used: the robot's mission comes from "

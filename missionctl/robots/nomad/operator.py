@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import TextIO
 
 from missionctl.diagnostics import BadInput, Diagnostic, Span, did_you_mean
+from missionctl.events import OperatorKind
 from missionctl.poses import PoseError, parse_pose
 from missionctl.robots.base import OperatorEvent, OperatorInput, Point
 from missionctl.units import UNITS, parse_quantity
@@ -33,7 +34,7 @@ from missionctl.units import UNITS, parse_quantity
 Resolver = Callable[[str], Point]
 
 USAGE = "commands: request NAME [from PLACE|x,y], press BUTTON"
-_VERBS = {"request": "request", "press": "button", "button": "button"}
+_VERBS: dict[str, OperatorKind] = {"request": "request", "press": "button", "button": "button"}
 _DURATIONS = "|".join(sorted((u for u, (dim, _) in UNITS.items() if dim == "duration"), key=len, reverse=True))
 _TIMED = re.compile(rf"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*({_DURATIONS})?\s+(\S.*)$")
 
@@ -121,7 +122,7 @@ class ScriptedEvents:
         return cls(timed, resolve)
 
     def poll(self, t: float) -> list[OperatorEvent]:
-        out = []
+        out: list[OperatorEvent] = []
         while self._due and self._due[0][0] <= t:
             due, _, line = self._due.pop(0)
             out.append(parse_command(line, due, self._resolve))
@@ -151,7 +152,7 @@ class TerminalInput:
             pass
 
     def poll(self, t: float) -> list[OperatorEvent]:
-        out = []
+        out: list[OperatorEvent] = []
         while True:
             try:
                 line = self._lines.get_nowait().split("#", 1)[0]
