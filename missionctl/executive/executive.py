@@ -81,8 +81,9 @@ class _Unmovable(Exception):
 class Context:
     """What compiled conditions and motor schemas ask: percepts, places, the plan, the monitor.
 
-    Compiled expressions call its methods (``C.at_goal(goal, tolerance)``), so it
-    is the one place where the language's built-in percepts are defined.
+    Compiled expressions call its methods (``C.at_goal(goal, tolerance)``): the
+    built-ins that ``compiler/builtins.py`` (their one owner) says are not sensed
+    are implemented here; ``tests/test_builtins.py`` runs every one of them.
     """
 
     def __init__(self, places: dict[str, Point], planner: Any | None, monitor: ProcessMonitor) -> None:
