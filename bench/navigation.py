@@ -34,7 +34,7 @@ AvoidStaticObstacles(1.2 m, 0.3 m) 1.0 + Noise(5) 0.3), each with the
 exception chain `no_progress(40 s, 0.3 m) -> recover localize, replan` and
 `bumped -> replan`: legs patrolled, exceptions and contacts.
 
-    python bench/navigation.py [--pairs 13] [--rooms 20] [--patrol 8]
+    python bench/navigation.py [--pairs 13] [--rooms 20] [--patrol 8 [--patrol-seed 5] [--corridor 2.2]] [--no-pairs]
 """
 
 from __future__ import annotations
@@ -176,11 +176,12 @@ mission NightPatrol {
 }"""
 
 
-def patrol(hours: float) -> None:
-    fm = office(30, pillars=True, corridor=2.2, seed=5)
+def patrol(hours: float, seed: int = 5, corridor: float = 2.2) -> None:
+    fm = office(30, pillars=True, corridor=corridor, seed=seed)
     west = fm.places["corridor_w"]
     length = math.dist((west.x, west.y), (fm.places["corridor_e"].x, fm.places["corridor_e"].y))
-    print(f"night patrol: {hours:g} h along a {length:.0f} m corridor 2.2 m wide with pillars every 7 m")
+    print(f"night patrol: {hours:g} h along a {length:.0f} m corridor {corridor:g} m wide with pillars every 7 m "
+          f"(office seed {seed})")
     for label, behavior in (("standard GoTo", "GoTo"), ("the issue's assemblage", "Sweep")):
         summary = Summary("patrol", 1)
         robot = Tracked(World(fm, (west.x, west.y, 0.0), seed=1, odometry=EXACT))
@@ -200,9 +201,14 @@ def main() -> None:
     ap.add_argument("--rooms", type=int, default=20)
     ap.add_argument("--failures", action="store_true", help="list the runs that did not arrive")
     ap.add_argument("--patrol", type=float, metavar="HOURS", help="also run the night patrol this long")
+    ap.add_argument("--patrol-seed", type=int, default=5, help="the patrol office's seed (its doors)")
+    ap.add_argument("--corridor", type=float, default=2.2, help="the patrol corridor's width (m)")
+    ap.add_argument("--no-pairs", action="store_true", help="only the patrol")
     args = ap.parse_args()
     if args.patrol:
-        patrol(args.patrol)
+        patrol(args.patrol, args.patrol_seed, args.corridor)
+    if args.no_pairs:
+        return
     results: dict[str, list[Run]] = {label: [] for label, _ in SETS}
     avoids = {label: avoidance(kwargs) for label, kwargs in SETS}
     t0 = time.perf_counter()
