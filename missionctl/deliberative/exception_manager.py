@@ -236,13 +236,14 @@ class ExceptionManager:
         """
         if self.planner is None:
             return Route([goal], math.dist(start, goal))
-        min_width = keep = 0.0
+        min_width = keep = reach = 0.0
         if avoidance is not None:
             sphere, margin = avoidance
             min_width = max(0.0, 2 * (margin - self.planner.margin))
             keep = max(0.0, margin + KEEP_SPHERE * sphere - self.planner.margin)
+            reach = margin + sphere
         try:
-            plan = self.planner.plan(start, goal, blocked, min_width=min_width, keep=keep)
+            plan = self.planner.plan(start, goal, blocked, min_width=min_width, keep=keep, reach=reach)
         except BadInput as e:
             return Route([goal], math.dist(start, goal), failure="; ".join(d.message for d in e.diagnostics))
         crossings = tuple((Passage(q, *self.planner.passage(q)), at) for q, at in plan.crossings)

@@ -40,6 +40,9 @@ XY = tuple[float, float]
 CLEARANCE = 0.10
 #: the most distance (m) between two crossing points of a portal in the region graph
 NODE_SPACING = 1.0
+#: how finely (m) a path is sampled, and its cross-sections searched, when it is moved to the avoidance's valley
+#: (resolution, not calibration: halving it moves the waypoints by less than it)
+CENTRE_STEP = 0.1
 _GOAL = -2  # the A* state of having reached the goal
 
 
@@ -159,7 +162,7 @@ class Planner:
         return self.decomposition.vertices[u], self.decomposition.vertices[v]
 
     def plan(self, start: XY, goal: XY, blocked: frozenset[int] = frozenset(), *, min_width: float = 0.0,
-             keep: float = 0.0) -> Plan:
+             keep: float = 0.0, reach: float = 0.0) -> Plan:
         """The shortest path within the best chain of regions; PlanningError saying which end fails.
 
         ``blocked`` portals are closed, as if walled off: the exception manager's
@@ -169,7 +172,10 @@ class Planner:
         path keeps ``keep`` farther than the planner's margin from the corners it
         bends round, where the portals are wide enough (each portal is narrowed
         by ``keep`` at both ends, at most to its middle): so the plan runs where
-        the reactive layer is at ease, down the middle of doors.
+        the reactive layer is at ease, down the middle of doors. With the
+        avoidance's ``reach`` (its safety margin plus its sphere, from the
+        robot's centre), the path is then moved into the avoidance's valley
+        (``_centred``).
         """
         start, goal = (float(start[0]), float(start[1])), (float(goal[0]), float(goal[1]))
         s_region, s_free = self._settle(start, "start")
@@ -198,9 +204,71 @@ class Planner:
             portals.append(_narrowed((pv, pu) if s % 2 == 0 else (pu, pv), keep))
         portals.append((g_free, g_free))
         path = _funnel(portals)
+        if reach > 0:
+            path = self._centred(path, reach, [s_region, g_region, *(self._entered[c] for c in chain)])
         waypoints = ([start] if start != s_free else []) + path + ([goal] if goal != g_free else [])
         length = sum(math.dist(a, b) for a, b in zip(waypoints, waypoints[1:]))
-        return Plan(waypoints, length, len(chain) + 1, _crossings(waypoints, [c // 2 for c in chain], portals[1:-1]))
+        whole = [(d.vertices[d.portals[c // 2][2]], d.vertices[d.portals[c // 2][3]]) for c in chain]
+        return Plan(waypoints, length, len(chain) + 1, _crossings(waypoints, [c // 2 for c in chain], whole))
+
+    def _centred(self, path: list[XY], reach: float, regions: list[int]) -> list[XY]:
+        """The path moved, across itself, to where the avoidance is at rest: at least ``reach`` from the solid
+        where the room allows, else on the ridge of the clearance (the middle of the free cross-section).
+
+        AvoidStaticObstacles pushes the robot away from everything within its
+        reach, so where both sides of a passage are within reach the robot
+        settles where the pushes balance: the middle, the field's valley. A
+        taut path that runs off the middle there cannot be followed: the walls
+        push the robot back to the middle, and along it into whatever stands
+        there (a 1.5 m reach in a 2.2 m corridor holds the robot on the
+        corridor's centre line, straight into a pillar, while the plan's leg
+        runs 0.6 m off it to the gap beside the pillar). On the ridge the
+        repulsions of the two sides cancel across the path, so MoveToGoal only
+        has to beat what they push back along it. Each point of the path
+        (sampled every CENTRE_STEP) climbs along its normal to the nearest top
+        of its clearance (capped at ``reach``: beyond it the field is flat), inside the regions the plan goes through (so it
+        does not leave the route, say into a room whose door it passes); a
+        moved point that would lose sight of its neighbour stays where it was.
+        """
+        solid = self.floor_map.solid
+        samples = _densify(path, CENTRE_STEP)
+        if len(samples) < 3 or solid.is_empty:
+            return path
+        shapely.prepare(solid)
+        within = shapely.union_all(self._polygons[sorted(set(regions))]).buffer(1e-6)
+        shapely.prepare(within)
+        pts = np.asarray(samples)
+        t = np.vstack([pts[1:], pts[-1:]]) - np.vstack([pts[:1], pts[:-1]])
+        t /= np.maximum(np.hypot(t[:, 0], t[:, 1]), 1e-12)[:, None]
+        normal = np.column_stack([-t[:, 1], t[:, 0]])[1:-1]
+        k = int(math.ceil(reach / CENTRE_STEP))
+        offset = np.zeros(len(normal))
+        # coarse, then fine: up the clearance (capped at the reach) along each normal to its nearest top
+        for step, span in ((CENTRE_STEP, k), (CENTRE_STEP / 5, 5)):
+            steps = np.arange(-span, span + 1) * step
+            tries = offset[:, None] + steps[None, :]
+            cand = pts[1:-1, None, :] + tries[:, :, None] * normal[:, None, :]
+            flat = shapely.points(cand.reshape(-1, 2))
+            clear = np.minimum(shapely.distance(solid, flat), reach).reshape(tries.shape)
+            inside = shapely.contains_xy(within, cand[..., 0], cand[..., 1]) & (clear >= self.margin - 1e-9)
+            for i in range(len(tries)):
+                j = span  # climb from the current offset to the nearest top of the clearance
+                if not inside[i, j]:
+                    continue
+                for way in (1, -1):
+                    while 0 <= j + way <= 2 * span and inside[i, j + way] and clear[i, j + way] > clear[i, j] + 1e-9:
+                        j += way
+                offset[i] = tries[i, j]
+        out = [samples[0], *map(tuple, (pts[1:-1] + offset[:, None] * normal).tolist()), samples[-1]]
+        free = self.free_space
+        for i in range(1, len(out) - 1):  # keep every step in free space
+            if not free.covers(shapely.LineString([out[i - 1], out[i]])):
+                out[i] = samples[i]
+        for tolerance in (CENTRE_STEP / 2, CENTRE_STEP / 5):  # fewer waypoints, where that stays free
+            line = shapely.LineString(out).simplify(tolerance)
+            if free.covers(line):
+                return [(float(x), float(y)) for x, y in line.coords]
+        return out
 
     def _narrower(self, width: float) -> frozenset[int]:
         """The portals narrower than ``width``, worked out once per width asked for."""
@@ -290,6 +358,15 @@ class Planner:
         if blocked:
             return None
         raise AssertionError("regions of one component are connected")  # the component check comes first
+
+
+def _densify(path: list[XY], step: float) -> list[XY]:
+    """The path's points with points between them at most ``step`` apart."""
+    out = [path[0]]
+    for (x0, y0), (x1, y1) in zip(path, path[1:]):
+        n = max(1, math.ceil(math.hypot(x1 - x0, y1 - y0) / step))
+        out += [(x0 + (x1 - x0) * k / n, y0 + (y1 - y0) * k / n) for k in range(1, n + 1)]
+    return out
 
 
 def _narrowed(portal: tuple[XY, XY], keep: float) -> tuple[XY, XY]:
