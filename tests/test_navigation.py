@@ -6,12 +6,14 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+import shapely
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from missionctl.compiler import compile_source
 from missionctl.deliberative.generate import office
-from missionctl.deliberative.planner import planner_for
+from missionctl.deliberative.maps import map_from_dict
+from missionctl.deliberative.planner import CENTRE_STEP, planner_for
 from missionctl.events import EventStream
 from missionctl.executive.executive import Executive
 from missionctl.platform import MAX_TURN
@@ -100,3 +102,55 @@ def test_wider_doors_push_back_less_and_a_door_under_twice_the_margin_never_lets
     else:
         assert 0 <= push <= 2 * gain
         assert jamb_push(width + 0.1, sphere, margin, gain) <= push + 1e-9
+
+
+def pillared_corridor(width: float, length: float = 12.0, pillar_at: float = 6.0, offset: float = 0.0):
+    """A closed corridor ``width`` wide (wall centres) with one 0.4 m square pillar, ``offset`` off its middle."""
+    h = width / 2
+    x0, x1, y0, y1 = pillar_at - 0.2, pillar_at + 0.2, offset - 0.2, offset + 0.2
+    return map_from_dict({"name": "corridor", "units": "m",
+                          "walls": [{"points": [[0, -h], [length, -h], [length, h], [0, h], [0, -h]],
+                                     "thickness": 0.15}],
+                          "obstacles": [{"polygon": [[x0, y0], [x1, y0], [x1, y1], [x0, y1]]}],
+                          "places": {"west": [1.0, 0.0], "east": [length - 1.0, 0.0]}})
+
+
+SWEEP = """import "standard.cdl";
+assemblage Sweep(planned goal) { MoveToGoal(goal) * 1.0; AvoidStaticObstacles(1.2 m, 0.3 m) * 1.0; Noise(5) * 0.3; }
+mission M { start state Go: Sweep((11.0, 0.0)); terminal state There: Stop() { on enter { outcome arrived; } }
+            Go -> There when AtGoal((11.0, 0.0)); }"""
+
+
+@pytest.mark.parametrize("width", [2.0, 2.2, 2.4])
+def test_a_long_reach_passes_a_pillar_in_the_middle_of_a_corridor(width: float) -> None:
+    # Issue 10's patrol assemblage: its 1.5 m reach feels both walls of the corridor everywhere, so its field
+    # holds it on the centre line, straight into the pillar. Planned as a taut path off that line, it stalled
+    # in front of the pillar (at 2.0 m never arriving in 120 s); planned in its valley it goes round.
+    fm = pillared_corridor(width)
+    w = fm.places["west"]
+    for seed in range(2):
+        summary, _ = drive(fm, SWEEP, (w.x, w.y, 0.0), 100, seed=seed)
+        assert (summary["outcome"], summary["contacts"]) == ("arrived", 0), seed
+
+
+@given(st.floats(2.0, 3.2), st.floats(-0.25, 0.25), st.floats(0.5, 2.0))
+@settings(max_examples=15, deadline=None)
+def test_a_plan_for_an_avoidance_runs_where_its_two_sides_balance(width: float, offset: float, reach: float) -> None:
+    fm = pillared_corridor(width, offset=offset)
+    planner = planner_for(fm)
+    plan = planner.plan((1.0, 0.0), (11.0, 0.0), keep=0.5, reach=reach)
+    taut = planner.plan((1.0, 0.0), (11.0, 0.0), keep=0.5)
+    line = shapely.LineString(plan.waypoints)
+    assert planner.free_space.covers(line)  # still a plan in free space
+    beside = line.intersection(shapely.LineString([(6.0, -width), (6.0, width)]))  # where it passes the pillar
+    gap = (-width / 2 + 0.075, offset - 0.2) if beside.y < offset else (offset + 0.2, width / 2 - 0.075)
+    half = (gap[1] - gap[0]) / 2
+    # beside the pillar: in the middle of its gap where the reach spans it, and never nearer a side than that
+    # (to the plan's resolution: waypoints within CENTRE_STEP / 2 of the centred points)
+    assert min(beside.y - gap[0], gap[1] - beside.y) >= min(half, reach) - CENTRE_STEP
+    # and nowhere nearer the solid than the taut path, where the taut path is nearer than the reach
+    for x in np.arange(1.5, 10.5, 0.5):
+        cut = shapely.LineString([(x, -width), (x, width)])
+        here, there = line.intersection(cut), shapely.LineString(taut.waypoints).intersection(cut)
+        if here.geom_type == "Point" and there.geom_type == "Point":
+            assert fm.solid.distance(here) >= min(fm.solid.distance(there), reach) - CENTRE_STEP

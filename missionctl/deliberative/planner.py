@@ -261,14 +261,14 @@ class Planner:
                 offset[i] = tries[i, j]
         out = [samples[0], *map(tuple, (pts[1:-1] + offset[:, None] * normal).tolist()), samples[-1]]
         free = self.free_space
-        for i in range(1, len(out) - 1):  # keep every step in free space
-            if not free.covers(shapely.LineString([out[i - 1], out[i]])):
-                out[i] = samples[i]
-        for tolerance in (CENTRE_STEP / 2, CENTRE_STEP / 5):  # fewer waypoints, where that stays free
-            line = shapely.LineString(out).simplify(tolerance)
-            if free.covers(line):
-                return [(float(x), float(y)) for x, y in line.coords]
-        return out
+        changed = True
+        while changed:  # keep every step in free space: a step that leaves it goes back to the taut path's
+            changed = False
+            for i in range(1, len(out)):
+                if out[i - 1:i + 1] != samples[i - 1:i + 1] and not free.covers(shapely.LineString(out[i - 1:i + 1])):
+                    out[i - 1:i + 1] = samples[i - 1:i + 1]
+                    changed = True
+        return _simplified(out, CENTRE_STEP / 2, free)
 
     def _narrower(self, width: float) -> frozenset[int]:
         """The portals narrower than ``width``, worked out once per width asked for."""
@@ -366,6 +366,25 @@ def _densify(path: list[XY], step: float) -> list[XY]:
     for (x0, y0), (x1, y1) in zip(path, path[1:]):
         n = max(1, math.ceil(math.hypot(x1 - x0, y1 - y0) / step))
         out += [(x0 + (x1 - x0) * k / n, y0 + (y1 - y0) * k / n) for k in range(1, n + 1)]
+    return out
+
+
+def _simplified(points: list[XY], tolerance: float, free: shapely.Geometry) -> list[XY]:
+    """Fewer points: each straight step as long as it stays within ``tolerance`` of the points it skips and in
+    ``free`` space (greedy: from each kept point, the farthest such one)."""
+    out, i, n = [points[0]], 0, len(points)
+    while i < n - 1:
+        j = i + 1
+        while j + 1 < n:
+            a, b = np.asarray(points[i]), np.asarray(points[j + 1])
+            between = np.asarray(points[i + 1:j + 1])
+            ab = b - a
+            off = np.abs(ab[0] * (between[:, 1] - a[1]) - ab[1] * (between[:, 0] - a[0])) / max(np.hypot(*ab), 1e-12)
+            if off.max() > tolerance or not free.covers(shapely.LineString([points[i], points[j + 1]])):
+                break
+            j += 1
+        out.append(points[j])
+        i = j
     return out
 
 
