@@ -11,12 +11,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from missionctl.compiler import compile_source
+from missionctl.deliberative.exception_manager import Avoidance, ExceptionManager
+from missionctl.deliberative.floormap import FloorMap
 from missionctl.deliberative.generate import office
 from missionctl.deliberative.maps import map_from_dict
 from missionctl.deliberative.planner import CENTRE_STEP, planner_for
 from missionctl.events import EventStream
 from missionctl.executive.executive import Executive
 from missionctl.platform import MAX_TURN
+from missionctl.reactive.field import Field
 from missionctl.reactive.schemas import jamb_push
 from missionctl.report.summary import Summary
 from missionctl.robots.sim.odometry import OdometryModel
@@ -154,3 +157,45 @@ def test_a_plan_for_an_avoidance_runs_where_its_two_sides_balance(width: float, 
         here, there = line.intersection(cut), shapely.LineString(taut.waypoints).intersection(cut)
         if here.geom_type == "Point" and there.geom_type == "Point":
             assert fm.solid.distance(here) >= min(fm.solid.distance(there), reach) - CENTRE_STEP
+
+
+@given(st.floats(0.35, 1.45))
+@settings(max_examples=20, deadline=None)
+def test_the_ideal_ring_feels_a_wall_once_at_its_nearest_point(d: float) -> None:
+    # a room 10 m square: the robot d from its west wall's face, the others beyond the 1.5 m reach
+    room = map_from_dict({"name": "room", "units": "m", "walls": [
+        {"points": [[0, 0], [10, 0], [10, 10], [0, 10], [0, 0]], "thickness": 0.1}]})
+    vx, vy = Field(room, 0.23).push(0.05 + d, 5.0, 1.2, 0.3)
+    assert vx == pytest.approx((1.2 - (d - 0.3)) / 1.2, abs=1e-6) and vy == pytest.approx(0.0, abs=1e-6)
+
+
+def jammed_corridor() -> FloorMap:
+    """A 2.2 m corridor with a pillar in its middle and a door's jamb under the pillar's south gap (the
+    night patrol's office, seed 5, at its first pillar), a room behind the door."""
+    return map_from_dict({"name": "jammed", "units": "m", "walls": [
+        {"points": [[0, -1.1], [0, 1.1], [12, 1.1], [12, -1.1], [6.1, -1.1]], "thickness": 0.15},
+        {"points": [[5.12, -1.1], [0, -1.1]], "thickness": 0.15},
+        {"points": [[4.5, -1.1], [4.5, -3.1], [6.7, -3.1], [6.7, -1.1]], "thickness": 0.15}],
+        "obstacles": [{"polygon": [[5.8, -0.2], [6.2, -0.2], [6.2, 0.2], [5.8, 0.2]]}]})
+
+
+def test_a_plan_goes_round_the_gap_its_avoidance_would_be_held_back_at() -> None:
+    # Into the south gap the jamb and the pillar's corner push a 1.5 m reach back harder (1.05) than MoveToGoal
+    # pulls (1.0); the north gap pushes back at most 0.8. The shorter way is south of the pillar.
+    fm = jammed_corridor()
+    sweep, field = Avoidance(1.2, 0.3, 1.0, 1.0), Field(fm, 0.23)
+    start, goal = (1.0, -0.3), (11.0, -0.3)
+
+    def beside_the_pillar(route) -> float:
+        line = shapely.LineString([start, *route.waypoints])
+        return line.intersection(shapely.LineString([(6.0, -1.1), (6.0, 1.1)])).y
+
+    def held(route) -> list:
+        return field.held_back([start, *route.waypoints], [(p.portal, at) for p, at in route.crossings], sweep, 0.05)
+
+    blind = ExceptionManager(planner_for(fm)).plan(start, goal, avoidance=sweep)
+    seeing = ExceptionManager(planner_for(fm), field=field).plan(start, goal, avoidance=sweep)
+    assert beside_the_pillar(blind) < 0 and held(blind)  # the taut way south, where it would stall
+    assert beside_the_pillar(seeing) > 0 and not held(seeing)
+    standard = Avoidance(0.5, 0.3, 0.8, 1.0)  # the standard GoTo's reach is not held back there: it goes south
+    assert beside_the_pillar(ExceptionManager(planner_for(fm), field=field).plan(start, goal, avoidance=standard)) < 0

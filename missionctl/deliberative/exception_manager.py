@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import TYPE_CHECKING, Any, NamedTuple, Protocol
 
 from missionctl.compiler.fsa import ExceptionRule
 from missionctl.diagnostics import BadInput
@@ -36,9 +36,37 @@ Point = tuple[float, float]
 PASSAGE_LOOKAHEAD = 2.0
 #: a passage the robot is partway through still counts (m behind its progress along the plan)
 PASSAGE_BEHIND = 0.5
+#: how finely (m) a plan is looked along for the passages its avoidance would hold the robot back from
+#: (resolution, not calibration: behind a jamb the push back peaks over a tenth of a metre)
+FIELD_STEP = 0.05
+#: the most times a plan is made again to get round the passages its avoidance holds it back from (a bound on
+#: the planning work, not calibration: each time adds all the new ones it meets)
+FIELD_TRIES = 4
 #: where it can, a plan keeps the robot's centre this share of the avoidance's sphere beyond its safety margin
 #: from the corners it bends round (0: along the margin, where the repulsion is strongest; 1: out of reach)
 KEEP_SPHERE = 0.5
+
+
+class Avoidance(NamedTuple):
+    """What a state's avoidance is, for planning: its sphere and safety margin (m, from the centre), its weight,
+    and the weight of the MoveToGoal it must let through (the state's pull toward its waypoint)."""
+
+    sphere: float
+    safety_margin: float
+    gain: float = 1.0
+    pull: float = 1.0
+
+    @property
+    def reach(self) -> float:
+        """How far from the robot's centre an obstacle is felt."""
+        return self.safety_margin + self.sphere
+
+
+class Field(Protocol):
+    """What the reactive layer would feel along a plan (reactive.field.Field; the executive gives it)."""
+
+    def held_back(self, waypoints: Sequence[Point], crossings: Sequence[tuple[Any, float]], avoidance: Avoidance,
+                  step: float) -> list[Any]: ...
 
 
 @dataclass(frozen=True)
@@ -112,8 +140,10 @@ class _Stay:
 class ExceptionManager:
     """Plans legs for planned states, and repairs plans when exceptions arise."""
 
-    def __init__(self, planner: Planner | None = None, guarded: dict[str, Sequence[str]] | None = None) -> None:
+    def __init__(self, planner: Planner | None = None, guarded: dict[str, Sequence[str]] | None = None,
+                 field: Field | None = None) -> None:
         self.planner = planner
+        self.field = field
         self._guarded = {name: frozenset(states) for name, states in (guarded or {}).items()}
         self._stays: dict[str, _Stay] = {}
         self._state: str | None = None
@@ -154,7 +184,7 @@ class ExceptionManager:
         return rule.strategies[min(stay.step, len(rule.strategies) - 1)]
 
     def fire(self, rule: ExceptionRule, pose: Point, legs: Followed | None, goal: Point | None,
-             avoidance: tuple[float, float] | None = None) -> Repair:
+             avoidance: Avoidance | None = None) -> Repair:
         """Fire ``rule``: disarm it and choose the repair, trying the chain's next steps while replans find no way.
 
         ``legs`` (executive.legs.Legs) is the plan being followed and ``goal`` its goal, both None
@@ -185,7 +215,7 @@ class ExceptionManager:
                 return Repair(rule, index + 1, None, blocked=tuple(stay.blocked), failed=tuple(failed))
 
     def _replan(self, stay: _Stay, pose: Point, legs: Followed | None, goal: Point | None,
-                avoidance: tuple[float, float] | None) -> tuple[Route | None, str]:
+                avoidance: Avoidance | None) -> tuple[Route | None, str]:
         """The deliberative repair: block the passage where progress stopped, and plan around it."""
         if goal is None or legs is None:
             return None, "this state follows no plan"
@@ -225,29 +255,53 @@ class ExceptionManager:
         return bool(self._free.covers(LineString([a, b])))
 
     def plan(self, start: Point, goal: Point, blocked: frozenset[int] = frozenset(),
-             avoidance: tuple[float, float] | None = None) -> Route:
+             avoidance: Avoidance | None = None) -> Route:
         """The route from ``start`` to ``goal`` around the ``blocked`` portals, fit for the state's avoidance.
 
-        ``avoidance`` is the state's (sphere, safety margin), centre-measured: the
-        route avoids openings narrower than twice the margin while another way
-        exists, and keeps ``KEEP_SPHERE`` of the sphere beyond the margin from
-        corners where there is room. Without a planner, or when the goal cannot be
+        ``avoidance`` is the state's, centre-measured: the route avoids openings
+        narrower than twice the margin while another way exists, keeps
+        ``KEEP_SPHERE`` of the sphere beyond the margin from corners where there
+        is room, runs in the avoidance's valley (planner: ``reach``), and goes
+        round the passages where the avoidance would push the robot back harder
+        than its MoveToGoal pulls, while another way has fewer of them
+        (``_free_of_holds``). Without a planner, or when the goal cannot be
         planned to, the route is the goal alone, and ``failure`` says why.
         """
         if self.planner is None:
             return Route([goal], math.dist(start, goal))
-        min_width = keep = reach = 0.0
+        kw: dict[str, Any] = {}
         if avoidance is not None:
-            sphere, margin = avoidance
-            min_width = max(0.0, 2 * (margin - self.planner.margin))
-            keep = max(0.0, margin + KEEP_SPHERE * sphere - self.planner.margin)
-            reach = margin + sphere
+            kw = {"min_width": max(0.0, 2 * (avoidance.safety_margin - self.planner.margin)),
+                  "keep": max(0.0, avoidance.safety_margin + KEEP_SPHERE * avoidance.sphere - self.planner.margin),
+                  "reach": avoidance.reach}
         try:
-            plan = self.planner.plan(start, goal, blocked, min_width=min_width, keep=keep, reach=reach)
+            plan = self.planner.plan(start, goal, blocked, **kw)
+            if avoidance is not None and avoidance.gain > 0 and self.field is not None:
+                plan = self._free_of_holds(plan, start, goal, blocked, avoidance, kw)
         except BadInput as e:
             return Route([goal], math.dist(start, goal), failure="; ".join(d.message for d in e.diagnostics))
         crossings = tuple((Passage(q, *self.planner.passage(q)), at) for q, at in plan.crossings)
         return Route([(x, y) for x, y in plan.waypoints[1:]] or [goal], plan.length, crossings)
+
+    def _free_of_holds(self, plan: Any, start: Point, goal: Point, blocked: frozenset[int], avoidance: Avoidance,
+                       kw: dict[str, Any]) -> Any:
+        """The plan that crosses fewest passages its avoidance holds the robot back from (``field``): those
+        the plan meets are made costly to cross (planner: ``avoid``) and it is made again, until it meets no new
+        one.
+
+        A pillar in a corridor with a door's jamb beside one of its gaps: the jamb and the pillar's corner push a
+        1.5 m reach back harder than MoveToGoal pulls on the way into that gap, not into the other.
+        """
+        field, planner = self.field, self.planner
+        assert field is not None and planner is not None
+        avoid: set[int] = set()
+        for _ in range(FIELD_TRIES):
+            new = set(field.held_back(plan.waypoints, plan.crossings, avoidance, FIELD_STEP)) - avoid
+            if not new:
+                break
+            avoid |= new
+            plan = planner.plan(start, goal, blocked, avoid=frozenset(avoid), **kw)
+        return plan
 
     def door_of(self, passage: Passage) -> str | None:
         """The room whose door ``passage`` is a mouth of, if any (for the log).

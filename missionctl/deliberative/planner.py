@@ -43,7 +43,14 @@ NODE_SPACING = 1.0
 #: how finely (m) a path is sampled, and its cross-sections searched, when it is moved to the avoidance's valley
 #: (resolution, not calibration: halving it moves the waypoints by less than it)
 CENTRE_STEP = 0.1
+#: the longest step (m) between two waypoints of a path moved to the avoidance's valley: AtGoal's default
+#: tolerance, so MoveToGoal aims at most about a metre ahead and a drift off the valley turns its pull back
+#: onto it (a drift d turns the pull by d / distance: with waypoints 3 m apart a third as hard)
+CENTRE_LEG = 0.5
 _GOAL = -2  # the A* state of having reached the goal
+#: what crossing a portal the plan is asked to avoid costs (m): more than any detour on a floor, so a plan
+#: crosses as few of them as it can, and is the shortest of those (an ordering, not calibration)
+AVOIDED = 1e4
 
 
 class PlanningError(BadInput):
@@ -162,7 +169,7 @@ class Planner:
         return self.decomposition.vertices[u], self.decomposition.vertices[v]
 
     def plan(self, start: XY, goal: XY, blocked: frozenset[int] = frozenset(), *, min_width: float = 0.0,
-             keep: float = 0.0, reach: float = 0.0) -> Plan:
+             keep: float = 0.0, reach: float = 0.0, avoid: frozenset[int] = frozenset()) -> Plan:
         """The shortest path within the best chain of regions; PlanningError saying which end fails.
 
         ``blocked`` portals are closed, as if walled off: the exception manager's
@@ -172,7 +179,9 @@ class Planner:
         path keeps ``keep`` farther than the planner's margin from the corners it
         bends round, where the portals are wide enough (each portal is narrowed
         by ``keep`` at both ends, at most to its middle): so the plan runs where
-        the reactive layer is at ease, down the middle of doors. With the
+        the reactive layer is at ease, down the middle of doors. The ``avoid``
+        portals are crossed only as few times as any route allows (each costs
+        ``AVOIDED``): those the state's avoidance would be held back at. With the
         avoidance's ``reach`` (its safety margin plus its sphere, from the
         robot's centre), the path is then moved into the avoidance's valley
         (``_centred``).
@@ -190,9 +199,9 @@ class Planner:
         if s_region != g_region:
             chain = None
             if min_width > 0:
-                chain = self._search(s_free, s_region, g_free, g_region, blocked | self._narrower(min_width))
+                chain = self._search(s_free, s_region, g_free, g_region, blocked | self._narrower(min_width), avoid)
             if chain is None:
-                chain = self._search(s_free, s_region, g_free, g_region, blocked)
+                chain = self._search(s_free, s_region, g_free, g_region, blocked, avoid)
         if chain is None:
             raise PlanningError(
                 f"no route from ({start[0]:.2f}, {start[1]:.2f}) to ({goal[0]:.2f}, {goal[1]:.2f}) avoids the "
@@ -217,7 +226,7 @@ class Planner:
 
         AvoidStaticObstacles pushes the robot away from everything within its
         reach, so where both sides of a passage are within reach the robot
-        settles where the pushes balance: the middle, the field's valley. A
+        settles where the pushes balance, the middle: the field's valley. A
         taut path that runs off the middle there cannot be followed: the walls
         push the robot back to the middle, and along it into whatever stands
         there (a 1.5 m reach in a 2.2 m corridor holds the robot on the
@@ -226,9 +235,11 @@ class Planner:
         repulsions of the two sides cancel across the path, so MoveToGoal only
         has to beat what they push back along it. Each point of the path
         (sampled every CENTRE_STEP) climbs along its normal to the nearest top
-        of its clearance (capped at ``reach``: beyond it the field is flat), inside the regions the plan goes through (so it
-        does not leave the route, say into a room whose door it passes); a
-        moved point that would lose sight of its neighbour stays where it was.
+        of its clearance (capped at ``reach``: beyond it the field is flat),
+        inside the regions the plan goes through (so it does not leave the
+        route, say into a room whose door it passes); a point that climbed to
+        another ridge comes back between its neighbours, and a step that would
+        leave free space goes back to the taut path.
         """
         solid = self.floor_map.solid
         samples = _densify(path, CENTRE_STEP)
@@ -260,6 +271,10 @@ class Planner:
                         j += way
                 offset[i] = tries[i, j]
         out = [samples[0], *map(tuple, (pts[1:-1] + offset[:, None] * normal).tolist()), samples[-1]]
+        for i in range(1, len(out) - 1):  # a point that climbed to another ridge (the far side of a fork) comes back
+            mid = ((out[i - 1][0] + out[i + 1][0]) / 2, (out[i - 1][1] + out[i + 1][1]) / 2)
+            if math.dist(out[i], mid) > 2 * CENTRE_STEP:
+                out[i] = mid
         free = self.free_space
         changed = True
         while changed:  # keep every step in free space: a step that leaves it goes back to the taut path's
@@ -268,7 +283,7 @@ class Planner:
                 if out[i - 1:i + 1] != samples[i - 1:i + 1] and not free.covers(shapely.LineString(out[i - 1:i + 1])):
                     out[i - 1:i + 1] = samples[i - 1:i + 1]
                     changed = True
-        return _simplified(out, CENTRE_STEP / 2, free)
+        return _simplified(out, CENTRE_STEP / 2, free, CENTRE_LEG)
 
     def _narrower(self, width: float) -> frozenset[int]:
         """The portals narrower than ``width``, worked out once per width asked for."""
@@ -314,7 +329,7 @@ class Planner:
         return region, (snapped.x, snapped.y)
 
     def _search(self, start: XY, s_region: int, goal: XY, g_region: int,
-                blocked: frozenset[int] = frozenset()) -> list[int] | None:
+                blocked: frozenset[int] = frozenset(), avoid: frozenset[int] = frozenset()) -> list[int] | None:
         """A* over the region graph with the Euclidean heuristic; the crossings of the best chain, in order.
 
         None when the blocked portals leave no way (without them the component check says there is one).
@@ -332,7 +347,7 @@ class Planner:
                 continue
             for s in self._states[2 * q + (0 if d.portals[q][0] == s_region else 1)]:
                 x, y = xy[s]
-                g = hypot(x - start[0], y - start[1])
+                g = hypot(x - start[0], y - start[1]) + (AVOIDED if q in avoid else 0.0)
                 best[s] = g
                 push(heap, (g + hypot(x - gx, y - gy), g, s, -1))
         while heap:
@@ -351,7 +366,7 @@ class Planner:
                 h = hypot(x - gx, y - gy)
                 push(heap, (g + h, g + h, _GOAL, s))
             for t, w, tx, ty in nxt[s] or self._edges(s):
-                gt = g + w
+                gt = g + w + (AVOIDED if avoid and crossing[t] // 2 in avoid else 0.0)
                 if gt < best[t] and not (blocked and crossing[t] // 2 in blocked):
                     best[t] = gt
                     push(heap, (gt + hypot(tx - gx, ty - gy), gt, t, s))
@@ -369,9 +384,9 @@ def _densify(path: list[XY], step: float) -> list[XY]:
     return out
 
 
-def _simplified(points: list[XY], tolerance: float, free: shapely.Geometry) -> list[XY]:
-    """Fewer points: each straight step as long as it stays within ``tolerance`` of the points it skips and in
-    ``free`` space (greedy: from each kept point, the farthest such one)."""
+def _simplified(points: list[XY], tolerance: float, free: shapely.Geometry, longest: float) -> list[XY]:
+    """Fewer points: each straight step as long as it stays within ``tolerance`` of the points it skips, in
+    ``free`` space and at most ``longest`` (greedy: from each kept point, the farthest such one)."""
     out, i, n = [points[0]], 0, len(points)
     while i < n - 1:
         j = i + 1
@@ -380,7 +395,8 @@ def _simplified(points: list[XY], tolerance: float, free: shapely.Geometry) -> l
             between = np.asarray(points[i + 1:j + 1])
             ab = b - a
             off = np.abs(ab[0] * (between[:, 1] - a[1]) - ab[1] * (between[:, 0] - a[0])) / max(np.hypot(*ab), 1e-12)
-            if off.max() > tolerance or not free.covers(shapely.LineString([points[i], points[j + 1]])):
+            if (off.max() > tolerance or np.hypot(*ab) > longest
+                    or not free.covers(shapely.LineString([points[i], points[j + 1]]))):
                 break
             j += 1
         out.append(points[j])

@@ -228,6 +228,16 @@ class Context:
         return self._obstacles
 
 
+def _field_of(planner: Any | None, robot: Robot) -> Any:
+    """What the robot's avoidance would feel on the planner's map, for the exception manager to plan with."""
+    floor_map = getattr(planner, "floor_map", None)
+    if floor_map is None:
+        return None
+    from missionctl.reactive.field import Field  # numpy: only for runs on a map
+
+    return Field(floor_map, robot.radius)
+
+
 @functools.cache
 def _unit_vectors(bearings: tuple[float, ...]) -> tuple[tuple[float, float], ...]:
     return tuple((math.cos(b), math.sin(b)) for b in bearings)
@@ -282,7 +292,8 @@ class Executive:
         self.M = MotivationalVector(mission.motivations)
         self.monitor = ProcessMonitor()
         self.C = Context(dict(places or {}), planner, self.monitor)
-        self.deliberative = ExceptionManager(planner, {x.name: mission.guarded(x) for x in mission.exceptions})
+        self.deliberative = ExceptionManager(planner, {x.name: mission.guarded(x) for x in mission.exceptions},
+                                             field=_field_of(planner, robot))
         self._names = frozenset(self.M)
         self._settings = {name: self._expr(value) for name, value in mission.settings}
         self._edges = EdgeDetector()

@@ -12,6 +12,7 @@ from collections.abc import Callable, Mapping
 from typing import Any
 
 from missionctl.compiler.fsa import Behavior
+from missionctl.deliberative.exception_manager import Avoidance
 from missionctl.reactive import schemas
 
 _PRIMITIVES: dict[str, Callable[[random.Random], Callable[..., schemas.Vector]]] = {
@@ -41,20 +42,25 @@ class Assemblage:
         self.localizes = any(s.name == "Localize" for s in behavior.schemas)
         self._avoiding = [(tuple(compile_expr(e) for _, e in s.args), compile_expr(s.weight))
                           for s in behavior.schemas if s.name == "AvoidStaticObstacles"]
+        self._pulling = [compile_expr(s.weight) for s in behavior.schemas if s.name == "MoveToGoal"]
         self._margins = [(s.name, tuple(compile_expr(e) for _, e in s.args), compile_expr(s.weight))
                          for s in behavior.schemas if s.name in _MARGINS]
         poses = [s for s in behavior.schemas if s.name == "SetPose"]
         #: (location, heading) of the pose the state declares on entry (MissionLab's Localize), if any
         self.sets_pose = (tuple(compile_expr(e) for _, e in poses[0].args)) if poses else None
 
-    def avoidance(self, C: Any, M: Mapping[str, int], P: Any) -> tuple[float, float] | None:
-        """(sphere, safety_margin) of the avoidance this tick (the widest margin if several), None if none.
+    def avoidance(self, C: Any, M: Mapping[str, int], P: Any) -> Avoidance | None:
+        """The avoidance this tick (the widest margin if several) and the MoveToGoal pull it must let through;
+        None if none.
 
         The planner asks it, so that the plan leaves the room the avoidance needs.
         """
-        found = [(float(sphere(C, M, P)), float(margin(C, M, P))) for (sphere, margin), weight in self._avoiding
-                 if weight(C, M, P) != 0]
-        return max(found, key=lambda f: f[1]) if found else None
+        found = [Avoidance(float(sphere(C, M, P)), float(margin(C, M, P)), float(weight(C, M, P)))
+                 for (sphere, margin), weight in self._avoiding if weight(C, M, P) != 0]
+        if not found:
+            return None
+        pull = sum(float(w(C, M, P)) for w in self._pulling)
+        return max(found, key=lambda f: f.safety_margin)._replace(pull=pull)
 
     def within_margin(self, C: Any, M: Mapping[str, int], P: Any) -> bool:
         """Whether a sensed point is inside the safety margin of one of its (weighted) avoidance schemas."""
