@@ -133,7 +133,7 @@ def test_a_long_reach_passes_a_pillar_in_the_middle_of_a_corridor(width: float) 
     w = fm.places["west"]
     for seed in range(2):
         summary, _ = drive(fm, SWEEP, (w.x, w.y, 0.0), 100, seed=seed)
-        assert (summary["outcome"], summary["contacts"]) == ("arrived", 0), seed
+        assert (summary.outcome, summary.contacts) == ("arrived", 0), seed
 
 
 @given(st.floats(2.0, 3.2), st.floats(-0.25, 0.25), st.floats(0.5, 2.0))
