@@ -138,7 +138,7 @@ def test_a_long_reach_passes_a_pillar_in_the_middle_of_a_corridor(width: float) 
 
 @given(st.floats(2.0, 3.2), st.floats(-0.25, 0.25), st.floats(0.5, 2.0))
 @settings(max_examples=15, deadline=None)
-def test_a_plan_for_an_avoidance_runs_where_its_two_sides_balance(width: float, offset: float, reach: float) -> None:
+def test_a_plan_runs_where_its_avoidance_reaches_both_sides_and_their_pushes_balance(width: float, offset: float, reach: float) -> None:
     fm = pillared_corridor(width, offset=offset)
     planner = planner_for(fm)
     plan = planner.plan((1.0, 0.0), (11.0, 0.0), keep=0.5, reach=reach)
@@ -147,16 +147,16 @@ def test_a_plan_for_an_avoidance_runs_where_its_two_sides_balance(width: float, 
     assert planner.free_space.covers(line)  # still a plan in free space
     beside = line.intersection(shapely.LineString([(6.0, -width), (6.0, width)]))  # where it passes the pillar
     gap = (-width / 2 + 0.075, offset - 0.2) if beside.y < offset else (offset + 0.2, width / 2 - 0.075)
-    half = (gap[1] - gap[0]) / 2
-    # beside the pillar: in the middle of its gap where the reach spans it, and never nearer a side than that
-    # (to the plan's resolution: waypoints within CENTRE_STEP / 2 of the centred points)
-    assert min(beside.y - gap[0], gap[1] - beside.y) >= min(half, reach) - CENTRE_STEP
-    # and nowhere nearer the solid than the taut path, where the taut path is nearer than the reach
-    for x in np.arange(1.5, 10.5, 0.5):
+    if gap[1] - gap[0] < 2 * reach:  # the reach spans the gap: down its middle (to the plan's resolution)
+        assert abs(beside.y - (gap[0] + gap[1]) / 2) <= CENTRE_STEP
+    chord = width - 0.15  # the corridor's free width, away from the pillar
+    for x in (*np.arange(1.5, 6.0 - 0.2 - 2 * reach, 0.5), *np.arange(6.2 + 2 * reach, 10.5, 0.5)):
         cut = shapely.LineString([(x, -width), (x, width)])
         here, there = line.intersection(cut), shapely.LineString(taut.waypoints).intersection(cut)
-        if here.geom_type == "Point" and there.geom_type == "Point":
-            assert fm.solid.distance(here) >= min(fm.solid.distance(there), reach) - CENTRE_STEP
+        if chord < 2 * reach:  # on the corridor's centre line, where the walls' pushes balance
+            assert abs(here.y) <= CENTRE_STEP
+        # and never nearer the walls than the taut path
+        assert fm.solid.distance(here) >= fm.solid.distance(there) - CENTRE_STEP / 2
 
 
 @given(st.floats(0.35, 1.45))

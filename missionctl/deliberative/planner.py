@@ -43,7 +43,7 @@ NODE_SPACING = 1.0
 #: how finely (m) a path is sampled, and its cross-sections searched, when it is moved to the avoidance's valley
 #: (resolution, not calibration: halving it moves the waypoints by less than it)
 CENTRE_STEP = 0.1
-#: the longest step (m) between two waypoints of a path moved to the avoidance's valley: AtGoal's default
+#: the longest step (m) between two waypoints where a path was moved to the avoidance's valley: AtGoal's default
 #: tolerance, so MoveToGoal aims at most about a metre ahead and a drift off the valley turns its pull back
 #: onto it (a drift d turns the pull by d / distance: with waypoints 3 m apart a third as hard)
 CENTRE_LEG = 0.5
@@ -221,8 +221,8 @@ class Planner:
         return Plan(waypoints, length, len(chain) + 1, _crossings(waypoints, [c // 2 for c in chain], whole))
 
     def _centred(self, path: list[XY], reach: float, regions: list[int]) -> list[XY]:
-        """The path moved, across itself, to where the avoidance is at rest: at least ``reach`` from the solid
-        where the room allows, else on the ridge of the clearance (the middle of the free cross-section).
+        """The path moved, across itself, onto the ridge of the clearance (the middle of the free cross-section)
+        wherever the avoidance's ``reach`` spans that cross-section: where the avoidance is at rest.
 
         AvoidStaticObstacles pushes the robot away from everything within its
         reach, so where both sides of a passage are within reach the robot
@@ -234,10 +234,12 @@ class Planner:
         runs 0.6 m off it to the gap beside the pillar). On the ridge the
         repulsions of the two sides cancel across the path, so MoveToGoal only
         has to beat what they push back along it. Each point of the path
-        (sampled every CENTRE_STEP) climbs along its normal to the nearest top
-        of its clearance (capped at ``reach``: beyond it the field is flat),
-        inside the regions the plan goes through (so it does not leave the
-        route, say into a room whose door it passes); a point that climbed to
+        (sampled every CENTRE_STEP) whose chord along the normal is narrower
+        than twice the reach climbs along the normal to the nearest top of its
+        clearance, inside the regions the plan goes through (so it does not
+        leave the route, say into a room whose door it passes); elsewhere only
+        one side is felt at a time, no valley holds the robot, and the taut
+        path stays (the standard GoTo's 0.8 m reach in a 2 m corridor). A point that climbed to
         another ridge comes back between its neighbours, and a step that would
         leave free space goes back to the taut path.
         """
@@ -252,21 +254,32 @@ class Planner:
         t = np.vstack([pts[1:], pts[-1:]]) - np.vstack([pts[:1], pts[:-1]])
         t /= np.maximum(np.hypot(t[:, 0], t[:, 1]), 1e-12)[:, None]
         normal = np.column_stack([-t[:, 1], t[:, 0]])[1:-1]
-        k = int(math.ceil(reach / CENTRE_STEP))
+        k = int(math.ceil(2 * reach / CENTRE_STEP))  # far enough along the normal to see a chord of twice the reach
         offset = np.zeros(len(normal))
-        # coarse, then fine: up the clearance (capped at the reach) along each normal to its nearest top
+        spans = np.zeros(len(normal), dtype=bool)  # the avoidance reaches both sides of the point's chord
+        # coarse, then fine: up the clearance along each normal to its nearest top, where the chord is spanned
         for step, span in ((CENTRE_STEP, k), (CENTRE_STEP / 5, 5)):
             steps = np.arange(-span, span + 1) * step
             tries = offset[:, None] + steps[None, :]
             cand = pts[1:-1, None, :] + tries[:, :, None] * normal[:, None, :]
             flat = shapely.points(cand.reshape(-1, 2))
-            clear = np.minimum(shapely.distance(solid, flat), reach).reshape(tries.shape)
-            inside = shapely.contains_xy(within, cand[..., 0], cand[..., 1]) & (clear >= self.margin - 1e-9)
+            clear = shapely.distance(solid, flat).reshape(tries.shape)
+            free_here = clear >= self.margin - 1e-9
+            inside = shapely.contains_xy(within, cand[..., 0], cand[..., 1]) & free_here
             for i in range(len(tries)):
-                j = span  # climb from the current offset to the nearest top of the clearance
+                j = span
                 if not inside[i, j]:
                     continue
-                for way in (1, -1):
+                if step == CENTRE_STEP:
+                    lo = hi = j
+                    while lo > 0 and inside[i, lo - 1]:  # the chord of the passage the plan goes through
+                        lo -= 1
+                    while hi < 2 * span and inside[i, hi + 1]:
+                        hi += 1
+                    spans[i] = 0 < lo and hi < 2 * span and (hi - lo) * step + 2 * self.margin < 2 * reach
+                if not spans[i]:
+                    continue
+                for way in (1, -1):  # climb from the current offset to the nearest top of the clearance
                     while 0 <= j + way <= 2 * span and inside[i, j + way] and clear[i, j + way] > clear[i, j] + 1e-9:
                         j += way
                 offset[i] = tries[i, j]
@@ -283,7 +296,8 @@ class Planner:
                 if out[i - 1:i + 1] != samples[i - 1:i + 1] and not free.covers(shapely.LineString(out[i - 1:i + 1])):
                     out[i - 1:i + 1] = samples[i - 1:i + 1]
                     changed = True
-        return _simplified(out, CENTRE_STEP / 2, free, CENTRE_LEG)
+        moved = [False, *(bool(v) for v in spans), False]
+        return _simplified(out, CENTRE_STEP / 2, free, CENTRE_LEG, moved)
 
     def _narrower(self, width: float) -> frozenset[int]:
         """The portals narrower than ``width``, worked out once per width asked for."""
@@ -384,9 +398,11 @@ def _densify(path: list[XY], step: float) -> list[XY]:
     return out
 
 
-def _simplified(points: list[XY], tolerance: float, free: shapely.Geometry, longest: float) -> list[XY]:
+def _simplified(points: list[XY], tolerance: float, free: shapely.Geometry, longest: float,
+                moved: list[bool]) -> list[XY]:
     """Fewer points: each straight step as long as it stays within ``tolerance`` of the points it skips, in
-    ``free`` space and at most ``longest`` (greedy: from each kept point, the farthest such one)."""
+    ``free`` space, and at most ``longest`` where it skips ``moved`` points (greedy: from each kept point, the
+    farthest such one)."""
     out, i, n = [points[0]], 0, len(points)
     while i < n - 1:
         j = i + 1
@@ -395,7 +411,7 @@ def _simplified(points: list[XY], tolerance: float, free: shapely.Geometry, long
             between = np.asarray(points[i + 1:j + 1])
             ab = b - a
             off = np.abs(ab[0] * (between[:, 1] - a[1]) - ab[1] * (between[:, 0] - a[0])) / max(np.hypot(*ab), 1e-12)
-            if (off.max() > tolerance or np.hypot(*ab) > longest
+            if (off.max() > tolerance or (np.hypot(*ab) > longest and any(moved[i:j + 2]))
                     or not free.covers(shapely.LineString([points[i], points[j + 1]]))):
                 break
             j += 1
