@@ -43,10 +43,6 @@ NODE_SPACING = 1.0
 #: how finely (m) a path is sampled, and its cross-sections searched, when it is moved to the avoidance's valley
 #: (resolution, not calibration: halving it moves the waypoints by less than it)
 CENTRE_STEP = 0.1
-#: the longest step (m) between two waypoints where a path was moved to the avoidance's valley: AtGoal's default
-#: tolerance, so MoveToGoal aims at most about a metre ahead and a drift off the valley turns its pull back
-#: onto it (a drift d turns the pull by d / distance: with waypoints 3 m apart a third as hard)
-CENTRE_LEG = 0.5
 _GOAL = -2  # the A* state of having reached the goal
 #: what crossing a portal the plan is asked to avoid costs (m): more than any detour on a floor, so a plan
 #: crosses as few of them as it can, and is the shortest of those (an ordering, not calibration)
@@ -296,8 +292,7 @@ class Planner:
                 if out[i - 1:i + 1] != samples[i - 1:i + 1] and not free.covers(shapely.LineString(out[i - 1:i + 1])):
                     out[i - 1:i + 1] = samples[i - 1:i + 1]
                     changed = True
-        moved = [False, *(bool(v) for v in spans), False]
-        return _simplified(out, CENTRE_STEP / 2, free, CENTRE_LEG, moved)
+        return _simplified(out, CENTRE_STEP / 2, free)
 
     def _narrower(self, width: float) -> frozenset[int]:
         """The portals narrower than ``width``, worked out once per width asked for."""
@@ -398,11 +393,9 @@ def _densify(path: list[XY], step: float) -> list[XY]:
     return out
 
 
-def _simplified(points: list[XY], tolerance: float, free: shapely.Geometry, longest: float,
-                moved: list[bool]) -> list[XY]:
-    """Fewer points: each straight step as long as it stays within ``tolerance`` of the points it skips, in
-    ``free`` space, and at most ``longest`` where it skips ``moved`` points (greedy: from each kept point, the
-    farthest such one)."""
+def _simplified(points: list[XY], tolerance: float, free: shapely.Geometry) -> list[XY]:
+    """Fewer points: each straight step as long as it stays within ``tolerance`` of the points it skips and in
+    ``free`` space (greedy: from each kept point, the farthest such one)."""
     out, i, n = [points[0]], 0, len(points)
     while i < n - 1:
         j = i + 1
@@ -411,8 +404,7 @@ def _simplified(points: list[XY], tolerance: float, free: shapely.Geometry, long
             between = np.asarray(points[i + 1:j + 1])
             ab = b - a
             off = np.abs(ab[0] * (between[:, 1] - a[1]) - ab[1] * (between[:, 0] - a[0])) / max(np.hypot(*ab), 1e-12)
-            if (off.max() > tolerance or (np.hypot(*ab) > longest and any(moved[i:j + 2]))
-                    or not free.covers(shapely.LineString([points[i], points[j + 1]]))):
+            if off.max() > tolerance or not free.covers(shapely.LineString([points[i], points[j + 1]])):
                 break
             j += 1
         out.append(points[j])
