@@ -292,7 +292,8 @@ class Planner:
                 if out[i - 1:i + 1] != samples[i - 1:i + 1] and not free.covers(shapely.LineString(out[i - 1:i + 1])):
                     out[i - 1:i + 1] = samples[i - 1:i + 1]
                     changed = True
-        return _simplified(out, CENTRE_STEP / 2, free)
+        moved = [False, *(bool(v) for v in spans), False]
+        return _simplified(out, CENTRE_STEP / 2, free, reach, moved)
 
     def _narrower(self, width: float) -> frozenset[int]:
         """The portals narrower than ``width``, worked out once per width asked for."""
@@ -393,9 +394,11 @@ def _densify(path: list[XY], step: float) -> list[XY]:
     return out
 
 
-def _simplified(points: list[XY], tolerance: float, free: shapely.Geometry) -> list[XY]:
-    """Fewer points: each straight step as long as it stays within ``tolerance`` of the points it skips and in
-    ``free`` space (greedy: from each kept point, the farthest such one)."""
+def _simplified(points: list[XY], tolerance: float, free: shapely.Geometry, longest: float,
+                moved: list[bool]) -> list[XY]:
+    """Fewer points: each straight step as long as it stays within ``tolerance`` of the points it skips, in
+    ``free`` space, and at most ``longest`` where it skips ``moved`` points (greedy: from each kept point, the
+    farthest such one). Centred, a waypoint at most a reach ahead keeps MoveToGoal pulling along the valley."""
     out, i, n = [points[0]], 0, len(points)
     while i < n - 1:
         j = i + 1
@@ -404,7 +407,8 @@ def _simplified(points: list[XY], tolerance: float, free: shapely.Geometry) -> l
             between = np.asarray(points[i + 1:j + 1])
             ab = b - a
             off = np.abs(ab[0] * (between[:, 1] - a[1]) - ab[1] * (between[:, 0] - a[0])) / max(np.hypot(*ab), 1e-12)
-            if off.max() > tolerance or not free.covers(shapely.LineString([points[i], points[j + 1]])):
+            if (off.max() > tolerance or (np.hypot(*ab) > longest and any(moved[i:j + 2]))
+                    or not free.covers(shapely.LineString([points[i], points[j + 1]]))):
                 break
             j += 1
         out.append(points[j])
