@@ -138,7 +138,8 @@ def test_a_long_reach_passes_a_pillar_in_the_middle_of_a_corridor(width: float) 
 
 @given(st.floats(2.0, 3.2), st.floats(-0.25, 0.25), st.floats(0.5, 2.0))
 @settings(max_examples=15, deadline=None)
-def test_a_plan_runs_where_its_avoidance_reaches_both_sides_and_their_pushes_balance(width: float, offset: float, reach: float) -> None:
+def test_a_plan_runs_where_its_avoidance_reaches_both_sides_and_their_pushes_balance(width: float, offset: float,
+                                                                                    reach: float) -> None:
     fm = pillared_corridor(width, offset=offset)
     planner = planner_for(fm)
     plan = planner.plan((1.0, 0.0), (11.0, 0.0), keep=0.5, reach=reach)
