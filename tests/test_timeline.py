@@ -210,7 +210,7 @@ def test_with_the_scenarios_request_time_the_expected_give_up_is_within_a_proces
     """The must-show: `check --timeline --scenario no_helpers` expects the give-up 43 s after reaching the corridor
     (every trip at its nominal time, the request at the scenario's 5 s); the scenario's own run (seed 1) gives up
     within a process period (10 s) of it, and so do all but one of seeds 0-6: a robot that reaches the corridor
-    late waits less (docs/timeline.md has seeds 0-39: 35 of 37 within the period)."""
+    late waits less (docs/timeline.md has seeds 0-39: 37 of 37 within the period)."""
     result = CliRunner().invoke(main, ["check", "--timeline", str(FAX), "--scenario", "no_helpers", "--json"])
     assert result.exit_code == 0, result.output
     give_up = next(c for c in json.loads(result.stdout)["conditions"] if c["state"] == "WaitInCorridor")

@@ -13,7 +13,7 @@ clock: "09:00"
 robot:
   start: home                        # always the same start
   # Calibration, to the paper's 3 failures in 10 (docs/trials.md): about 30 % of 200 runs
-  # fail from dead reckoning without map localization (31.5 % at seed 2004, with today's
+  # fail from dead reckoning without map localization (30.0 % at seed 2004, with today's
   # navigation and dead reckoning judged from the run). 1 cm/sqrt(m) along the track,
   # 0.35 deg/sqrt(m) of random heading error and a systematic drift of 0.05 deg/m (it was
   # 0.1 when failures were counted by a fixed 1.5 m threshold): over the ~50 m of a
