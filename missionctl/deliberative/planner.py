@@ -258,10 +258,10 @@ class Planner:
             steps = np.arange(-span, span + 1) * step
             tries = offset[:, None] + steps[None, :]
             cand = pts[1:-1, None, :] + tries[:, :, None] * normal[:, None, :]
-            flat = shapely.points(cand.reshape(-1, 2))
-            clear = shapely.distance(solid, flat).reshape(tries.shape)
-            free_here = clear >= self.margin - 1e-9
-            inside = shapely.contains_xy(within, cand[..., 0], cand[..., 1]) & free_here
+            in_route = shapely.contains_xy(within, cand[..., 0], cand[..., 1])
+            clear = np.full(tries.shape, -np.inf)  # asked only inside the route: the rest is never climbed to
+            clear[in_route] = shapely.distance(solid, shapely.points(cand[in_route]))
+            inside = in_route & (clear >= self.margin - 1e-9)
             for i in range(len(tries)):
                 j = span
                 if not inside[i, j]:
