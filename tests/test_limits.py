@@ -305,16 +305,23 @@ def fault_mission(name: str) -> str:
     return mission("t > 60 s", text)
 
 
+def faulty_scenario(tmp_path: Path, text: str) -> Path:
+    """A scenario on the office running the mission ``text`` (m.cdl), 120 s from home."""
+    (tmp_path / "m.cdl").write_text(text)
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text(f"name: faulty\nmap: {ROOT / 'maps' / 'office.yaml'}\nmission: m.cdl\n"
+                        "seed: 1\ntick: 0.1 s\nduration: 120 s\nrobot:\n  start: home\n")
+    return scenario
+
+
 @pytest.mark.parametrize("name", list(FAULTS))
 def test_a_run_time_fault_ends_the_simulation_with_a_fault_at_the_expression_and_exit_1(tmp_path: Path,
                                                                                         name: str) -> None:
     text = fault_mission(name)
-    (tmp_path / "m.cdl").write_text(text)
-    (tmp_path / "s.yaml").write_text(f"name: faulty\nmap: {ROOT / 'maps' / 'office.yaml'}\nmission: m.cdl\n"
-                                     "seed: 1\ntick: 0.1 s\nduration: 120 s\nrobot:\n  start: home\n")
+    scenario = faulty_scenario(tmp_path, text)
     log = tmp_path / "run.jsonl"
     with time_limit(60):
-        result = CliRunner().invoke(main, ["sim", "--scenario", str(tmp_path / "s.yaml"), "--log", str(log)])
+        result = CliRunner().invoke(main, ["sim", "--scenario", str(scenario), "--log", str(log)])
     line, col = where(text, FAULTS[name][1])
     assert result.exit_code == 1, result.output
     assert result.output.startswith(f"{tmp_path / 'm.cdl'}:{line}:{col}: error: run-time fault in state A at t = ")
@@ -329,11 +336,9 @@ def test_a_run_time_fault_ends_the_simulation_with_a_fault_at_the_expression_and
 def test_a_run_time_fault_in_a_batch_worker_stops_the_batch_with_its_position(tmp_path: Path) -> None:
     """The fault reaches the main process whole (it was a BrokenProcessPool: the error did not unpickle)."""
     text = fault_mission("division in a process")
-    (tmp_path / "m.cdl").write_text(text)
-    (tmp_path / "s.yaml").write_text(f"name: faulty\nmap: {ROOT / 'maps' / 'office.yaml'}\nmission: m.cdl\n"
-                                     "seed: 1\ntick: 0.1 s\nduration: 120 s\nrobot:\n  start: home\n")
+    scenario = faulty_scenario(tmp_path, text)
     with time_limit(60):
-        result = CliRunner().invoke(main, ["batch", "--scenario", str(tmp_path / "s.yaml"), "--runs", "2",
+        result = CliRunner().invoke(main, ["batch", "--scenario", str(scenario), "--runs", "2",
                                            "--workers", "2"])
     line, col = where(text, FAULTS["division in a process"][1])
     assert result.exit_code == 1, result.output
@@ -387,12 +392,10 @@ def test_a_weight_that_overflows_to_infinity_stops_the_robot_with_a_fault_at_its
     text = mission("t > 60 s", 'import "standard.cdl";\nmotivation m = 0.5 range 0 .. 100;\n'
                    "process Grow every 1 s { m += 10; }",
                    state="Wander(noise_gain = 1e308 * m)")
-    (tmp_path / "m.cdl").write_text(text)
-    (tmp_path / "s.yaml").write_text(f"name: faulty\nmap: {ROOT / 'maps' / 'office.yaml'}\nmission: m.cdl\n"
-                                     "seed: 1\ntick: 0.1 s\nduration: 120 s\nrobot:\n  start: home\n")
+    scenario = faulty_scenario(tmp_path, text)
     log = tmp_path / "run.jsonl"
     with time_limit(60):
-        result = CliRunner().invoke(main, ["sim", "--scenario", str(tmp_path / "s.yaml"), "--log", str(log)])
+        result = CliRunner().invoke(main, ["sim", "--scenario", str(scenario), "--log", str(log)])
     assert result.exit_code == 1 and "the motor command is not a number" in result.output, result.output
     events = [json.loads(x) for x in log.read_text().splitlines()]
     assert events[-1]["outcome"] == "fault"
