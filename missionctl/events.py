@@ -29,6 +29,11 @@ def optional() -> Any:
     return field(default=None, metadata={"optional": True})
 
 
+def written(key: str, default: str) -> Any:
+    """A field written under ``key`` in the line: a name Python keeps for itself, or the line's ``kind``."""
+    return field(default=default, metadata={"key": key})
+
+
 #: the mission's own faults, the robot's, and the Ndirect link's (docs/nomad.md, "Faults")
 LinkFaultKind = Literal["stray", "checksum", "framing", "link", "watchdog", "late", "nak", "unexpected", "timeout"]
 FaultKind = Literal["arithmetic", "plan", "robot"] | LinkFaultKind
@@ -71,7 +76,8 @@ class Start(Event):
     kind: ClassVar[str] = "start"
     mission: str = ""
     state: str = ""
-    about: Mapping[str, Any] = field(default_factory=dict)  # the scenario's say of the run (flattened in the line)
+    # the scenario's say of the run: its keys are written among the line's own
+    about: Mapping[str, Any] = field(default_factory=dict, metadata={"flatten": True})
     source: str = ""
     map: str | None = None
     motivations: Mapping[str, Exact] = field(default_factory=dict)
@@ -106,7 +112,7 @@ class Write(Event):
 @dataclass(frozen=True)
 class Transition(Event):
     kind: ClassVar[str] = "transition"
-    from_: str = ""  # written "from"
+    from_: str = written("from", "")
     to: str = ""
     cause: str = ""
 
@@ -169,7 +175,7 @@ class Fault(Event):
     """Something went wrong: the mission's arithmetic, a plan, the robot or its link."""
 
     kind: ClassVar[str] = "fault"
-    fault: FaultKind = "robot"  # written "kind"
+    fault: FaultKind = written("kind", "robot")
     detail: str = ""
     state: str | None = optional()
     source: str | None = optional()
@@ -206,7 +212,7 @@ class Operator(Event):
     """What a person told the robot, as the mission received it."""
 
     kind: ClassVar[str] = "operator"
-    request: OperatorKind = "request"  # written "kind"
+    request: OperatorKind = written("kind", "request")
     name: str = ""
     place: Point | None = optional()
     value: float | None = optional()
@@ -227,9 +233,6 @@ class End(Event):
     belief: Pose | None = optional()
     pose: Pose | None = optional()
 
-
-#: the line's key for a field whose Python name cannot be it
-RENAMED = {"from_": "from", "fault": "kind", "request": "kind"}
 
 Listener = Callable[[Event], None]
 

@@ -17,6 +17,7 @@ import time
 from collections.abc import Callable
 from typing import Any
 
+from missionctl.compiler.fsa import FSA
 from missionctl.events import Event
 from missionctl.report.record import as_record
 
@@ -31,7 +32,9 @@ Item = tuple[str, int | None, dict[str, Any]] | None  # (SSE event name, id, dat
 class Hub:
     """Listener of one run for its console; thread-safe."""
 
-    def __init__(self, simulated: bool, clock: Callable[[], float] = time.monotonic) -> None:
+    def __init__(self, simulated: bool, mission: FSA | None = None, clock: Callable[[], float] = time.monotonic) -> None:
+        """``mission`` (the compiled FSA) gives the state before the run's first event: its name, its start
+        state and the initial motivations, so a page opened at once sees the mission, not an empty state."""
         self.simulated = simulated
         self._clock = clock
         self._lock = threading.Lock()
@@ -43,6 +46,11 @@ class Hub:
         self.state: dict[str, Any] = {"t": 0.0, "mission": None, "state": None, "pose": None, "belief": None,
                                       "motivations": {}, "said": [], "outcome": None, "plan": None,
                                       "running": True, "people": [], "sounds": []}
+        if mission is not None:
+            from missionctl.motivation.vector import MotivationalVector
+
+            self.state.update(mission=mission.name, state=mission.start.name,
+                              motivations=MotivationalVector(mission.motivations).decimals())
         self.live: dict[str, Any] | None = None
 
     # -- the run's thread ----------------------------------------------------------------------------
@@ -61,7 +69,7 @@ class Hub:
         s, kind = self.state, r["type"]
         s["t"] = max(s["t"], r["t"])
         if kind == "start":
-            s["mission"], s["state"] = r["mission"], r["state"]
+            s["mission"], s["state"], s["motivations"] = r["mission"], r["state"], r["motivations"]
         elif kind == "sample":
             s["state"], s["motivations"] = r["state"], r["motivations"]
             if self.live is None:  # the world's live view is fresher where there is one

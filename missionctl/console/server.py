@@ -72,7 +72,7 @@ class Console:
         self.pace = pace
         self.hold = hold
         self._say = say
-        self.hub = Hub(simulated=pace is not None)
+        self.hub = Hub(simulated=pace is not None, mission=mission)
         self.input = ConsoleInput()
         self.controls = Controls.of(mission, floor_map, simulated=pace is not None)
         self._mission = describe(mission, floor_map, self.controls)

@@ -18,7 +18,7 @@ from collections.abc import Mapping
 from functools import cache
 from typing import Any
 
-from missionctl.events import RENAMED, Event, Point, Pose
+from missionctl.events import Event, Point, Pose
 from missionctl.fixedpoint import Exact
 
 _DIGITS = 4  # a number's decimals, unless its field says otherwise
@@ -36,11 +36,11 @@ def as_record(e: Event) -> dict[str, Any]:
 def _fields(obj: object) -> dict[str, Any]:
     out: dict[str, Any] = {}
     cls: type = type(obj)  # as a plain type: mypy does not see type[X] as Hashable, which @cache asks for
-    for name, key, shape, optional in _layout(cls):
+    for name, key, shape, meta in _layout(cls):
         value = getattr(obj, name)
-        if value is None and optional:
+        if value is None and meta.get("optional"):
             continue
-        if name == "about":  # the scenario's say of the run, flattened into the start line
+        if meta.get("flatten"):  # a mapping whose keys are written among the line's own
             out.update({k: _plain(v) for k, v in value.items()})
             continue
         out[key] = _shaped(value, shape)
@@ -48,8 +48,8 @@ def _fields(obj: object) -> dict[str, Any]:
 
 
 @cache
-def _layout(cls: type) -> tuple[tuple[str, str, Any, bool], ...]:
-    """Each field's name, its key in the line, how its numbers are rounded, and whether None leaves it out."""
+def _layout(cls: type) -> tuple[tuple[str, str, Any, Mapping[str, Any]], ...]:
+    """Each field's name, its key in the line, how its numbers are rounded, and its metadata (events.py)."""
     hints = typing.get_type_hints(cls)
     rows = []
     for f in dataclasses.fields(cls):
@@ -59,7 +59,7 @@ def _layout(cls: type) -> tuple[tuple[str, str, Any, bool], ...]:
         shapes = typing.get_args(hint) if isinstance(hint, types.UnionType) else (hint,)  # X | None: X
         shape: Any = (_POSE_DIGITS if Pose in shapes else _POINT_DIGITS if Point in shapes
                       else ("each", _POINT_DIGITS) if tuple[Point, ...] in shapes else f.metadata.get("digits"))
-        rows.append((f.name, RENAMED.get(f.name, f.name), shape, bool(f.metadata.get("optional"))))
+        rows.append((f.name, f.metadata.get("key", f.name), shape, f.metadata))
     return tuple(rows)
 
 
