@@ -32,7 +32,8 @@ Item = tuple[str, int | None, dict[str, Any]] | None  # (SSE event name, id, dat
 class Hub:
     """Listener of one run for its console; thread-safe."""
 
-    def __init__(self, simulated: bool, mission: FSA | None = None, clock: Callable[[], float] = time.monotonic) -> None:
+    def __init__(self, simulated: bool, mission: FSA | None = None,
+                 clock: Callable[[], float] = time.monotonic) -> None:
         """``mission`` (the compiled FSA) gives the state before the run's first event: its name, its start
         state and the initial motivations, so a page opened at once sees the mission, not an empty state."""
         self.simulated = simulated
