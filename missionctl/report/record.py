@@ -90,8 +90,5 @@ def _plain(v: Any) -> Any:
 
 
 def _num(x: float, digits: int) -> float | None:
-    if isinstance(x, Exact):
-        return float(x) if math.isfinite(x) else None
-    if isinstance(x, int) and not isinstance(x, bool):
-        return x
+    """A time, a coordinate or a plain number, rounded (an int stays an int); not finite: None."""
     return round(x, digits) if math.isfinite(x) else None
