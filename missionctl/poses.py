@@ -13,8 +13,8 @@ from collections.abc import Mapping
 from typing import Protocol
 
 from missionctl.diagnostics import did_you_mean
+from missionctl.events import Pose
 
-Pose = tuple[float, float, float]
 #: the form, as messages name it
 FORM = "x,y[,heading_deg]"
 #: the largest heading a pose may give, in degrees (ten turns: anything more is a typo, not an orientation)

@@ -24,12 +24,12 @@ from typing import TYPE_CHECKING, Any, NamedTuple, Protocol
 
 from missionctl.compiler.fsa import ExceptionRule
 from missionctl.diagnostics import BadInput
+from missionctl.events import Point
 from missionctl.language.ast import Strategy
 
 if TYPE_CHECKING:  # the planner brings numpy and shapely: imported by whoever builds one
     from missionctl.deliberative.planner import Planner
 
-Point = tuple[float, float]
 
 #: how far ahead of the robot (m, along the plan) an obstructed passage is looked for: MissionLab's default
 #: avoidance reach (sphere 1.5 m + safety margin 0.5 m), the farthest an obstacle can hold a robot back

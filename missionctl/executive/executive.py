@@ -27,7 +27,7 @@ from missionctl import events as ev
 from missionctl.compiler import fsa as F
 from missionctl.deliberative.exception_manager import ExceptionManager, Passage, Repair, Route
 from missionctl.diagnostics import BadInput, Diagnostic
-from missionctl.events import EventStream
+from missionctl.events import EventStream, Point
 from missionctl.executive import drive
 from missionctl.executive.drive import BASE_SPEED, MAX_SPEED
 from missionctl.executive.expressions import Evaluator, Fault, compile_effect, compile_expr, compile_reads, fault_of
@@ -43,8 +43,6 @@ from missionctl.reactive.assemblage import Assemblage
 from missionctl.reactive.perception import echo_points, nearest, objects
 from missionctl.reactive.schemas import Obstacle, SeenObject
 from missionctl.robots.base import OperatorEvent, Percepts, Robot
-
-Point = tuple[float, float]
 
 #: how often a ``sample`` event records the whole state of the run (s of mission time)
 SAMPLE_PERIOD = 1.0

@@ -12,8 +12,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from missionctl.deliberative.exception_manager import Passage
-
-Point = tuple[float, float]
+from missionctl.events import Point
 
 
 @dataclass

@@ -18,10 +18,9 @@ from typing import Any
 import numpy as np
 
 from missionctl.deliberative.exception_manager import Avoidance
+from missionctl.events import Point
 from missionctl.reactive.perception import nearest, objects
 from missionctl.reactive.schemas import Obstacle, _repulsion
-
-Point = tuple[float, float]
 
 #: readings of the ideal ring: 5 deg apart, so at a 1.5 m reach neighbouring readings of one wall are 0.13 m
 #: apart, well within the robot's width that makes them one object (resolution, not calibration)

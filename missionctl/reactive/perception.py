@@ -18,10 +18,8 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+from missionctl.events import Point, Pose
 from missionctl.reactive.schemas import Obstacle
-
-Pose = tuple[float, float, float]
-Point = tuple[float, float]
 
 
 def echo_points(ranges: Sequence[float], bearings: Sequence[tuple[float, float]], fired_from: Pose,

@@ -17,11 +17,8 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
-from missionctl.events import OperatorKind
+from missionctl.events import OperatorKind, Point, Pose
 from missionctl.platform import MAX_SPEED, RADIUS
-
-Pose = tuple[float, float, float]
-Point = tuple[float, float]
 
 
 @dataclass(frozen=True)
