@@ -43,7 +43,8 @@ FIELD_STEP = 0.05
 #: the planning work, not calibration: each time adds all the new ones it meets)
 FIELD_TRIES = 4
 #: where it can, a plan keeps the robot's centre this share of the avoidance's sphere beyond its safety margin
-#: from the corners it bends round (0: along the margin, where the repulsion is strongest; 1: out of reach)
+#: from the corners it bends round (0: along the margin, where the repulsion is strongest; 1: out of reach);
+#: the middle of that range, a choice of ours, not fitted to a scenario's output
 KEEP_SPHERE = 0.5
 
 
