@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 
 from missionctl import events as ev
 from missionctl.batch import DEAD_RECKONING, Comparison, Table, judge, run_batch, run_seed, wilson
+from missionctl.batch.tables import batch_table
 from missionctl.cli import main
 from missionctl.deliberative.generate import office_data
 from missionctl.report.summary import RunSummary, Summary
@@ -163,15 +164,16 @@ def test_a_dask_cluster_gives_the_same_table_as_local_runs(in_process):
 
 
 def test_batch_json_is_the_documented_table(in_process):
-    result = CliRunner().invoke(main, ["batch", "--scenario", "fax_trials", "--runs", str(RUNS), "--seed", "2004",
+    # run i's seed depends on the batch seed and i alone, so the first run is the in-process batch's first
+    result = CliRunner().invoke(main, ["batch", "--scenario", "fax_trials", "--runs", "1", "--seed", "2004",
                                        "--workers", "1", "--json", "--compare", SHORT, SHORT])
     assert result.exit_code == 0, result.output
     out = json.loads(result.output)
     assert out["difference"] == 0.0 and out["significant"] is False
     table = out["a"]
     assert {"runs", "outcomes", "success_rate", "ci95", "per_run"} <= set(table)
-    assert table["runs"] == RUNS and sum(table["outcomes"].values()) == RUNS
-    assert table["per_run"] == [dict(r) for r in in_process.rows]
+    assert table["runs"] == 1 and sum(table["outcomes"].values()) == 1
+    assert table["per_run"] == [dict(r) for r in in_process.rows[:1]] == out["b"]["per_run"]
     assert table["ci95"][0] <= table["success_rate"] <= table["ci95"][1]
 
 
@@ -226,7 +228,7 @@ def new_user(tmp_path, rooms: int, seed: int, success: str = "", odometry: str =
 
 
 @pytest.mark.parametrize("rooms, seed", [(3, 11), (5, 4)])
-def test_a_new_users_own_outcomes_are_counted_as_that_mission_names_them(tmp_path, rooms, seed):
+def test_a_new_users_own_outcomes_are_counted_as_that_mission_names_them(tmp_path, capsys, rooms, seed):
     scenario = new_user(tmp_path, rooms, seed)
     table = run_batch(scenario, 6, seed, workers=1)
     assert table.success == ("fetched", "round_done")  # the mission's outcomes, as it names them
@@ -234,11 +236,10 @@ def test_a_new_users_own_outcomes_are_counted_as_that_mission_names_them(tmp_pat
     assert list(table.won) == ["fetched", "round_done"] and min(table.won.values()) >= 1 and table.successes >= 3
     for r in table.rows:  # the others: too slow for 200 s, or truly not where the robot believed it arrived
         assert r["success"] or r["failure"] in ("timeout", DEAD_RECKONING)
-    result = CliRunner().invoke(main, ["batch", "--scenario", scenario, "--runs", "6", "--seed", str(seed),
-                                       "--workers", "1"])
-    assert result.exit_code == 0, result.output
-    assert "success: fetched" in result.output and "success: round_done" in result.output
-    assert f"success rate {table.successes}/6" in result.output
+    batch_table(table)  # what `batch` prints of it (the command's own run: test_batch_prints_the_papers_kind_of_table)
+    shown = capsys.readouterr().out
+    assert "success: fetched" in shown and "success: round_done" in shown
+    assert f"success rate {table.successes}/6" in shown
 
 
 def test_a_scenario_says_which_outcomes_succeed_and_the_others_are_failures_by_name(tmp_path):

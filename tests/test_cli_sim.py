@@ -29,9 +29,9 @@ def test_sim_json_summary_has_the_documented_fields_and_the_files_are_written(tm
 
 
 def test_a_seed_on_the_command_line_overrides_the_scenarios():
+    # (that a seed gives the same run again, byte for byte: test_provenance, test_fax_mission)
     a = json.loads(CliRunner().invoke(main, ["sim", "--scenario", "helpers", "--json", "--seed", "5"]).stdout)
-    b = json.loads(CliRunner().invoke(main, ["sim", "--scenario", "helpers", "--json", "--seed", "5"]).stdout)
-    assert a["seed"] == 5 and a == b
+    assert a["seed"] == 5
 
 
 def test_an_unknown_scenario_is_a_clear_error_with_a_suggestion():

@@ -81,10 +81,11 @@ def test_odometry_delta_is_the_move_in_the_robots_own_frame():
 
 
 def test_a_fax_trial_lost_to_dead_reckoning_succeeds_with_map_localization():
-    blind = prepare("fax_trials", overrides="localization=none")
-    # the first seed whose trial dead reckoning loses (about one in four are: docs/trials.md)
-    seed, lost = next((s, r) for s in range(40) if (r := simulate(blind, s)).outcome == "timeout")
-    assert lost.pose_error > 0.25
+    # a trial dead reckoning loses (about one in four are: docs/trials.md); seed 7 is the first of seeds 0-39
+    # (scanning for it cost 6 s a suite): should the drift model change, this says so and another must be chosen
+    seed = 7
+    lost = simulate(prepare("fax_trials", overrides="localization=none"), seed)
+    assert lost.outcome == "timeout" and lost.pose_error > 0.25
     found = simulate(prepare("fax_trials", overrides="localization=map"), seed)
     assert found.outcome in ("delivered", "returned_home")
     assert found.pose_error < 0.1
