@@ -66,9 +66,20 @@ def robot_at(page, testid: str) -> tuple[float, float]:
     return float(g.get_attribute("data-x")), float(g.get_attribute("data-y"))
 
 
+def near_the_fax_room(tmp_path: Path) -> Path:
+    """no_helpers with the robot starting in the corridor 3 m short of the fax room's door: at AskForHelp in
+    about 15 s of mission time instead of 80 (the trip there is the simulator's, not the console's, to test)."""
+    scenario = yaml.safe_load((ROOT / "missions" / "scenarios" / "no_helpers.yaml").read_text())
+    scenario.update(map=str(ROOT / "maps" / "office.yaml"), mission=str(ROOT / "missions" / "fax_delivery.cdl"))
+    scenario["robot"]["start"] = [21.0, 5.0, 0.0]
+    (tmp_path / "near_fax.yaml").write_text(yaml.safe_dump(scenario))
+    return tmp_path / "near_fax.yaml"
+
+
 def test_the_no_helpers_robot_reaches_the_fax_room_and_fax_loaded_sends_it_to_deliver(page, tmp_path):
     log = tmp_path / "run.jsonl"
-    with no_helpers(log, speed=40) as s:
+    with console_run("sim", "--scenario", str(near_the_fax_room(tmp_path)), "--quiet", "--console", "0",
+                     "--speed", "40", "--log", str(log)) as s:
         page.goto(s.url)
         # watched frame by frame (expect's polling slows down to once a second): it asks for help only
         # until it is frustrated, 30 s of mission time
