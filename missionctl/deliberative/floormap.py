@@ -119,6 +119,19 @@ class FloorMap:
         """Every edge of the solid's outline as an (N, 4) array x1, y1, x2, y2 (for sonar and collisions)."""
         return self._segments
 
+    @cached_property
+    def _outline(self) -> shapely.Geometry:
+        return shapely.multilinestrings(shapely.get_rings(shapely.get_parts(self.solid)))
+
+    def clearance(self, points: np.ndarray) -> np.ndarray:
+        """The distance from each of ``points`` (N, 2), all outside the solid, to the solid.
+
+        Measured to the solid's outline: outside the solid that is the same
+        number, and half the work of shapely's distance to the solid itself,
+        which first tests whether each point is inside it.
+        """
+        return shapely.distance(self._outline, shapely.points(points))
+
     def bounds(self) -> tuple[float, float, float, float]:
         """(minx, miny, maxx, maxy): the map's ``area`` if it has one, else that of the walls and obstacles."""
         if self.area is not None:

@@ -44,6 +44,7 @@ NODE_SPACING = 1.0
 #: (resolution, not calibration: halving it moves the waypoints by less than it)
 CENTRE_STEP = 0.1
 _GOAL = -2  # the A* state of having reached the goal
+_WINDOW = 32  # the ends of a simplified step judged at once
 #: what crossing a portal the plan is asked to avoid costs (m): more than any detour on a floor, so a plan
 #: crosses as few of them as it can, and is the shortest of those (an ordering, not calibration)
 AVOIDED = 1e4
@@ -259,9 +260,16 @@ class Planner:
             tries = offset[:, None] + steps[None, :]
             cand = pts[1:-1, None, :] + tries[:, :, None] * normal[:, None, :]
             in_route = shapely.contains_xy(within, cand[..., 0], cand[..., 1])
-            clear = np.full(tries.shape, -np.inf)  # asked only inside the route: the rest is never climbed to
-            clear[in_route] = shapely.distance(solid, shapely.points(cand[in_route]))
-            inside = in_route & (clear >= self.margin - 1e-9)
+            if step != CENTRE_STEP:
+                in_route &= spans[:, None]  # only a spanned chord climbs on
+            # The chord and the climb walk out from the point along the normal and stop where it leaves the
+            # route, so the clearance is asked only on the run of the route around the point (in free space,
+            # so outside the solid): the cost of a plan is the distance queries, about a microsecond each.
+            run = np.hstack([np.logical_and.accumulate(in_route[:, span::-1], axis=1)[:, :0:-1],
+                             np.logical_and.accumulate(in_route[:, span:], axis=1)])
+            clear = np.full(tries.shape, -np.inf)
+            clear[run] = self.floor_map.clearance(cand[run])
+            inside = run & (clear >= self.margin - 1e-9)
             for i in range(len(tries)):
                 j = span
                 if not inside[i, j]:
@@ -398,19 +406,34 @@ def _simplified(points: list[XY], tolerance: float, free: shapely.Geometry, long
                 moved: list[bool]) -> list[XY]:
     """Fewer points: each straight step as long as it stays within ``tolerance`` of the points it skips, in
     ``free`` space, and at most ``longest`` where it skips ``moved`` points (greedy: from each kept point, the
-    farthest such one). Centred, a waypoint at most a reach ahead keeps MoveToGoal pulling along the valley."""
+    farthest such one). Centred, a waypoint at most a reach ahead keeps MoveToGoal pulling along the valley.
+
+    The steps from a kept point to the next ``_WINDOW`` ends are judged in one array, and those the
+    arithmetic allows are checked against free space in one shapely call: the first that fails ends the step.
+    """
+    pts = np.asarray(points)
     out, i, n = [points[0]], 0, len(points)
     while i < n - 1:
-        j = i + 1
+        j = i + 1  # the farthest end reached so far: every step from i to i + 2 .. j + 1 keeps the rules
+        a = pts[i]
+        was_moved = np.logical_or.accumulate(moved[i:])  # [e - i]: a point from i to e was moved
         while j + 1 < n:
-            a, b = np.asarray(points[i]), np.asarray(points[j + 1])
-            between = np.asarray(points[i + 1:j + 1])
-            ab = b - a
-            off = np.abs(ab[0] * (between[:, 1] - a[1]) - ab[1] * (between[:, 0] - a[0])) / max(np.hypot(*ab), 1e-12)
-            if (off.max() > tolerance or (np.hypot(*ab) > longest and any(moved[i:j + 2]))
-                    or not free.covers(shapely.LineString([points[i], points[j + 1]]))):
+            ends = np.arange(j + 1, min(n, j + 1 + _WINDOW))
+            ab = pts[ends] - a
+            length = np.hypot(ab[:, 0], ab[:, 1])
+            between = pts[i + 1:ends[-1]]  # the points some of these steps skip; each skips those before its end
+            off = np.abs(ab[:, :1] * (between[:, 1] - a[1]) - ab[:, 1:] * (between[:, 0] - a[0]))
+            off /= np.maximum(length, 1e-12)[:, None]
+            skipped = np.arange(i + 1, ends[-1]) < ends[:, None]
+            bad = ((off > tolerance) & skipped).any(axis=1) | ((length > longest) & was_moved[ends - i])
+            ok = ends[:np.argmax(bad) if bad.any() else len(ends)]
+            if len(ok):
+                inside = shapely.covers(free, shapely.linestrings(np.stack([np.broadcast_to(a, (len(ok), 2)),
+                                                                            pts[ok]], axis=1)))
+                ok = ok[:np.argmin(inside) if not inside.all() else len(ok)]
+            j = int(ok[-1]) if len(ok) else j
+            if len(ok) < len(ends):
                 break
-            j += 1
         out.append(points[j])
         i = j
     return out
