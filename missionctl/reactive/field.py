@@ -27,31 +27,39 @@ from missionctl.reactive.schemas import Obstacle, _repulsion
 RAYS = 72
 
 
+#: points cast together: their segments near any of them in one array (each point still counts only its own)
+CHUNK = 32
+
+
 def sensed(segments: np.ndarray, points: np.ndarray, reach: float, radius: float) -> list[list[Obstacle]]:
     """For each point, the objects an ideal ring there senses within ``reach``, as (dx, dy, dist) nearest points.
 
     ``segments`` is the solid's outline, (N, 4) x1 y1 x2 y2 (FloorMap.segments()).
+    A point's rays meet only the segments whose box comes within ``reach`` of
+    it; the rays of CHUNK neighbouring points are cast in one array against the
+    segments near any of them (numpy's cost is per call, not per element).
     """
     a = np.linspace(-math.pi, math.pi, RAYS, endpoint=False)
     cx, cy = np.cos(a), np.sin(a)
+    rays = list(zip(cx.tolist(), cy.tolist()))
+    lo, hi = np.minimum(segments[:, :2], segments[:, 2:]), np.maximum(segments[:, :2], segments[:, 2:])
     out: list[list[Obstacle]] = []
-    for x, y in points:
-        near = segments[(np.minimum(segments[:, 0], segments[:, 2]) <= x + reach)
-                        & (np.maximum(segments[:, 0], segments[:, 2]) >= x - reach)
-                        & (np.minimum(segments[:, 1], segments[:, 3]) <= y + reach)
-                        & (np.maximum(segments[:, 1], segments[:, 3]) >= y - reach)]
-        if not len(near):
-            out.append([])
-            continue
-        x1, y1, x2, y2 = near.T
+    for chunk in np.array_split(points, max(1, math.ceil(len(points) / CHUNK))):
+        x, y = chunk[:, :1], chunk[:, 1:]
+        near = ((lo[:, 0] <= x + reach) & (hi[:, 0] >= x - reach)
+                & (lo[:, 1] <= y + reach) & (hi[:, 1] >= y - reach))  # (points, segments): the point's own
+        used = near.any(axis=0)
+        x1, y1, x2, y2 = segments[used].T
+        near = near[:, used][:, None, :]
         ex, ey = x2 - x1, y2 - y1
         den = cx[:, None] * ey[None] - cy[:, None] * ex[None]
         with np.errstate(divide="ignore", invalid="ignore"):
-            t = ((x1 - x) * ey - (y1 - y) * ex)[None] / den
-            u = ((x1 - x)[None] * cy[:, None] - (y1 - y)[None] * cx[:, None]) / den
-        t = np.where((t > 0) & (u >= 0) & (u <= 1) & np.isfinite(t), t, np.inf).min(axis=1)
-        hits: list[Point | None] = [(x + d * c, y + d * s) if d < reach else None for d, c, s in zip(t, cx, cy)]
-        out.append(nearest(objects(hits, 2 * radius), x, y))
+            t = ((x1 - x) * ey - (y1 - y) * ex)[:, None, :] / den
+            u = ((x1 - x)[:, None, :] * cy[:, None] - (y1 - y)[:, None, :] * cx[:, None]) / den
+        first = np.where(near & (t > 0) & (u >= 0) & (u <= 1) & np.isfinite(t), t, np.inf).min(axis=2, initial=np.inf)
+        for (px, py), ts in zip(chunk.tolist(), first.tolist()):
+            hits: list[Point | None] = [(px + d * c, py + d * s) if d < reach else None for d, (c, s) in zip(ts, rays)]
+            out.append(nearest(objects(hits, 2 * radius), px, py) if any(hits) else [])
     return out
 
 
@@ -59,16 +67,24 @@ class Field:
     """One map's avoidance field, worked out where a plan asks and remembered (a patrol asks the same again)."""
 
     def __init__(self, floor_map: Any, radius: float) -> None:
-        self.segments, self.solid, self.radius = floor_map.segments(), floor_map.solid, radius
+        self.segments, self.clearance, self.radius = floor_map.segments(), floor_map.clearance, radius
         self._memo: dict[tuple[float, float, float, float], tuple[float, float]] = {}
 
     def push(self, x: float, y: float, sphere: float, safety_margin: float) -> tuple[float, float]:
         """The avoidance's vector at (x, y), at gain 1."""
-        key = (round(x, 2), round(y, 2), sphere, safety_margin)  # a cm: finer than the field changes
-        if key not in self._memo:
-            seen = sensed(self.segments, np.array([(x, y)]), sphere + safety_margin, self.radius)[0]
-            self._memo[key] = _repulsion(seen, sphere, safety_margin)
-        return self._memo[key]
+        return self.pushes([(x, y)], sphere, safety_margin)[0]
+
+    def pushes(self, points: Sequence[Point], sphere: float, safety_margin: float) -> list[tuple[float, float]]:
+        """The avoidance's vector at each point, at gain 1; those not remembered yet are sensed in one batch."""
+        keys = [(round(x, 2), round(y, 2), sphere, safety_margin) for x, y in points]  # a cm: finer than the field
+        new: dict[tuple[float, float, float, float], Point] = {}  # each new key from the first point asking
+        for key, point in zip(keys, points):
+            if key not in self._memo:
+                new.setdefault(key, point)
+        if new:
+            seen = sensed(self.segments, np.array(list(new.values())), sphere + safety_margin, self.radius)
+            self._memo.update((key, _repulsion(s, sphere, safety_margin)) for key, s in zip(new, seen))
+        return [self._memo[key] for key in keys]
 
     def held_back(self, waypoints: Sequence[Point], crossings: Sequence[tuple[Any, float]], avoidance: Avoidance,
                   step: float) -> list[Any]:
@@ -94,14 +110,11 @@ class Field:
             done += length
         if not pts:
             return []
-        import shapely
-
-        near = shapely.distance(self.solid, shapely.points(np.asarray(pts))) < margin + sphere / 2
+        near = self.clearance(np.asarray(pts)) < margin + sphere / 2  # the path is outside the solid
+        close = [k for k, c in enumerate(near) if c]
         held: list[Any] = []
-        for (x, y), s, (tx, ty), close in zip(pts, along, tangent, near):
-            if not close:
-                continue
-            vx, vy = self.push(x, y, sphere, margin)
+        for k, (vx, vy) in zip(close, self.pushes([pts[k] for k in close], sphere, margin)):
+            s, (tx, ty) = along[k], tangent[k]
             if avoidance.gain * -(vx * tx + vy * ty) >= avoidance.pull:
                 ahead = next((q for q, at in crossings if at >= s), None)
                 if ahead is not None and ahead not in held:
