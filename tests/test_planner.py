@@ -215,3 +215,17 @@ def test_json_shape() -> None:
     data = plan_between(OFFICE, "home", "fax_room").to_json()
     assert set(data) == {"waypoints", "length", "regions"}
     assert data["waypoints"][0] == [1.75, 1.8] and data["waypoints"][-1] == [24.75, 8.2]
+
+
+@settings(max_examples=30, deadline=None)
+@given(fm=random_maps(), clearance=st.floats(0.0, 0.3))
+def test_deep_in_free_space_is_clear_by_the_margin(fm: FloorMap, clearance: float) -> None:
+    """What lets _centred measure only near a route's edge: a point _CORE deep in the regions (here on the core's
+    own outline, its nearest to the edge) is at least the margin from every wall and obstacle."""
+    from missionctl.deliberative.planner import _CORE
+
+    planner = Planner(fm, clearance=clearance)
+    core = shapely.union_all(planner._polygons).buffer(-_CORE)
+    assume(not core.is_empty)
+    edge = shapely.get_coordinates(shapely.segmentize(shapely.boundary(core), 0.02))
+    assert shapely.distance(fm.solid, shapely.points(edge)).min() >= planner.margin - 1e-9

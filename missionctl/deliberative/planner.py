@@ -45,6 +45,9 @@ NODE_SPACING = 1.0
 CENTRE_STEP = 0.1
 _GOAL = -2  # the A* state of having reached the goal
 _WINDOW = 32  # the ends of a simplified step judged at once
+#: how deep (m) in a plan's route a point is surely clear of the solid by the margin: far more than the
+#: rounding of the free space's outline, far less than CENTRE_STEP (numerics, not calibration)
+_CORE = 1e-5
 #: what crossing a portal the plan is asked to avoid costs (m): more than any detour on a floor, so a plan
 #: crosses as few of them as it can, and is the shortest of those (an ordering, not calibration)
 AVOIDED = 1e4
@@ -244,9 +247,10 @@ class Planner:
         samples = _densify(path, CENTRE_STEP)
         if len(samples) < 3 or solid.is_empty:
             return path
-        shapely.prepare(solid)
-        within = shapely.union_all(self._polygons[sorted(set(regions))]).buffer(1e-6)
+        route = shapely.union_all(self._polygons[sorted(set(regions))])
+        within, core = route.buffer(1e-6), route.buffer(-_CORE)
         shapely.prepare(within)
+        shapely.prepare(core)
         pts = np.asarray(samples)
         t = np.vstack([pts[1:], pts[-1:]]) - np.vstack([pts[:1], pts[:-1]])
         t /= np.maximum(np.hypot(t[:, 0], t[:, 1]), 1e-12)[:, None]
@@ -254,35 +258,34 @@ class Planner:
         k = int(math.ceil(2 * reach / CENTRE_STEP))  # far enough along the normal to see a chord of twice the reach
         offset = np.zeros(len(normal))
         spans = np.zeros(len(normal), dtype=bool)  # the avoidance reaches both sides of the point's chord
+        clearance = self.floor_map.clearance
         # coarse, then fine: up the clearance along each normal to its nearest top, where the chord is spanned
         for step, span in ((CENTRE_STEP, k), (CENTRE_STEP / 5, 5)):
             steps = np.arange(-span, span + 1) * step
             tries = offset[:, None] + steps[None, :]
             cand = pts[1:-1, None, :] + tries[:, :, None] * normal[:, None, :]
-            in_route = shapely.contains_xy(within, cand[..., 0], cand[..., 1])
-            if step != CENTRE_STEP:
-                in_route &= spans[:, None]  # only a spanned chord climbs on
             # The chord and the climb walk out from the point along the normal and stop where it leaves the
-            # route, so the clearance is asked only on the run of the route around the point (in free space,
-            # so outside the solid): the cost of a plan is the distance queries, about a microsecond each.
-            run = np.hstack([np.logical_and.accumulate(in_route[:, span::-1], axis=1)[:, :0:-1],
-                             np.logical_and.accumulate(in_route[:, span:], axis=1)])
+            # route: only the run of the route through the point matters. Deep in the route (the core) a point
+            # is clear of the solid by the margin, as all free space is; only the points near the route's edge
+            # are measured to see where the chord ends, and the spanned chords, to climb: the distance queries,
+            # about a microsecond each, were the cost of a plan.
+            run = _through_middle(shapely.contains_xy(within, cand[..., 0], cand[..., 1])
+                                  & (spans[:, None] if step != CENTRE_STEP else True))  # only a spanned chord climbs on
+            deep = np.zeros_like(run)
+            deep[run] = shapely.contains_xy(core, cand[run][:, 0], cand[run][:, 1])
             clear = np.full(tries.shape, -np.inf)
-            clear[run] = self.floor_map.clearance(cand[run])
-            inside = run & (clear >= self.margin - 1e-9)
-            for i in range(len(tries)):
+            edge = run & ~deep
+            clear[edge] = clearance(cand[edge])
+            inside = _through_middle(deep | (edge & (clear >= self.margin - 1e-9)))
+            if step == CENTRE_STEP:  # the chord of the passage the plan goes through, from lo to hi
+                lo = span + 1 - np.argmin(inside[:, span::-1], axis=1)  # next to the first cell out of it
+                hi = span - 1 + np.argmin(inside[:, span:], axis=1)
+                width = (hi - lo) * step + 2 * self.margin
+                spans = inside[:, span] & (inside[:, 0] == 0) & (inside[:, -1] == 0) & (width < 2 * reach)
+            climb = run & spans[:, None] & deep
+            clear[climb] = clearance(cand[climb])
+            for i in np.flatnonzero(spans).tolist():
                 j = span
-                if not inside[i, j]:
-                    continue
-                if step == CENTRE_STEP:
-                    lo = hi = j
-                    while lo > 0 and inside[i, lo - 1]:  # the chord of the passage the plan goes through
-                        lo -= 1
-                    while hi < 2 * span and inside[i, hi + 1]:
-                        hi += 1
-                    spans[i] = 0 < lo and hi < 2 * span and (hi - lo) * step + 2 * self.margin < 2 * reach
-                if not spans[i]:
-                    continue
                 for way in (1, -1):  # climb from the current offset to the nearest top of the clearance
                     while 0 <= j + way <= 2 * span and inside[i, j + way] and clear[i, j + way] > clear[i, j] + 1e-9:
                         j += way
@@ -293,11 +296,15 @@ class Planner:
             if math.dist(out[i], mid) > 2 * CENTRE_STEP:
                 out[i] = mid
         free = self.free_space
+        steps_in = dict(zip(zip(out, out[1:]), shapely.covers(free, shapely.linestrings(list(zip(out, out[1:]))))))
         changed = True
         while changed:  # keep every step in free space: a step that leaves it goes back to the taut path's
             changed = False
             for i in range(1, len(out)):
-                if out[i - 1:i + 1] != samples[i - 1:i + 1] and not free.covers(shapely.LineString(out[i - 1:i + 1])):
+                step_i = (out[i - 1], out[i])
+                if step_i not in steps_in:
+                    steps_in[step_i] = bool(free.covers(shapely.LineString(step_i)))
+                if out[i - 1:i + 1] != samples[i - 1:i + 1] and not steps_in[step_i]:
                     out[i - 1:i + 1] = samples[i - 1:i + 1]
                     changed = True
         moved = [False, *(bool(v) for v in spans), False]
@@ -391,6 +398,13 @@ class Planner:
         if blocked:
             return None
         raise AssertionError("regions of one component are connected")  # the component check comes first
+
+
+def _through_middle(cells: np.ndarray) -> np.ndarray:
+    """Per row, the run of True cells through the middle one (none where the middle one is False)."""
+    m = cells.shape[1] // 2
+    return np.hstack([np.logical_and.accumulate(cells[:, m::-1], axis=1)[:, :0:-1],
+                      np.logical_and.accumulate(cells[:, m:], axis=1)])
 
 
 def _densify(path: list[XY], step: float) -> list[XY]:
