@@ -22,8 +22,10 @@ adds one, the code around it three).
 
 from __future__ import annotations
 
+import functools
 import traceback
 from collections.abc import Callable, Mapping
+from types import CodeType
 from typing import Any, NamedTuple, TypeGuard
 
 from missionctl.compiler.builtins import BUILTINS, CONSTANTS, FUNCTIONS
@@ -148,8 +150,15 @@ def _compile(code: str, e: ast.Expr) -> Evaluator:
     """``eval(code)`` (a ``lambda C, M, P``) under ``e``'s position, which ``fault_of`` reads back from a traceback."""
     where = _where(e)
     namespace = {**_GLOBALS, _WHERE: where}
-    evaluator: Evaluator = eval(compile(code, str(where) if where else "<mission>", "eval"), namespace)
+    evaluator: Evaluator = eval(_code(code, str(where) if where else "<mission>"), namespace)
     return evaluator
+
+
+@functools.lru_cache(maxsize=4096)
+def _code(code: str, filename: str) -> CodeType:
+    """Python's compile of an expression, once a process: most of an executive's start, and a batch, or a
+    bench's repeats, start one per run."""
+    return compile(code, filename, "eval")
 
 
 def _where(e: ast.Expr) -> Span | None:

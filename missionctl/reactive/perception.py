@@ -73,12 +73,13 @@ def objects(points: Sequence[Point | None], gap: float) -> list[list[Point]]:
 def nearest(objects: Sequence[Sequence[Point]], x: float, y: float) -> list[Obstacle]:
     """Each object at its point nearest the robot at (x, y), relative to it (world axes)."""
     out = []
+    hypot = math.hypot
     for points in objects:
-        best = None
-        for px, py in points:
-            d = math.hypot(px - x, py - y)
-            if best is None or d < best.distance:
-                best = Obstacle(px - x, py - y, d)
+        best, far = None, math.inf
+        for point in points:
+            d = hypot(point[0] - x, point[1] - y)
+            if best is None or d < far:
+                best, far = point, d
         if best is not None:
-            out.append(best)
+            out.append(Obstacle(best[0] - x, best[1] - y, far))
     return out
