@@ -41,7 +41,6 @@ def sensed(segments: np.ndarray, points: np.ndarray, reach: float, radius: float
     """
     a = np.linspace(-math.pi, math.pi, RAYS, endpoint=False)
     cx, cy = np.cos(a), np.sin(a)
-    rays = list(zip(cx.tolist(), cy.tolist()))
     lo, hi = np.minimum(segments[:, :2], segments[:, 2:]), np.maximum(segments[:, :2], segments[:, 2:])
     out: list[list[Obstacle]] = []
     for chunk in np.array_split(points, max(1, math.ceil(len(points) / CHUNK))):
@@ -57,9 +56,13 @@ def sensed(segments: np.ndarray, points: np.ndarray, reach: float, radius: float
             t = ((x1 - x) * ey - (y1 - y) * ex)[:, None, :] / den
             u = ((x1 - x)[:, None, :] * cy[:, None] - (y1 - y)[:, None, :] * cx[:, None]) / den
         first = np.where(near & (t > 0) & (u >= 0) & (u <= 1) & np.isfinite(t), t, np.inf).min(axis=2, initial=np.inf)
-        for (px, py), ts in zip(chunk.tolist(), first.tolist()):
-            hits: list[Point | None] = [(px + d * c, py + d * s) if d < reach else None for d, (c, s) in zip(ts, rays)]
-            out.append(nearest(objects(hits, 2 * radius), px, py) if any(hits) else [])
+        at, ray = np.nonzero(first < reach)  # the rays that hit, point by point
+        d = first[at, ray]
+        rings: list[list[Point | None]] = [[None] * RAYS for _ in range(len(chunk))]
+        for k, r, hx, hy in zip(at.tolist(), ray.tolist(), (x[at, 0] + d * cx[ray]).tolist(),
+                                (y[at, 0] + d * cy[ray]).tolist()):
+            rings[k][r] = (hx, hy)
+        out += [nearest(objects(ring, 2 * radius), px, py) for (px, py), ring in zip(chunk.tolist(), rings)]
     return out
 
 

@@ -15,6 +15,7 @@ three times as hard as by two).
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Sequence
 
@@ -47,25 +48,27 @@ def objects(points: Sequence[Point | None], gap: float) -> list[list[Point]]:
 
     Where they are does not depend on where the robot is now, so this is worked
     out once a firing; ``nearest`` then finds each object's point nearest the robot.
+    Only the readings with an echo are walked (a ring is mostly silent).
     """
     n = len(points)
-    if not n:
+    present = [i for i, p in enumerate(points) if p is not None]
+    if not present:
         return []
-    joined = [a is not None and b is not None and math.hypot(a[0] - b[0], a[1] - b[1]) < gap
-              for a, b in zip(points, [*points[1:], points[0]])]  # joined[i]: reading i and i + 1 are one object
+    joined = [False] * n  # joined[i]: reading i and i + 1 are one object
+    hypot = math.hypot
+    for i in present:
+        a, b = points[i], points[(i + 1) % n]
+        joined[i] = b is not None and hypot(a[0] - b[0], a[1] - b[1]) < gap
     if all(joined):
-        return [[p for p in points if p is not None]]
+        return [list(points)]  # type: ignore[arg-type]  # all joined: none is None
     start = joined.index(False) + 1  # begin just after a break, so no object is split by the wrap-around
+    k = bisect.bisect_left(present, start)
     out: list[list[Point]] = []
     run: list[Point] = []
-    for k in range(n):
-        i = (start + k) % n
-        p = points[i]
-        if p is not None:
-            run.append(p)
-        if not joined[i]:
-            if run:
-                out.append(run)
+    for i in present[k:] + present[:k]:
+        run.append(points[i])  # type: ignore[arg-type]  # present: not None
+        if not joined[i]:  # the walk ends at the break before start: every run is closed
+            out.append(run)
             run = []
     return out
 
