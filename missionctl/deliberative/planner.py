@@ -255,7 +255,11 @@ class Planner:
         t = np.vstack([pts[1:], pts[-1:]]) - np.vstack([pts[:1], pts[:-1]])
         t /= np.maximum(np.hypot(t[:, 0], t[:, 1]), 1e-12)[:, None]
         normal = np.column_stack([-t[:, 1], t[:, 0]])[1:-1]
-        k = int(math.ceil(2 * reach / CENTRE_STEP))  # far enough along the normal to see a chord of twice the reach
+        # far enough along the normal to see the end of any chord the reach spans (a chord that runs farther on
+        # one side is too wide on that side alone), and no farther than twice the reach
+        k, most = 0, int(math.ceil(2 * reach / CENTRE_STEP))
+        while k < most and k * CENTRE_STEP + 2 * self.margin < 2 * reach:
+            k += 1
         offset = np.zeros(len(normal))
         spans = np.zeros(len(normal), dtype=bool)  # the avoidance reaches both sides of the point's chord
         clearance = self.floor_map.clearance
@@ -296,15 +300,18 @@ class Planner:
             if math.dist(out[i], mid) > 2 * CENTRE_STEP:
                 out[i] = mid
         free = self.free_space
-        steps_in = dict(zip(zip(out, out[1:]), shapely.covers(free, shapely.linestrings(list(zip(out, out[1:]))))))
+        moved_steps = [(a, b) for a, b, sa, sb in zip(out, out[1:], samples, samples[1:]) if (a, b) != (sa, sb)]
+        steps_in = dict(zip(moved_steps, shapely.covers(free, shapely.linestrings(moved_steps)))) if moved_steps else {}
         changed = True
         while changed:  # keep every step in free space: a step that leaves it goes back to the taut path's
             changed = False
             for i in range(1, len(out)):
                 step_i = (out[i - 1], out[i])
-                if step_i not in steps_in:
+                if step_i == (samples[i - 1], samples[i]):
+                    continue
+                if step_i not in steps_in:  # a step a revert made
                     steps_in[step_i] = bool(free.covers(shapely.LineString(step_i)))
-                if out[i - 1:i + 1] != samples[i - 1:i + 1] and not steps_in[step_i]:
+                if not steps_in[step_i]:
                     out[i - 1:i + 1] = samples[i - 1:i + 1]
                     changed = True
         moved = [False, *(bool(v) for v in spans), False]
