@@ -11,6 +11,7 @@ Nomad 200's 0.5 m/s), here and nowhere else.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -34,8 +35,12 @@ class Speeds:
     cautious: float | None = None
 
 
+@functools.lru_cache(maxsize=64)
 def speeds(base: float, top: float, cautious: float | None, robot_top: float) -> Speeds:
-    """The drive a mission asks for, within what the robot can do (no speed below 0 or above ``robot_top``)."""
+    """The drive a mission asks for, within what the robot can do (no speed below 0 or above ``robot_top``).
+
+    Asked every tick with what are mostly the same numbers: remembered (a Speeds is frozen).
+    """
     def within(v: float) -> float:
         return min(max(v, 0.0), robot_top)
 

@@ -81,7 +81,7 @@ class Assemblage:
             w = weight(C, M, P)
             if w == 0:
                 continue
-            x, y = schema(C, *(a(C, M, P) for a in args))
+            x, y = schema(C, *[a(C, M, P) for a in args])
             vx += w * x
             vy += w * y
         return vx, vy

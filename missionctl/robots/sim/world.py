@@ -197,10 +197,9 @@ class World:
     def nearest_person(self) -> float:
         """Centre-to-centre distance to the nearest person in sight within ``PERSON_SENSING``, else inf."""
         x, y, _ = self.body.pose
-        near = sorted((math.hypot(w.x - x, w.y - y), i) for i, w in enumerate(self.people))
+        near = sorted((d, i) for i, w in enumerate(self.people)
+                      if (d := math.hypot(w.x - x, w.y - y)) <= PERSON_SENSING)
         for d, i in near:
-            if d > PERSON_SENSING:
-                break
             if self._in_sight(self.people[i], x, y):
                 return d
         return math.inf
