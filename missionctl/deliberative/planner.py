@@ -44,7 +44,7 @@ NODE_SPACING = 1.0
 #: (resolution, not calibration: halving it moves the waypoints by less than it)
 CENTRE_STEP = 0.1
 _GOAL = -2  # the A* state of having reached the goal
-_WINDOW = 32  # the ends of a simplified step judged at once
+_WINDOW = 64  # the ends of a simplified step judged at once
 #: how deep (m) in a plan's route a point is surely clear of the solid by the margin: far more than the
 #: rounding of the free space's outline, far less than CENTRE_STEP (numerics, not calibration)
 _CORE = 1e-5
