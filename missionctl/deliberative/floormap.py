@@ -130,7 +130,8 @@ class FloorMap:
         number, and half the work of shapely's distance to the solid itself,
         which first tests whether each point is inside it.
         """
-        return shapely.distance(self._outline, shapely.points(points))
+        clear: np.ndarray = shapely.distance(self._outline, shapely.points(points))
+        return clear
 
     def bounds(self) -> tuple[float, float, float, float]:
         """(minx, miny, maxx, maxy): the map's ``area`` if it has one, else that of the walls and obstacles."""

@@ -51,22 +51,22 @@ def objects(points: Sequence[Point | None], gap: float) -> list[list[Point]]:
     Only the readings with an echo are walked (a ring is mostly silent).
     """
     n = len(points)
-    present = [i for i, p in enumerate(points) if p is not None]
+    present = [(i, p) for i, p in enumerate(points) if p is not None]
     if not present:
         return []
     joined = [False] * n  # joined[i]: reading i and i + 1 are one object
     hypot = math.hypot
-    for i in present:
-        a, b = points[i], points[(i + 1) % n]
+    for i, a in present:
+        b = points[(i + 1) % n]
         joined[i] = b is not None and hypot(a[0] - b[0], a[1] - b[1]) < gap
     if all(joined):
-        return [list(points)]  # type: ignore[arg-type]  # all joined: none is None
+        return [[p for _, p in present]]
     start = joined.index(False) + 1  # begin just after a break, so no object is split by the wrap-around
-    k = bisect.bisect_left(present, start)
+    k = bisect.bisect_left(present, (start,))
     out: list[list[Point]] = []
     run: list[Point] = []
-    for i in present[k:] + present[:k]:
-        run.append(points[i])  # type: ignore[arg-type]  # present: not None
+    for i, p in present[k:] + present[:k]:
+        run.append(p)
         if not joined[i]:  # the walk ends at the break before start: every run is closed
             out.append(run)
             run = []
