@@ -27,8 +27,8 @@ from missionctl.reactive.schemas import Obstacle, _repulsion
 RAYS = 72
 
 
-#: points cast together: their segments near any of them in one array (each point still counts only its own)
-CHUNK = 32
+#: points cast at once: bounds the arrays (a point and each segment near it, by 72 rays)
+CHUNK = 64
 
 
 def sensed(segments: np.ndarray, points: np.ndarray, reach: float, radius: float) -> list[list[Obstacle]]:
@@ -36,8 +36,8 @@ def sensed(segments: np.ndarray, points: np.ndarray, reach: float, radius: float
 
     ``segments`` is the solid's outline, (N, 4) x1 y1 x2 y2 (FloorMap.segments()).
     A point's rays meet only the segments whose box comes within ``reach`` of
-    it; the rays of CHUNK neighbouring points are cast in one array against the
-    segments near any of them (numpy's cost is per call, not per element).
+    it: the rays of each (point, near segment) pair are cast in one array for
+    CHUNK points at a time (numpy's cost is per call more than per element).
     """
     a = np.linspace(-math.pi, math.pi, RAYS, endpoint=False)
     cx, cy = np.cos(a), np.sin(a)
@@ -45,17 +45,20 @@ def sensed(segments: np.ndarray, points: np.ndarray, reach: float, radius: float
     out: list[list[Obstacle]] = []
     for chunk in np.array_split(points, max(1, math.ceil(len(points) / CHUNK))):
         x, y = chunk[:, :1], chunk[:, 1:]
-        near = ((lo[:, 0] <= x + reach) & (hi[:, 0] >= x - reach)
-                & (lo[:, 1] <= y + reach) & (hi[:, 1] >= y - reach))  # (points, segments): the point's own
-        used = near.any(axis=0)
-        x1, y1, x2, y2 = segments[used].T
-        near = near[:, used][:, None, :]
+        at, seg = np.nonzero((lo[:, 0] <= x + reach) & (hi[:, 0] >= x - reach)
+                             & (lo[:, 1] <= y + reach) & (hi[:, 1] >= y - reach))  # point by point
+        x1, y1, x2, y2 = segments[seg].T
         ex, ey = x2 - x1, y2 - y1
-        den = cx[:, None] * ey[None] - cy[:, None] * ex[None]
+        dx, dy = x1 - x[at, 0], y1 - y[at, 0]
+        den = cx * ey[:, None] - cy * ex[:, None]  # (pairs, rays)
         with np.errstate(divide="ignore", invalid="ignore"):
-            t = ((x1 - x) * ey - (y1 - y) * ex)[:, None, :] / den
-            u = ((x1 - x)[:, None, :] * cy[:, None] - (y1 - y)[:, None, :] * cx[:, None]) / den
-        first = np.where(near & (t > 0) & (u >= 0) & (u <= 1) & np.isfinite(t), t, np.inf).min(axis=2, initial=np.inf)
+            t = (dx * ey - dy * ex)[:, None] / den
+            u = (dx[:, None] * cy - dy[:, None] * cx) / den
+        hit = np.where((t > 0) & (u >= 0) & (u <= 1) & np.isfinite(t), t, np.inf)
+        first = np.full((len(chunk), RAYS), np.inf)  # each ray's nearest hit; none for a point with no segment near
+        if len(at):
+            starts = np.flatnonzero(np.r_[True, at[1:] != at[:-1]])
+            first[at[starts]] = np.minimum.reduceat(hit, starts, axis=0)
         at, ray = np.nonzero(first < reach)  # the rays that hit, point by point
         d = first[at, ray]
         rings: list[list[Point | None]] = [[None] * RAYS for _ in range(len(chunk))]
