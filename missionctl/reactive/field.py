@@ -46,7 +46,7 @@ def sensed(segments: np.ndarray, points: np.ndarray, reach: float, radius: float
     for chunk in np.array_split(points, max(1, math.ceil(len(points) / CHUNK))):
         x, y = chunk[:, :1], chunk[:, 1:]
         at, seg = np.nonzero((lo[:, 0] <= x + reach) & (hi[:, 0] >= x - reach)
-                             & (lo[:, 1] <= y + reach) & (hi[:, 1] >= y - reach))  # point by point
+                             & (lo[:, 1] <= y + reach) & (hi[:, 1] >= y - reach))  # the pairs, point by point
         x1, y1, x2, y2 = segments[seg].T
         ex, ey = x2 - x1, y2 - y1
         dx, dy = x1 - x[at, 0], y1 - y[at, 0]
