@@ -263,18 +263,18 @@ class Planner:
         offset = np.zeros(len(normal))
         spans = np.zeros(len(normal), dtype=bool)  # the avoidance reaches both sides of the point's chord
         clearance = self.floor_map.clearance
+        rows = np.arange(len(normal))  # the points still climbing
         # coarse, then fine: up the clearance along each normal to its nearest top, where the chord is spanned
         for step, span in ((CENTRE_STEP, k), (CENTRE_STEP / 5, 5)):
             steps = np.arange(-span, span + 1) * step
-            tries = offset[:, None] + steps[None, :]
-            cand = pts[1:-1, None, :] + tries[:, :, None] * normal[:, None, :]
+            tries = offset[rows, None] + steps[None, :]
+            cand = pts[1:-1][rows, None, :] + tries[:, :, None] * normal[rows, None, :]
             # The chord and the climb walk out from the point along the normal and stop where it leaves the
             # route: only the run of the route through the point matters. Deep in the route (the core) a point
             # is clear of the solid by the margin, as all free space is; only the points near the route's edge
             # are measured to see where the chord ends, and the spanned chords, to climb: the distance queries,
             # about a microsecond each, were the cost of a plan.
-            run = _through_middle(shapely.contains_xy(within, cand[..., 0], cand[..., 1])
-                                  & (spans[:, None] if step != CENTRE_STEP else True))  # only a spanned chord climbs on
+            run = _through_middle(shapely.contains_xy(within, cand[..., 0], cand[..., 1]))
             deep = np.zeros_like(run)
             deep[run] = shapely.contains_xy(core, cand[run][:, 0], cand[run][:, 1])
             clear = np.full(tries.shape, -np.inf)
@@ -286,14 +286,15 @@ class Planner:
                 hi = span - 1 + np.argmin(inside[:, span:], axis=1)
                 width = (hi - lo) * step + 2 * self.margin
                 spans = inside[:, span] & (inside[:, 0] == 0) & (inside[:, -1] == 0) & (width < 2 * reach)
-            climb = run & spans[:, None] & deep
+            climb = run & spans[rows, None] & deep
             clear[climb] = clearance(cand[climb])
-            for i in np.flatnonzero(spans).tolist():
+            for r in np.flatnonzero(spans[rows]).tolist():
                 j = span
                 for way in (1, -1):  # climb from the current offset to the nearest top of the clearance
-                    while 0 <= j + way <= 2 * span and inside[i, j + way] and clear[i, j + way] > clear[i, j] + 1e-9:
+                    while 0 <= j + way <= 2 * span and inside[r, j + way] and clear[r, j + way] > clear[r, j] + 1e-9:
                         j += way
-                offset[i] = tries[i, j]
+                offset[rows[r]] = tries[r, j]
+            rows = np.flatnonzero(spans)  # only a spanned chord climbs on
         out = [samples[0], *map(tuple, (pts[1:-1] + offset[:, None] * normal).tolist()), samples[-1]]
         for i in range(1, len(out) - 1):  # a point that climbed to another ridge (the far side of a fork) comes back
             mid = ((out[i - 1][0] + out[i + 1][0]) / 2, (out[i - 1][1] + out[i + 1][1]) / 2)
