@@ -136,7 +136,7 @@ class SonarRing:
         # the echo runs through the solid.
         hear = np.abs(p.imag) <= self._tan_beam * p.real
         hear[:, :k] &= np.abs(along - e.half) <= e.reflects
-        i, col = np.divmod(np.flatnonzero(hear), f)
+        i, col = np.nonzero(hear)
         w = w[i, col]
         r = np.abs(w)
         reach = e.reach[col]  # convex edges are heard only within EDGE_RANGE
