@@ -105,3 +105,4 @@ def page(browser):
     yield page
     page.close()
     assert not errors, errors
+

@@ -66,12 +66,15 @@ def robot_at(page, testid: str) -> tuple[float, float]:
     return float(g.get_attribute("data-x")), float(g.get_attribute("data-y"))
 
 
-def near_the_fax_room(tmp_path: Path) -> Path:
-    """no_helpers with the robot starting in the corridor 3 m short of the fax room's door: at AskForHelp in
-    about 15 s of mission time instead of 80 (the trip there is the simulator's, not the console's, to test)."""
-    scenario = yaml.safe_load((ROOT / "missions" / "scenarios" / "no_helpers.yaml").read_text())
+def near_the_fax_room(tmp_path: Path, name: str = "no_helpers", requested: bool = True) -> Path:
+    """A shipped scenario with the robot starting in the corridor 3 m short of the fax room's door, and without
+    its request unless ``requested``: at the fax room in about 15 s of mission time instead of 80 (the trip
+    there is the simulator's, not the console's, to test)."""
+    scenario = yaml.safe_load((ROOT / "missions" / "scenarios" / f"{name}.yaml").read_text())
     scenario.update(map=str(ROOT / "maps" / "office.yaml"), mission=str(ROOT / "missions" / "fax_delivery.cdl"))
     scenario["robot"]["start"] = [21.0, 5.0, 0.0]
+    if not requested:
+        del scenario["events"]
     (tmp_path / "near_fax.yaml").write_text(yaml.safe_dump(scenario))
     return tmp_path / "near_fax.yaml"
 
@@ -106,13 +109,9 @@ def test_the_no_helpers_robot_reaches_the_fax_room_and_fax_loaded_sends_it_to_de
 
 
 def test_a_request_from_the_page_starts_the_helpers_mission_and_it_delivers_to_the_chosen_place(page, tmp_path):
-    scenario = yaml.safe_load((ROOT / "missions" / "scenarios" / "helpers.yaml").read_text())
-    scenario.update(map=str(ROOT / "maps" / "office.yaml"), mission=str(ROOT / "missions" / "fax_delivery.cdl"))
-    del scenario["events"]  # nobody asks: the request must come from the page
-    (tmp_path / "quiet_helpers.yaml").write_text(yaml.safe_dump(scenario))
-    log = tmp_path / "run.jsonl"
-    with console_run("sim", "--scenario", str(tmp_path / "quiet_helpers.yaml"), "--quiet", "--console", "0",
-                     "--speed", "100", "--log", str(log), "--hold") as s:
+    log = tmp_path / "run.jsonl"  # nobody asks: the request must come from the page
+    with console_run("sim", "--scenario", str(near_the_fax_room(tmp_path, "helpers", requested=False)), "--quiet",
+                     "--console", "0", "--speed", "100", "--log", str(log), "--hold") as s:
         page.goto(s.url)
         expect(page.get_by_test_id("time")).not_to_have_text("0.0 s")
         wait_past(page, 10)
@@ -129,6 +128,11 @@ def test_a_request_from_the_page_starts_the_helpers_mission_and_it_delivers_to_t
         "fax_loaded", "fax_taken"]
     delivery = [x for x in lines if x["type"] == "plan" and x["state"] == "DeliverFax"]
     assert delivery and delivery[0]["goal"] == list(OFFICE_12)  # the requester is where the page said
+
+
+def sampled_after_set(lines: list[dict]) -> bool:
+    sets = [x["t"] for x in lines if x["type"] == "operator" and x["kind"] == "set"]
+    return bool(sets) and any(x["type"] == "sample" and x["t"] >= sets[0] for x in lines)
 
 
 def test_the_motivation_bars_track_the_logs_values_and_a_slider_sets_one(page, tmp_path):
@@ -164,6 +168,10 @@ def test_the_motivation_bars_track_the_logs_values_and_a_slider_sets_one(page, t
         page.get_by_test_id("resume").click()  # the executive applies it at its next tick; the next sample shows it
         expect(page.get_by_test_id("motivation-curiosity")).not_to_have_text(
             str(last["motivations"]["curiosity"]))
+        deadline = time.monotonic() + 10  # the page shows the set's write at once; the run goes on to a sample
+        while not sampled_after_set(log_lines(log)):
+            assert time.monotonic() < deadline, "no sample after the set"
+            time.sleep(0.05)
     lines = log_lines(log)
     (told,) = [x for x in lines if x["type"] == "operator"][1:]  # after the scenario's own request
     assert told == {"t": told["t"], "type": "operator", "kind": "set", "name": "curiosity", "value": 0.2}

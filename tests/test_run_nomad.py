@@ -10,7 +10,10 @@ import threading
 from pathlib import Path
 
 import pytest
+from click.testing import CliRunner
 from conftest import interrupt
+
+from missionctl.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = Path(__file__).parent / "data" / "exec"
@@ -160,9 +163,9 @@ def run_two_rooms(tmp_path: Path, mission: str, *sim_args: str) -> list[dict]:
 
 @pytest.mark.slow
 def test_dropped_and_corrupted_frames_are_logged_as_faults_and_the_mission_goes_on(tmp_path):
-    # in lockstep the draws meet the same replies every run: this seed loses two (each waited out, 1 s)
-    # and damages ten, never three in a row (which the host watchdog would rightly take for a dead robot)
-    lines = run_two_rooms(tmp_path, GO_EAST, "--drop", "0.01", "--corrupt", "0.05", "--seed", "2")
+    # in lockstep the draws meet the same replies every run: this seed loses one (waited out, 1 s) and
+    # damages eleven, never three in a row (which the host watchdog would rightly take for a dead robot)
+    lines = run_two_rooms(tmp_path, GO_EAST, "--drop", "0.005", "--corrupt", "0.05", "--seed", "2")
     faults = [x for x in lines if x["type"] == "fault"]
     assert {"timeout", "checksum"} <= {f["kind"] for f in faults}, "the lost and the damaged replies show in the log"
     assert [x["name"] for x in lines if x["type"] == "outcome"] == ["arrived"]
@@ -187,14 +190,13 @@ def test_a_run_on_the_wire_logs_its_writes_and_its_log_is_explained_and_plotted(
     log = tmp_path / "run.jsonl"
     writes = [x for x in lines if x["type"] == "write"]
     assert writes and all(w["by"] == "process Bored" and w["source"] == "mission.cdl:4:27" for w in writes)
-    why = subprocess.run([*MISSIONCTL, "why", str(log), "--at", str(lines[-1]["t"]), "--json"],
-                         capture_output=True, text=True, cwd=ROOT)
+    # the log is read in this process: the run on the wire is what needs real processes
+    why = CliRunner().invoke(main, ["why", str(log), "--at", str(lines[-1]["t"]), "--json"])
     explained = json.loads(why.stdout)
     assert explained["event"] == "transition Go -> There" and explained["condition"] == "boredom >= 0.5"
     assert [(w["by"], w["count"]) for w in explained["writes"]] == [("initial value", 0), ("process Bored", 5)]
-    figures = subprocess.run([*MISSIONCTL, "plot", str(log), "--fig7", str(tmp_path / "fig7.png"),
-                              "--trajectory", str(tmp_path / "fig3.png"), "--map", str(DATA / "two_rooms.yaml")],
-                             capture_output=True, text=True, cwd=ROOT)
-    assert figures.returncode == 0, figures.stderr
+    figures = CliRunner().invoke(main, ["plot", str(log), "--fig7", str(tmp_path / "fig7.png"), "--trajectory",
+                                        str(tmp_path / "fig3.png"), "--map", str(DATA / "two_rooms.yaml")])
+    assert figures.exit_code == 0, figures.output
     for png in ("fig7.png", "fig3.png"):
         assert (tmp_path / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

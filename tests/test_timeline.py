@@ -206,7 +206,8 @@ def test_without_the_request_time_no_expected_give_up_can_be_within_a_period_of_
 SEEDS = range(7)
 
 
-def test_with_the_scenarios_request_time_the_expected_give_up_is_within_a_process_period_of_the_simulated():
+def test_with_the_scenarios_request_time_the_expected_give_up_is_within_a_process_period_of_the_simulated(
+        no_helpers):
     """The must-show: `check --timeline --scenario no_helpers` expects the give-up 43 s after reaching the corridor
     (every trip at its nominal time, the request at the scenario's 5 s); the scenario's own run (seed 1) gives up
     within a process period (10 s) of it, and so do all but one of seeds 0-6: a robot that reaches the corridor
@@ -219,8 +220,9 @@ def test_with_the_scenarios_request_time_the_expected_give_up_is_within_a_proces
     prepared = prepare("no_helpers", overrides="duration=240 s")  # given up by 170 s
     waited = {}
     for seed in SEEDS:
-        events: list[Event] = []
-        simulate(prepared, seed, [events.append])
+        events: list[Event] = no_helpers if seed == 1 else []  # seed 1 is the scenario's own run, the fixture's
+        if seed != 1:
+            simulate(prepared, seed, [events.append])
         if any(e.type == "transition" and e.to == "GiveUp" for e in events):
             waited[seed] = entered(events, "GiveUp") - entered(events, "WaitInCorridor")
     assert len(waited) >= len(SEEDS) - 1 and 1 in waited  # the scenario's own seed among them; a stuck robot has none
