@@ -105,4 +105,3 @@ def page(browser):
     yield page
     page.close()
     assert not errors, errors
-
