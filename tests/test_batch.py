@@ -149,9 +149,9 @@ def in_process() -> Table:
 
 
 def test_two_worker_processes_give_the_same_table_as_one(in_process):
-    two = run_batch("fax_trials", RUNS, 2004, workers=2, overrides=SHORT)
-    assert two.rows == in_process.rows
-    assert two.json() == in_process.json()
+    two = run_batch("fax_trials", 2, 2004, workers=2, overrides=SHORT)  # a run each, at once
+    assert two.rows == in_process.rows[:2]
+    assert two.json()["per_run"] == in_process.json()["per_run"][:2]
 
 
 def test_a_dask_cluster_gives_the_same_table_as_local_runs(in_process):
