@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import threading
 
 import pytest
 import yaml
@@ -154,10 +155,25 @@ def test_two_worker_processes_give_the_same_table_as_one(in_process):
     assert two.json()["per_run"] == in_process.json()["per_run"][:2]
 
 
+def test_runs_on_threads_of_one_worker_each_plan_on_their_own_map():
+    """A Dask worker runs tasks on threads at once; GEOS's prepared geometries (a map's, a planner's) are not
+    thread-safe, and two runs planning on one map crashed the worker. Each thread prepares its own."""
+    from missionctl.batch import _prepared
+
+    here = _prepared("fax_trials", SHORT)
+    assert _prepared("fax_trials", SHORT) is here  # once per thread, not per run
+    there: list[object] = []
+    thread = threading.Thread(target=lambda: there.append(_prepared("fax_trials", SHORT)))
+    thread.start()
+    thread.join()
+    assert there and there[0][0].floor_map is not here[0].floor_map
+
+
 def test_a_dask_cluster_gives_the_same_table_as_local_runs(in_process):
     from distributed import LocalCluster
 
-    with LocalCluster(n_workers=1, processes=False, protocol="tcp://", host="127.0.0.1",
+    # one worker of two threads: runs plan at once, in one process
+    with LocalCluster(n_workers=1, threads_per_worker=2, processes=False, protocol="tcp://", host="127.0.0.1",
                       dashboard_address=None) as cluster:
         on_dask = run_batch("fax_trials", RUNS, 2004, dask=cluster.scheduler_address, overrides=SHORT)
     assert on_dask.rows == in_process.rows

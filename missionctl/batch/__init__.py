@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import signal
+import threading
 from collections import Counter
 from collections.abc import Callable, Collection, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor
@@ -57,18 +58,22 @@ def success_of(prepared: Any) -> tuple[str, ...]:
     return tuple(name for name, _ in listed)
 
 
-_PREPARED: dict[tuple[str, str], tuple[Any, tuple[str, ...]]] = {}
+#: each thread's prepared scenarios: a Dask worker runs its tasks on several threads, and a prepared scenario's
+#: map and planner hold GEOS prepared geometries, which are not thread-safe (libgeos/geos#825): two runs
+#: planning on one map at once crashed the worker (SIGSEGV in shapely.covers)
+_PREPARED = threading.local()
 
 
 def _prepared(scenario: str, overrides: str) -> tuple[Any, tuple[str, ...]]:
-    """The scenario prepared once per process, with its success outcomes."""
+    """The scenario prepared once per thread of a worker process, with its success outcomes."""
     from missionctl.app import prepare
 
+    cache: dict[tuple[str, str], tuple[Any, tuple[str, ...]]] = _PREPARED.__dict__.setdefault("scenarios", {})
     key = (scenario, overrides)
-    if key not in _PREPARED:
+    if key not in cache:
         prepared = prepare(scenario, overrides=overrides)
-        _PREPARED[key] = prepared, success_of(prepared)
-    return _PREPARED[key]
+        cache[key] = prepared, success_of(prepared)
+    return cache[key]
 
 
 def run_one(scenario: str, seed: int, overrides: str = "") -> dict[str, Any]:
@@ -273,7 +278,6 @@ def _worker_start() -> None:
     """In each worker: the terminal's signals are the batch's to handle, and a worker whose batch process died
     (even by SIGKILL) exits rather than run on as an orphan."""
     import multiprocessing
-    import threading
 
     for s in _TERMINAL_SIGNALS:
         signal.signal(s, signal.SIG_IGN)  # one held since the worker was born is dropped with it
