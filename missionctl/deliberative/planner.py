@@ -434,11 +434,11 @@ def _simplified(points: list[XY], tolerance: float, free: shapely.Geometry, long
     arithmetic allows are checked against free space in one shapely call: the first that fails ends the step.
     """
     pts = np.asarray(points)
+    moved_upto = np.concatenate([[0], np.cumsum(moved)])  # [e + 1] - [i]: how many of points i .. e were moved
     out, i, n = [points[0]], 0, len(points)
     while i < n - 1:
         j = i + 1  # the farthest end reached so far: every step from i to i + 2 .. j + 1 keeps the rules
         a = pts[i]
-        was_moved = np.logical_or.accumulate(moved[i:])  # [e - i]: a point from i to e was moved
         while j + 1 < n:
             ends = np.arange(j + 1, min(n, j + 1 + _WINDOW))
             ab = pts[ends] - a
@@ -447,7 +447,8 @@ def _simplified(points: list[XY], tolerance: float, free: shapely.Geometry, long
             off = np.abs(ab[:, :1] * (between[:, 1] - a[1]) - ab[:, 1:] * (between[:, 0] - a[0]))
             off /= np.maximum(length, 1e-12)[:, None]
             skipped = np.arange(i + 1, ends[-1]) < ends[:, None]
-            bad = ((off > tolerance) & skipped).any(axis=1) | ((length > longest) & was_moved[ends - i])
+            skips_moved = moved_upto[ends + 1] > moved_upto[i]
+            bad = ((off > tolerance) & skipped).any(axis=1) | ((length > longest) & skips_moved)
             ok = ends[:np.argmax(bad) if bad.any() else len(ends)]
             if len(ok):
                 inside = shapely.covers(free, shapely.linestrings(np.stack([np.broadcast_to(a, (len(ok), 2)),
