@@ -8,6 +8,7 @@ the same whether it ran on one core, on several, or on a Dask cluster.
 
 from __future__ import annotations
 
+import gc
 import math
 import signal
 import threading
@@ -206,12 +207,19 @@ def _on_dask(address: str, scenario: str, seeds: list[int], overrides: str) -> I
         from distributed import Client, as_completed
     except ImportError:
         raise BadInput.at("--dask needs the dask extra: pip install 'missionctl[dask]'") from None
+    failure = None
     try:
         client = Client(address, timeout=dask.config.get("missionctl.dask-connect", default=DASK_CONNECT))
     except Exception as e:  # unreachable (OSError, TimeoutError), malformed (ValueError); and, seen on a loaded
         # machine, an AssertionError from inside distributed's connect: whatever it is, no scheduler answered
-        raise BadInput.at(f"--dask {address}: no Dask scheduler there ({e or type(e).__name__})",
-                          hint="give the scheduler's address, such as tcp://host:8786") from None
+        failure = str(e) or type(e).__name__
+    if failure is not None:
+        # The half-made Client's __del__ stops its event loop under distributed's class-wide LoopRunner lock.
+        # Left to the collector, it ran inside the next Client's start, which holds that lock: a process that
+        # tried again hung for good. Collected here (the exception that held it is gone), nothing holds it.
+        gc.collect()
+        raise BadInput.at(f"--dask {address}: no Dask scheduler there ({failure})",
+                          hint="give the scheduler's address, such as tcp://host:8786")
     with client:
         futures = client.map(run_one, [scenario] * len(seeds), seeds, [overrides] * len(seeds), pure=False)
         try:
