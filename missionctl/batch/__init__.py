@@ -14,7 +14,7 @@ import signal
 import threading
 from collections import Counter
 from collections.abc import Callable, Collection, Iterable, Iterator
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Future, ProcessPoolExecutor
 from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
@@ -233,18 +233,24 @@ def _on_processes(workers: int | None, scenario: str, seeds: list[int], override
     """The runs on spawned local processes; however this ends (done, Ctrl-C, SIGTERM, an error), no worker
     outlives it and no queued run starts after it."""
     import multiprocessing
-    from concurrent.futures import as_completed
+    import queue
     from multiprocessing import resource_tracker
 
     with _terminal_signals_held():  # it ignores Ctrl-C and SIGTERM, not a hang-up, and its successor would
         resource_tracker.ensure_running()  # complain of every semaphore: it too is born with the signals held
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
                                initializer=_worker_start)
+    # The runs are awaited on a queue, not with as_completed: a signal's exception can land anywhere in this
+    # thread, and one inside as_completed's acquiring of every future's lock leaves some held, so the pool's
+    # manager thread, finishing a run, waits on them for ever and so does the shutdown that joins it.
+    done: queue.SimpleQueue[Future[dict[str, Any]]] = queue.SimpleQueue()
     try:
         with _terminal_signals_held():  # submitting spawns the workers: they are born with the signals held
             futures = [pool.submit(run_one, scenario, s, overrides) for s in seeds]
-        for f in as_completed(futures):
-            yield f.result()
+            for f in futures:
+                f.add_done_callback(done.put)
+        for _ in futures:
+            yield done.get().result()
     except BaseException:
         _terminate(pool)
         raise
