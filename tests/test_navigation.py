@@ -151,7 +151,9 @@ def test_a_plan_runs_where_its_avoidance_reaches_both_sides_and_their_pushes_bal
     if gap[1] - gap[0] < 2 * reach:  # the reach spans the gap: down its middle (to the plan's resolution)
         assert abs(beside.y - (gap[0] + gap[1]) / 2) <= CENTRE_STEP
     chord = width - 0.15  # the corridor's free width, away from the pillar
-    for x in (*np.arange(1.5, 6.0 - 0.2 - 2 * reach, 0.5), *np.arange(6.2 + 2 * reach, 10.5, 0.5)):
+    # not within half a width of the corridor's closed end, where the ridge of clearance forks to its corners
+    # (docs/planner.md); a 3.2 m corridor's plan is 0.103 m off the line there at 1.5 m
+    for x in (*np.arange(max(1.5, width / 2), 6.0 - 0.2 - 2 * reach, 0.5), *np.arange(6.2 + 2 * reach, 10.5, 0.5)):
         cut = shapely.LineString([(x, -width), (x, width)])
         here, there = line.intersection(cut), shapely.LineString(taut.waypoints).intersection(cut)
         if chord < 2 * reach:  # on the corridor's centre line, where the walls' pushes balance
