@@ -28,14 +28,14 @@ RUNS = "400"
 T = TypeVar("T")
 
 
-def until(what: str, found: Callable[[], T], limit: float = 30.0) -> T:
-    """Poll ``found`` until it gives something true; fail the test after ``limit`` seconds."""
+def until(what: str, found: Callable[[], T], limit: float = 30.0, every: float = 0.05) -> T:
+    """Poll ``found`` every ``every`` seconds until it gives something true; fail the test after ``limit``."""
     deadline = time.monotonic() + limit
     while time.monotonic() < deadline:
         value = found()
         if value:
             return value
-        time.sleep(0.05)
+        time.sleep(every)
     pytest.fail(f"no {what} after {limit:g} s")
 
 
@@ -132,6 +132,18 @@ def test_a_signal_to_batch_ends_its_workers_at_once_and_leaves_no_process(how, c
         until("end of every process the batch started", lambda: not [p for p in everything if alive(p)], 10)
     if sig == signal.SIGINT:
         assert "interrupted" in err
+
+
+def test_a_signal_while_the_first_worker_is_being_born_ends_the_batch_without_a_traceback():
+    # the moment the first worker exists, the batch is still writing its start to it and spawning the second;
+    # a signal then used to cut that short (a third of the time: EOFError in the worker, or exit 70)
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        with started(*BATCH) as proc:
+            until("a worker", lambda: workers_of(proc.pid), 30, every=0)
+            os.kill(proc.pid, sig)
+            err = ended(proc, 15, f"{sig.name} at the first worker's birth")
+            assert proc.returncode == 128 + sig, err
+            assert "Traceback" not in err and "internal error" not in err, err
 
 
 def test_workers_of_a_killed_batch_do_not_run_on_as_orphans():

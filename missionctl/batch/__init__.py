@@ -236,7 +236,7 @@ def _on_processes(workers: int | None, scenario: str, seeds: list[int], override
     import queue
     from multiprocessing import resource_tracker
 
-    with _terminal_signals_held():  # it ignores Ctrl-C and SIGTERM, not a hang-up, and its successor would
+    with _signals_held():  # it ignores Ctrl-C and SIGTERM, not a hang-up, and its successor would
         resource_tracker.ensure_running()  # complain of every semaphore: it too is born with the signals held
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
                                initializer=_worker_start)
@@ -245,7 +245,7 @@ def _on_processes(workers: int | None, scenario: str, seeds: list[int], override
     # manager thread, finishing a run, waits on them for ever and so does the shutdown that joins it.
     done: queue.SimpleQueue[Future[dict[str, Any]]] = queue.SimpleQueue()
     try:
-        with _terminal_signals_held():  # submitting spawns the workers: they are born with the signals held
+        with _signals_held():  # submitting spawns the workers: they are born with the signals held
             futures = [pool.submit(run_one, scenario, s, overrides) for s in seeds]
             for f in futures:
                 f.add_done_callback(done.put)
@@ -271,21 +271,35 @@ def _terminate(pool: ProcessPoolExecutor) -> None:
 #: what a terminal sends a whole process group (Ctrl-C, the session hanging up): the batch's to handle, not
 #: the workers', which the batch then ends (SIGTERM stays theirs: it is how a pool ends its workers)
 _TERMINAL_SIGNALS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGHUP") if hasattr(signal, name))
+#: the signals that end a batch, held while it spawns
+_HELD = (*_TERMINAL_SIGNALS, signal.SIGTERM)
 
 
 @contextmanager
-def _terminal_signals_held() -> Iterator[None]:
-    """Hold the terminal's signals back in this thread while workers are spawned. A child inherits the mask,
-    so it is born with them held until ``_worker_start`` ignores them: one arriving in between would kill it
-    mid-import, with a traceback. Those held here are delivered when the block ends."""
-    if not hasattr(signal, "pthread_sigmask"):
-        yield
-        return
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, _TERMINAL_SIGNALS)
+def _signals_held() -> Iterator[None]:
+    """Hold back the signals that end a batch while workers are spawned; the first that came is acted on when
+    the block ends.
+
+    Two holds. A child inherits this thread's mask, so it is born with them blocked until ``_worker_start``:
+    one arriving in between would kill it mid-import, with a traceback. And this process's handlers wait:
+    blocking them in this thread is not enough, since another thread (numpy's BLAS pool) takes the signal
+    and Python runs the handler here, in the middle of a spawn, leaving the child its half-written start
+    (EOFError in the worker: 5 of 15 batches Ctrl-C'd at the first worker's birth before this, 0 of 30 after).
+    """
+    caught: list[int] = []
+    handlers: dict[int, Any] = {}
+    if threading.current_thread() is threading.main_thread():
+        handlers = {s: signal.signal(s, lambda signum, frame: caught.append(signum)) for s in _HELD}
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD) if hasattr(signal, "pthread_sigmask") else None
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        if old is not None:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old)  # those pending now come to ``caught`` too
+        for s, handler in handlers.items():
+            signal.signal(s, handler)
+        if caught:
+            signal.raise_signal(caught[0])  # to its own handler, now
 
 
 def _worker_start() -> None:
@@ -296,7 +310,7 @@ def _worker_start() -> None:
     for s in _TERMINAL_SIGNALS:
         signal.signal(s, signal.SIG_IGN)  # one held since the worker was born is dropped with it
     if hasattr(signal, "pthread_sigmask"):
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, _TERMINAL_SIGNALS)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, _HELD)  # a SIGTERM held since its birth ends it now
     parent = multiprocessing.parent_process()
     if parent is not None and parent.sentinel is not None:
         threading.Thread(target=_exit_with, args=(parent.sentinel,), name="parent-watch", daemon=True).start()
