@@ -120,13 +120,17 @@ def test_map_shows_the_legs_of_planned_states_from_where_the_robot_comes_from(of
     assert code == 0 and "legs: (2.00, 6.00) -> " in out
 
 
-def test_help_does_not_import_the_heavy_modules() -> None:
+@pytest.mark.parametrize("args, imported", [
+    (["--help"], "[]"),
+    (["check", FAX], "['lark', 'networkx']"),  # a check without a map plans nothing: no numpy, no shapely
+])
+def test_a_command_imports_only_the_heavy_modules_it_uses(args: list[str], imported: str) -> None:
     probe = ("import sys; from click.testing import CliRunner; from missionctl.cli import main; "
-             "CliRunner().invoke(main, ['--help']); "
+             f"r = CliRunner().invoke(main, {args!r}); assert r.exit_code == 0, r.output; "
              "print(sorted(m for m in ('numpy', 'shapely', 'matplotlib', 'lark', 'rich', 'starlette', 'uvicorn', "
              "'networkx') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=60)
-    assert out.stdout.strip() == "[]", out.stdout + out.stderr
+    assert out.stdout.strip() == imported, out.stdout + out.stderr
 
 
 def test_a_planned_goal_the_map_cannot_reach_is_an_error_at_its_state(tmp_path: Path, office: str) -> None:
