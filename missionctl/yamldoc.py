@@ -244,25 +244,28 @@ def read(text: str, path: str, what: str = "document", column: int = 0) -> Docum
     stack: list[list[Any]] = []
     documents = 0
     loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+    scalar_event, ends = yaml.ScalarEvent, (yaml.MappingEndEvent, yaml.SequenceEndEvent)
+    nodes = (yaml.ScalarEvent, yaml.MappingStartEvent, yaml.SequenceStartEvent, yaml.AliasEvent)
     try:
         for ev in yaml.parse(text, Loader=loader):
-            if isinstance(ev, yaml.DocumentStartEvent):
+            kind = type(ev)  # the parser's own event classes: compared by identity, the reader's inner loop
+            if kind is yaml.DocumentStartEvent:
                 documents += 1
                 if documents > 1:
                     raise refuse(f"a {what} holds one YAML document, this is a second", span(ev))
                 continue
-            if not isinstance(ev, (yaml.NodeEvent, yaml.CollectionEndEvent)):
+            if kind not in nodes and kind not in ends:
                 continue
-            if isinstance(ev, yaml.AliasEvent):
+            if kind is yaml.AliasEvent:
                 raise refuse(f"aliases (*{ev.anchor}) are not read here: write the value out", span(ev))
-            if isinstance(ev, yaml.NodeEvent) and ev.anchor is not None:
+            if kind in nodes and ev.anchor is not None:
                 raise refuse(f"anchors (&{ev.anchor}) are not read here: write each value out", span(ev),
                              hint="aliases can make a small file expand without end (a 'billion laughs')")
             tag = getattr(ev, "tag", None)
             if tag is not None and tag not in _STANDARD_TAGS and tag != "!":
                 shown = tag.replace("tag:yaml.org,2002:", "!!")
                 raise refuse(f"the tag {shown} is not read here: write a plain value", span(ev))
-            if isinstance(ev, yaml.CollectionEndEvent):
+            if kind in ends:
                 _, ended, _ = stack.pop()
                 start, end = doc.spans[ended], span(ev)
                 doc.spans[ended] = Span(path, start.line, start.col, end.end_line, end.end_col)
@@ -270,7 +273,7 @@ def read(text: str, path: str, what: str = "document", column: int = 0) -> Docum
             # a key, or a value (scalar or a new container)
             parent = stack[-1] if stack else None
             if parent is not None and isinstance(parent[0], dict) and parent[2] is None:
-                if not isinstance(ev, yaml.ScalarEvent):
+                if kind is not scalar_event:
                     raise refuse("a key must be a name, not a list or a mapping", span(ev))
                 key = ev.value
                 if key == "<<" and ev.implicit[0]:
@@ -292,11 +295,11 @@ def read(text: str, path: str, what: str = "document", column: int = 0) -> Docum
                 loc = (*parent[1], len(parent[0]))
             if len(loc) > MAX_DEPTH:
                 raise refuse(f"nested more than {MAX_DEPTH} levels deep", span(ev))
-            doc.spans[loc] = span(ev)
-            if isinstance(ev, yaml.ScalarEvent):
-                value = _scalar(ev, tag, refuse, span(ev))
+            doc.spans[loc] = at = span(ev)
+            if kind is scalar_event:
+                value = _scalar(ev, tag, refuse, at)
             else:
-                value = {} if isinstance(ev, yaml.MappingStartEvent) else []
+                value = {} if kind is yaml.MappingStartEvent else []
             if parent is None:
                 doc.data = value
             elif isinstance(parent[0], dict):
@@ -304,7 +307,7 @@ def read(text: str, path: str, what: str = "document", column: int = 0) -> Docum
                 parent[2] = None
             else:
                 parent[0].append(value)
-            if isinstance(ev, yaml.CollectionStartEvent):
+            if kind is not scalar_event:
                 stack.append([value, loc, None])
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
@@ -319,6 +322,7 @@ def read(text: str, path: str, what: str = "document", column: int = 0) -> Docum
 
 
 _RESOLVER: Any = None
+_CONSTRUCTOR: Any = None
 _FLOAT_12 = re.compile(r"^[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)[eE][-+]?[0-9]+$")
 
 
@@ -326,7 +330,7 @@ def _scalar(ev: Any, tag: str | None, refuse: Callable[..., BadInput], at: Span)
     """A scalar's value: None, a bool, an int or a float as YAML 1.1 reads it; any other is its text."""
     import yaml
 
-    global _RESOLVER
+    global _RESOLVER, _CONSTRUCTOR
     value: str = ev.value
     if len(value) > MAX_TEXT:
         raise refuse(f"a value of {len(value)} characters: the limit is {MAX_TEXT}", at)
@@ -341,12 +345,14 @@ def _scalar(ev: Any, tag: str | None, refuse: Callable[..., BadInput], at: Span)
         return value  # YAML 1.1's base-60 numbers (9:00 is 540): a time of day is meant, keep the text
     if kind not in ("null", "bool", "int", "float"):
         return value
-    if kind in ("int", "float") and sum(c.isdigit() for c in value) > MAX_DIGITS:
+    if kind in ("int", "float") and len(value) > MAX_DIGITS and sum(c.isdigit() for c in value) > MAX_DIGITS:
         raise refuse(f"a number of {sum(c.isdigit() for c in value)} digits: no length, time or count needs more "
                      f"than {MAX_DIGITS}", at)
     try:
         node = yaml.ScalarNode(tag, value, ev.start_mark, ev.end_mark, ev.style)
-        result = yaml.SafeLoader("").construct_object(node)
+        if _CONSTRUCTOR is None:
+            _CONSTRUCTOR = yaml.constructor.SafeConstructor()
+        result = _CONSTRUCTOR.yaml_constructors[tag](_CONSTRUCTOR, node)  # a scalar's: no state kept
     except (yaml.YAMLError, ValueError) as e:
         raise refuse(f"not a {kind}: {value!r} ({e})", at) from None
     if isinstance(result, float) and not math.isfinite(result):
