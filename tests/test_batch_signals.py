@@ -53,13 +53,14 @@ def alive(pid: int) -> bool:
 
 
 def children(pid: int) -> list[int]:
-    """The live processes whose parent is ``pid``."""
-    out = []
-    for entry in Path("/proc").iterdir():
-        fields = _stat(int(entry.name)) if entry.name.isdigit() else None
-        if fields is not None and int(fields[1]) == pid and fields[0] != "Z":
-            out.append(int(entry.name))
-    return out
+    """The live processes whose parent is ``pid`` (each of its threads' children, as Linux lists them)."""
+    found = []
+    for task in Path(f"/proc/{pid}/task").glob("*/children"):
+        try:
+            found += [int(c) for c in task.read_text().split()]
+        except OSError:
+            pass
+    return [c for c in found if alive(c)]
 
 
 def workers_of(pid: int) -> list[int]:
@@ -139,7 +140,7 @@ def test_a_signal_while_the_first_worker_is_being_born_ends_the_batch_without_a_
     # a signal then used to cut that short (a third of the time: EOFError in the worker, or exit 70)
     for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
         with started(*BATCH) as proc:
-            until("a worker", lambda: workers_of(proc.pid), 30, every=0)
+            until("a worker", lambda: workers_of(proc.pid), 30, every=0.001)
             os.kill(proc.pid, sig)
             err = ended(proc, 15, f"{sig.name} at the first worker's birth")
             assert proc.returncode == 128 + sig, err
