@@ -246,6 +246,7 @@ def read(text: str, path: str, what: str = "document", column: int = 0) -> Docum
     loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
     scalar_event, ends = yaml.ScalarEvent, (yaml.MappingEndEvent, yaml.SequenceEndEvent)
     nodes = (yaml.ScalarEvent, yaml.MappingStartEvent, yaml.SequenceStartEvent, yaml.AliasEvent)
+    ev: Any  # an event of the kind ``kind`` says (identity, not isinstance, so the checker is told here)
     try:
         for ev in yaml.parse(text, Loader=loader):
             kind = type(ev)  # the parser's own event classes: compared by identity, the reader's inner loop

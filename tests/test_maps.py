@@ -144,3 +144,18 @@ def test_generated_offices_scale_and_are_deterministic() -> None:
     assert sum(r.startswith("office_") for r in big.rooms) == 160
     assert np.array_equal(big.segments(), office(160, pillars=True, seed=5).segments())
     assert not np.array_equal(office(20, seed=1).segments(), office(20, seed=2).segments())
+
+
+def test_a_map_file_read_again_is_the_same_map_until_its_bytes_change(tmp_path: Path) -> None:
+    from missionctl.deliberative.planner import planner_for
+
+    path = write(tmp_path, GOOD.format(units="cm"))
+    first = load_map(path)
+    assert load_map(path) is first and planner_for(load_map(path)) is planner_for(first)  # planned once
+    path.write_text(GOOD.format(units="cm").replace("home: [100, 100, 90]", "home: [200, 100, 90]"))  # same size
+    moved = load_map(path)
+    assert moved is not first and moved.point("home") == pytest.approx((2.0, 1.0))
+    path.write_text(GOOD.format(units="cm").replace("units: cm", "units: parsecs"))
+    assert errors(path)  # a bad edit is an error, whatever was read before
+    path.write_text(GOOD.format(units="cm"))
+    assert load_map(path).point("home") == pytest.approx((1.0, 1.0))

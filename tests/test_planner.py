@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 from shapely.geometry import LineString, Point
 
 from missionctl.deliberative.floormap import FloorMap
+from missionctl.deliberative.generate import office
 from missionctl.deliberative.loaders import load_map
 from missionctl.deliberative.maps import map_from_dict
 from missionctl.deliberative.planner import Planner, PlanningError, plan_between, planner_for
@@ -200,8 +201,9 @@ def test_place_queries_for_the_exception_manager() -> None:
 def test_one_decomposition_per_map() -> None:
     assert planner_for(OFFICE) is planner_for(OFFICE)
     assert planner_for(OFFICE, clearance=0.05) is not planner_for(OFFICE)
-    again = load_map(data_dir("maps") / "office.yaml")
-    assert planner_for(again) is not planner_for(OFFICE)
+    path = data_dir("maps") / "office.yaml"
+    assert planner_for(load_map(path)) is planner_for(load_map(path))  # the same file, unchanged: the same map
+    assert planner_for(office(14, seed=3)) is not planner_for(OFFICE)  # the same floor in another map: its own
 
 
 def test_same_region_is_a_straight_line() -> None:

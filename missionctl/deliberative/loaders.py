@@ -7,6 +7,9 @@ document a map file holds and validates it the same way.
 
 from __future__ import annotations
 
+import functools
+import hashlib
+import threading
 from pathlib import Path
 
 from missionctl.deliberative.floormap import FloorMap
@@ -20,8 +23,28 @@ OVERLAY_SUFFIXES = (".ovl",)
 
 
 def load_map(path: str | Path) -> FloorMap:
-    """Read and validate a map file (YAML, or a MissionLab ``.ovl``); BadInput with file:line:col for every problem."""
+    """Read and validate a map file (YAML, or a MissionLab ``.ovl``); BadInput with file:line:col for every problem.
+
+    A file read again with the same bytes gives the same map, so what is built once per map (its planner,
+    the simulator's wall grid) is built once per file: a batch's variants, the console's runs. The map is
+    shared, so no caller may change it. Each thread has its own: GEOS's prepared geometries in a planner
+    cannot be used by two threads at once (batch runs on Dask threads crashed so).
+    """
     path = Path(path)
+    try:
+        digest = hashlib.sha256(path.read_bytes()).hexdigest()
+    except OSError:
+        return _read_map(path)  # the read says why it cannot be read
+    return _load_unchanged(str(path.resolve()), digest, str(path), threading.get_ident())
+
+
+@functools.lru_cache(maxsize=16)
+def _load_unchanged(resolved: str, digest: str, given: str, thread: int) -> FloorMap:
+    """``load_map`` of a file with these bytes (a bad file is read again each time: its error is not kept)."""
+    return _read_map(Path(given))
+
+
+def _read_map(path: Path) -> FloorMap:
     if path.suffix.lower() in OVERLAY_SUFFIXES:
         return overlay_map(read_map_text(path), str(path))
     try:
