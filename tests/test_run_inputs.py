@@ -77,10 +77,9 @@ def test_the_robot_hears_nothing_from_a_run_with_a_bad_start(tmp_path: Path) -> 
     (tmp_path / "m.cdl").write_text(GO_EAST)
     try:
         for start in ("nan,1,0", "500,500"):
-            r = subprocess.run([*MISSIONCTL, "run", "--robot", "nomad", "--port", robot.port, "--map", str(TWO_ROOMS),
-                                "--start", start, "--lockstep", str(tmp_path / "m.cdl")],
-                               capture_output=True, text=True, cwd=ROOT, timeout=600)
-            assert r.returncode == 1 and "--start" in r.stderr, r.stderr
+            r = CliRunner().invoke(main, ["run", "--robot", "nomad", "--port", robot.port, "--map", str(TWO_ROOMS),
+                                          "--start", start, "--lockstep", str(tmp_path / "m.cdl")])
+            assert r.exit_code == 1 and "--start" in r.output, r.output
     finally:
         commands = robot.commands()
     assert commands == []
@@ -119,13 +118,12 @@ def test_a_plan_that_fails_on_the_robot_sends_no_motion(tmp_path: Path) -> None:
     log = tmp_path / "run.jsonl"
     robot = Traced()
     try:
-        r = subprocess.run([*MISSIONCTL, "run", "--robot", "nomad", "--port", robot.port, "--map",
-                            str(tmp_path / "map.yaml"), "--lockstep", "--quiet", "--events",
-                            str(tmp_path / "session.events"), "--log", str(log), str(tmp_path / "m.cdl")],
-                           capture_output=True, text=True, cwd=ROOT, timeout=600)
+        r = CliRunner().invoke(main, ["run", "--robot", "nomad", "--port", robot.port, "--map",
+                                      str(tmp_path / "map.yaml"), "--lockstep", "--quiet", "--events",
+                                      str(tmp_path / "session.events"), "--log", str(log), str(tmp_path / "m.cdl")])
     finally:
         commands = robot.commands()
-    assert r.returncode == 0, r.stderr
+    assert r.exit_code == 0, r.output
     lines = [json.loads(x) for x in log.read_text().splitlines()]
     (fault,) = [x for x in lines if x["type"] == "fault"]
     assert fault["kind"] == "plan" and fault["state"] == "Go"

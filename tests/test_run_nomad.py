@@ -150,14 +150,13 @@ def run_two_rooms(tmp_path: Path, mission: str, *sim_args: str) -> list[dict]:
     sim, port = nomad_sim("--empty", "--lockstep", *sim_args)
     (tmp_path / "mission.cdl").write_text(mission)
     log = tmp_path / "run.jsonl"
-    try:
-        run = subprocess.run(
-            [*MISSIONCTL, "run", "--robot", "nomad", "--port", port, "--map", str(DATA / "two_rooms.yaml"),
-             "--lockstep", "--quiet", "--log", str(log), str(tmp_path / "mission.cdl")],
-            stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=HANG, cwd=ROOT)
+    try:  # the host side in this process: the wire, and the robot's process at its other end, are real
+        run = CliRunner().invoke(main, ["run", "--robot", "nomad", "--port", port, "--map",
+                                        str(DATA / "two_rooms.yaml"), "--lockstep", "--quiet", "--log", str(log),
+                                        str(tmp_path / "mission.cdl")])
     finally:
         stop(sim)
-    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.exit_code == 0, run.output[-2000:]
     return [json.loads(x) for x in log.read_text().splitlines()]
 
 
