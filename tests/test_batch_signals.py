@@ -138,7 +138,7 @@ def test_a_signal_to_batch_ends_its_workers_at_once_and_leaves_no_process(how, c
 def test_a_signal_while_the_first_worker_is_being_born_ends_the_batch_without_a_traceback():
     # the moment the first worker exists, the batch is still writing its start to it and spawning the second;
     # a signal then used to cut that short (a third of the time: EOFError in the worker, or exit 70)
-    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+    for sig in (signal.SIGINT, signal.SIGTERM):  # KeyboardInterrupt, and the SystemExit SIGTERM and SIGHUP raise
         with started(*BATCH) as proc:
             until("a worker", lambda: workers_of(proc.pid), 30, every=0.001)
             os.kill(proc.pid, sig)
