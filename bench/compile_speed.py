@@ -1,4 +1,4 @@
-"""Compile speed: the fax mission, a generated 5,000-line mission, and `missionctl --help`.
+"""Compile speed: the fax mission, a generated 5,000-line mission, its timeline, and `missionctl --help`.
 
 Targets (issue 2): fax mission < 30 ms (median of 50, in process), 5,000 lines
 < 1 s, `missionctl --help` < 0.25 s wall. Each figure is printed with a
@@ -25,6 +25,9 @@ from functools import partial
 from pathlib import Path
 
 from missionctl.compiler import compile_file
+from missionctl.compiler.timeline import timeline
+from missionctl.deliberative.loaders import load_map
+from missionctl.deliberative.preview import planned_legs
 from missionctl.language.imports import load_program
 from missionctl.resources import data_dir
 
@@ -152,6 +155,14 @@ def main() -> None:
             print(f"{count}-line {label} mission ({len(text) // 1024} KB, {len(fsa.states)} states, "
                   f"{len(fsa.transitions)} transitions): {big_ms:.0f} ms median of 5 (target < 1000 ms), "
                   f"{big_cpu:.0f} ms CPU; baseline parse+imports only: {big_parse:.0f} ms")
+
+    office = load_map(data_dir("maps") / "office.yaml")  # check --timeline --map office, in process
+    with_map = median_ms(lambda: compile_file(FAX, floor_map=office), 5)
+    mission = compile_file(FAX, floor_map=office)
+    legs, heading = planned_legs(mission, office), office.places["home"].pose[2]
+    predicted = median_ms(lambda: timeline(mission, legs, heading), 5)
+    print(f"fax mission timeline on the office: {predicted:.0f} ms median of 5; "
+          f"baseline its compile with the map: {with_map:.1f} ms")
 
     exe = Path(sys.executable).with_name("missionctl")
     cmd = [str(exe), "--help"] if exe.exists() else [sys.executable, "-m", "missionctl.cli", "--help"]

@@ -43,10 +43,11 @@ What it assumes, in the order it matters (docs/timeline.md says it for users):
 from __future__ import annotations
 
 import math
+import operator
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Any
+from typing import Any, NamedTuple
 
 from missionctl.compiler.folding import const_value
 from missionctl.compiler.fsa import FSA, ExceptionRule, State, Transition
@@ -179,14 +180,23 @@ class _Writer:
     rank: int  # the executive's order within one tick
 
 
-@dataclass(frozen=True)
-class _Event:
-    """One firing of a writer, somewhere in [start, end] of time in the state."""
+class _Event(NamedTuple):
+    """One firing of a writer, somewhere in [start, end] of time in the state, with the writer's effect.
+
+    A tuple: ``_bound`` unpacks some half a million of them for the fax mission's timeline.
+    """
 
     start: float
     end: float
-    writer: _Writer
     exact: bool  # known to the tick
+    op: str
+    value: int | None
+    rank: int  # the writer's order within one tick
+    rises: bool  # the effect moves the value up
+
+
+def _event(start: float, end: float, exact: bool, w: _Writer) -> _Event:
+    return _Event(start, end, exact, w.op, w.value, w.rank, w.value is not None and _rises(w.op, w.value))
 
 
 def _writers(fsa: FSA, state: State) -> list[_Writer]:
@@ -234,7 +244,7 @@ def _events(writers: list[_Writer], t: tuple[float, float], until: float) -> dic
         lo, hi = _first_firing(t, w.period) if w.grid else (w.period, w.period)
         k = 0
         while lo + k * w.period <= until + _EPS and n < MAX_EVENTS:
-            out.setdefault(w.target, []).append(_Event(lo + k * w.period, hi + k * w.period, w, hi - lo < _EPS))
+            out.setdefault(w.target, []).append(_event(lo + k * w.period, hi + k * w.period, hi - lo < _EPS, w))
             k += 1
             n += 1
     for mine in out.values():
@@ -267,30 +277,28 @@ def _bound(x: int, events: list[_Event], tau: float, lo: int, hi: int, upper: bo
     An assignment or a non-constant effect whose time is not known makes any
     value in the range possible from its earliest time on.
     """
+    by = tau + _EPS
     scheduled: list[tuple[float, float, str, int]] = []  # (when, order within the tick, op, value)
-    unknown_from = INF
-    for e in events:  # in order of their start
-        if e.start > tau + _EPS:
+    for start, end, exact, op, value, rank, rises in events:  # in order of their start
+        if start > by:
             break
-        op, value = e.writer.op, e.writer.value
-        if value is None or (op == "=" and not e.exact):
-            if e.start <= tau + _EPS:
-                unknown_from = min(unknown_from, e.start)
-            continue
-        if e.exact:
-            if e.end <= tau + _EPS:
-                scheduled.append((e.end, e.writer.rank, op, value))
-            continue
-        helps = _rises(op, value) == upper  # moves the value the way this bound goes
-        if helps and e.start <= tau + _EPS:
-            scheduled.append((min(e.end, tau), math.inf, op, value))
-        elif not helps and e.end <= tau + _EPS:
-            scheduled.append((e.start, -math.inf, op, value))
-    if unknown_from <= tau + _EPS:
-        return hi if upper else lo
-    for _, _, op, value in sorted(scheduled, key=lambda s: (s[0], s[1])):
-        x = _step(x, op, value, lo, hi)
+        if value is None or (op == "=" and not exact):
+            return hi if upper else lo  # anything is possible from here on
+        if exact:
+            if end <= by:
+                scheduled.append((end, rank, op, value))
+        elif rises == upper:  # moves the value the way this bound goes
+            scheduled.append((min(end, tau), math.inf, op, value))
+        elif end <= by:
+            scheduled.append((start, -math.inf, op, value))
+    scheduled.sort(key=_WHEN)  # stable: firings at one time and order keep their order of start
+    for _, _, op, value in scheduled:
+        v = x + value if op == "+=" else x - value if op == "-=" else value
+        x = lo if v < lo else hi if v > hi else v
     return x
+
+
+_WHEN = operator.itemgetter(0, 1)
 
 
 # ---------------------------------------------------------------- entries
