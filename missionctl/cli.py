@@ -169,6 +169,12 @@ def compile_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...], fm
             raise BadInput.at(f"cannot write {output}: {e.strerror}") from None
 
 
+def _echo_warnings(floor_map: Any, fsa: Any) -> None:
+    """A run's map and mission warnings on stderr before it starts, as `check` gives them."""
+    for w in (*floor_map.warnings, *fsa.warnings):
+        click.echo(w.render(), err=True)
+
+
 def _compiled(mission: Path, map_path: Path | None, libs: tuple[Path, ...],
               start: str | tuple[float, ...] = "home") -> tuple[Any, Any, Any]:
     """The FSA and, with a map, its plan preview from ``start`` (the same planning for compile and check) and the
@@ -373,6 +379,7 @@ def sim_cmd(scenario: str, seed: int | None, log_path: Path | None, plot: Path |
 
     prepared = prepare(scenario)
     leave_out(prepared.mission, without)  # unknown names are an error before the run
+    _echo_warnings(prepared.floor_map, prepared.mission)
     listeners: list[Any] = []
     recorder = Recorder()
     if plot or trajectory:
@@ -542,6 +549,7 @@ def run_cmd(robot: str, port: str, baud: int, map_path: Path, start: str, missio
     if lockstep and speed != 1.0:
         raise click.UsageError("give --speed or --lockstep, not both")
     prepared = prepare_run(mission, map_path, start, libs)
+    _echo_warnings(prepared.floor_map, prepared.mission)
     listeners: list[Any] = [] if quiet else [EventEcho(lambda line: click.echo(line, err=True))]
     log = None
     if log_path:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 from click.testing import CliRunner
 
@@ -38,3 +39,16 @@ def test_an_unknown_scenario_is_a_clear_error_with_a_suggestion():
     result = CliRunner().invoke(main, ["sim", "--scenario", "no_helper"])
     assert result.exit_code == 1
     assert "no_helpers" in result.output and "Traceback" not in result.output
+
+
+def test_sim_says_the_missions_warnings_before_it_runs(tmp_path):
+    exec_data = Path(__file__).parent / "data" / "exec"
+    text = (exec_data / "go_east.cdl").read_text()
+    (tmp_path / "m.cdl").write_text(text.replace("    Idle -> Go", "    state Spare: Stop();\n    Idle -> Go"))
+    scenario = (exec_data / "scenario.yaml").read_text().replace("map: two_rooms.yaml",
+                                                                 f"map: {exec_data / 'two_rooms.yaml'}")
+    (tmp_path / "s.yaml").write_text(scenario.replace("mission: go_east.cdl", "mission: m.cdl"))
+    result = CliRunner().invoke(main, ["sim", "--scenario", str(tmp_path / "s.yaml"), "--json"])
+    assert result.exit_code == 0, result.output
+    assert f"{tmp_path / 'm.cdl'}:12:11: warning: state 'Spare' is unreachable" in result.stderr
+    assert json.loads(result.stdout)["outcome"] == "arrived"
