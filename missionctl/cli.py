@@ -12,14 +12,14 @@ from __future__ import annotations
 import functools
 import os
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
 import click
 
 from missionctl import __version__
-from missionctl.diagnostics import BadInput, RobotFailure
+from missionctl.diagnostics import BadInput, Diagnostic, RobotFailure
 from missionctl.shutdown import INTERRUPTED, signals_unwind
 
 
@@ -81,8 +81,7 @@ def _reports_errors(fn: Callable[..., Any]) -> Callable[..., Any]:
                 _check_outputs(ctx.command.params, kwargs)
             return fn(*args, **kwargs)
         except BadInput as e:
-            for d in e.diagnostics:
-                click.echo(d.render(), err=True)
+            _echo(e.diagnostics)
             n = sum(d.is_error for d in e.diagnostics)
             if n > 1:
                 click.echo(f"{n} errors", err=True)
@@ -136,13 +135,19 @@ _map_option = click.option(
 )
 
 
+def _echo(*groups: Iterable[Diagnostic]) -> None:
+    """Diagnostics on stderr, each with its place, its source line and a caret."""
+    for group in groups:
+        for d in group:
+            click.echo(d.render(), err=True)
+
+
 def _load_map(path: Path) -> Any:
     """The map at ``path``, its warnings (what a converted overlay left out) on stderr."""
     from missionctl.deliberative.loaders import load_map
 
     floor_map = load_map(path)
-    for w in floor_map.warnings:
-        click.echo(w.render(), err=True)
+    _echo(floor_map.warnings)
     return floor_map
 
 
@@ -169,12 +174,6 @@ def compile_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...], fm
             raise BadInput.at(f"cannot write {output}: {e.strerror}") from None
 
 
-def _echo_warnings(floor_map: Any, fsa: Any) -> None:
-    """A run's map and mission warnings on stderr before it starts, as `check` gives them."""
-    for w in (*floor_map.warnings, *fsa.warnings):
-        click.echo(w.render(), err=True)
-
-
 def _compiled(mission: Path, map_path: Path | None, libs: tuple[Path, ...],
               start: str | tuple[float, ...] = "home") -> tuple[Any, Any, Any]:
     """The FSA and, with a map, its plan preview from ``start`` (the same planning for compile and check) and the
@@ -188,8 +187,7 @@ def _compiled(mission: Path, map_path: Path | None, libs: tuple[Path, ...],
         from missionctl.deliberative.preview import plan_preview
 
         preview = plan_preview(fsa, floor_map, start)
-    for w in (*fsa.warnings, *(preview.warnings if preview is not None else ())):
-        click.echo(w.render(), err=True)
+    _echo(fsa.warnings, preview.warnings if preview is not None else ())
     return fsa, preview, floor_map
 
 
@@ -231,8 +229,7 @@ def check_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...], time
         result = analyse(fsa, preview.legs if preview is not None else None, heading,
                          events={k: tuple(sorted(v)) for k, v in events.items()} if events is not None else None)
         click.echo(json.dumps(result.json(), indent=2) if as_json else render(result))
-        for w in result.warnings:
-            click.echo(w.render(), err=True)
+        _echo(result.warnings)
         n += len(result.warnings)
     click.echo(f"{mission}: ok" + (f", {n} warning{'s' if n > 1 else ''}" if n else ""), err=True)
 
@@ -298,8 +295,7 @@ def import_cmd(source: Path, output: Path | None, mission: Path | None) -> None:
     as_dir = output is not None and (output.is_dir() or not output.suffix)
     out_dir = Path(".") if output is None else output if as_dir else output.parent
     outputs, warnings = import_file(source, out_dir, mission)
-    for w in warnings:
-        click.echo(w.render(), err=True)
+    _echo(warnings)
     if len(outputs) > 1 and not as_dir:
         names = ", ".join(o.name for o in outputs)
         raise click.UsageError(f"{source} gives {len(outputs)} files ({names}): give -o DIRECTORY")
@@ -379,7 +375,7 @@ def sim_cmd(scenario: str, seed: int | None, log_path: Path | None, plot: Path |
 
     prepared = prepare(scenario)
     leave_out(prepared.mission, without)  # unknown names are an error before the run
-    _echo_warnings(prepared.floor_map, prepared.mission)
+    _echo(prepared.floor_map.warnings, prepared.mission.warnings)  # as `check` gives them, before the run
     listeners: list[Any] = []
     recorder = Recorder()
     if plot or trajectory:
@@ -549,7 +545,7 @@ def run_cmd(robot: str, port: str, baud: int, map_path: Path, start: str, missio
     if lockstep and speed != 1.0:
         raise click.UsageError("give --speed or --lockstep, not both")
     prepared = prepare_run(mission, map_path, start, libs)
-    _echo_warnings(prepared.floor_map, prepared.mission)
+    _echo(prepared.floor_map.warnings, prepared.mission.warnings)  # as `check` gives them, before the run
     listeners: list[Any] = [] if quiet else [EventEcho(lambda line: click.echo(line, err=True))]
     log = None
     if log_path:

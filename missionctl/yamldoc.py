@@ -244,7 +244,7 @@ def read(text: str, path: str, what: str = "document", column: int = 0) -> Docum
     stack: list[list[Any]] = []
     documents = 0
     loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-    scalar_event, ends = yaml.ScalarEvent, (yaml.MappingEndEvent, yaml.SequenceEndEvent)
+    ends = (yaml.MappingEndEvent, yaml.SequenceEndEvent)
     nodes = (yaml.ScalarEvent, yaml.MappingStartEvent, yaml.SequenceStartEvent, yaml.AliasEvent)
     ev: Any  # an event of the kind ``kind`` says (identity, not isinstance, so the checker is told here)
     try:
@@ -274,7 +274,7 @@ def read(text: str, path: str, what: str = "document", column: int = 0) -> Docum
             # a key, or a value (scalar or a new container)
             parent = stack[-1] if stack else None
             if parent is not None and isinstance(parent[0], dict) and parent[2] is None:
-                if kind is not scalar_event:
+                if kind is not yaml.ScalarEvent:
                     raise refuse("a key must be a name, not a list or a mapping", span(ev))
                 key = ev.value
                 if key == "<<" and ev.implicit[0]:
@@ -297,7 +297,7 @@ def read(text: str, path: str, what: str = "document", column: int = 0) -> Docum
             if len(loc) > MAX_DEPTH:
                 raise refuse(f"nested more than {MAX_DEPTH} levels deep", span(ev))
             doc.spans[loc] = at = span(ev)
-            if kind is scalar_event:
+            if kind is yaml.ScalarEvent:
                 value = _scalar(ev, tag, refuse, at)
             else:
                 value = {} if kind is yaml.MappingStartEvent else []
@@ -308,7 +308,7 @@ def read(text: str, path: str, what: str = "document", column: int = 0) -> Docum
                 parent[2] = None
             else:
                 parent[0].append(value)
-            if kind is not scalar_event:
+            if kind is not yaml.ScalarEvent:
                 stack.append([value, loc, None])
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)

@@ -293,8 +293,7 @@ def _bound(x: int, events: list[_Event], tau: float, lo: int, hi: int, upper: bo
             scheduled.append((start, -math.inf, op, value))
     scheduled.sort(key=_WHEN)  # stable: firings at one time and order keep their order of start
     for _, _, op, value in scheduled:
-        v = x + value if op == "+=" else x - value if op == "-=" else value
-        x = lo if v < lo else hi if v > hi else v
+        x = _step(x, op, value, lo, hi)
     return x
 
 
