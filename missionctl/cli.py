@@ -115,6 +115,10 @@ def main() -> None:
     Missions are written in a CDL-style language, compiled to an FSA, and run
     against the built-in simulator or a Nomad 200.
     """
+    # A run's numpy work is a few small arrays a tick, which BLAS threads never speed up: started, they spin
+    # (0.1 s of CPU at each process's start, on every core, in every batch worker too, which inherit this)
+    # and take signals meant for the main thread. Set before numpy is imported; a user's own setting wins.
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 
 _lib_option = click.option(

@@ -15,6 +15,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+# The runs in the tests' own processes get numpy's BLAS on one thread, as a missionctl process does (cli.main).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 # A shell without job control starts its background jobs with SIGINT ignored (`pytest &` in a script), and the
 # processes the tests start would inherit that: the Ctrl-C sent to them would go unheard and the test would wait

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -140,3 +141,17 @@ def test_a_planned_goal_the_map_cannot_reach_is_an_error_at_its_state(tmp_path: 
     code, out = run("compile", str(path), "--map", office)
     assert code == 1
     assert f"{path}:3:5: error: cannot plan state 'A' from 'home' on map 'office'" in out
+
+
+@pytest.mark.parametrize("given, threads", [(None, 1), ("2", 2)])
+def test_a_command_runs_numpys_blas_on_one_thread_unless_the_user_says(given: str | None, threads: int) -> None:
+    # BLAS threads only spin on a run's small arrays: each process (and each batch worker) would start one per
+    # core. The user's own OPENBLAS_NUM_THREADS is kept.
+    probe = ("import os; from click.testing import CliRunner; from missionctl.cli import main; "
+             f"r = CliRunner().invoke(main, ['check', {FAX!r}, '--map', 'office']); assert r.exit_code == 0, r.output; "
+             "import numpy; print(len(os.listdir('/proc/self/task')))")
+    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+    if given is not None:
+        env["OPENBLAS_NUM_THREADS"] = given
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=60, env=env)
+    assert out.stdout.strip() == str(threads), out.stdout + out.stderr
