@@ -28,6 +28,7 @@ from missionctl.compiler import compile_file
 from missionctl.compiler.timeline import timeline
 from missionctl.deliberative.loaders import load_map
 from missionctl.deliberative.preview import planned_legs
+from missionctl.diagnostics import BadInput
 from missionctl.language.imports import load_program
 from missionctl.resources import data_dir
 
@@ -94,6 +95,24 @@ def typical_mission(lines: int) -> str:
     return "\n".join(out) + "\n"
 
 
+def with_syntax_errors(text: str, errors: int) -> str:
+    """``text`` with ``errors`` of its state lines, evenly spaced, missing their state's name."""
+    lines = text.splitlines()
+    states = [i for i, line in enumerate(lines) if line.startswith("    state S")]
+    for i in states[:: max(1, len(states) // errors)][:errors]:
+        lines[i] = lines[i].replace("state S", "state : S", 1)
+    return "\n".join(lines) + "\n"
+
+
+def reported(path: Path) -> int:
+    """How many syntax errors compiling ``path`` reports."""
+    try:
+        compile_file(path)
+    except BadInput as e:
+        return len(e.diagnostics)
+    raise AssertionError(f"{path} compiled")
+
+
 def cpu_figures() -> dict[str, float]:
     """CPU ms of the three compiles (fax, typical and dense 5,000 lines), for ``--against``."""
     compile_file(FAX)
@@ -152,9 +171,17 @@ def main() -> None:
             big_ms = median_ms(partial(compile_file, big), 5)
             big_cpu = median_ms(partial(compile_file, big), 5, time.process_time)
             big_parse = median_ms(partial(load_program, big), 5)
+            if label == "typical":
+                big_parse_typical = big_parse
             print(f"{count}-line {label} mission ({len(text) // 1024} KB, {len(fsa.states)} states, "
                   f"{len(fsa.transitions)} transitions): {big_ms:.0f} ms median of 5 (target < 1000 ms), "
                   f"{big_cpu:.0f} ms CPU; baseline parse+imports only: {big_parse:.0f} ms")
+
+        broken = Path(tmp) / "broken.cdl"
+        broken.write_text(with_syntax_errors(typical_mission(5000), 10), encoding="utf-8")
+        errors_ms = median_ms(partial(reported, broken), 5)
+        print(f"5,000-line typical mission with 10 syntax errors, all reported: {errors_ms:.0f} ms median of 5; "
+              f"baseline the same mission parsed without them: {big_parse_typical:.0f} ms")
 
     office = load_map(data_dir("maps") / "office.yaml")  # check --timeline --map office, in process
     with_map = median_ms(lambda: compile_file(FAX, floor_map=office), 5)

@@ -16,7 +16,8 @@ from __future__ import annotations
 import math
 import re
 import threading
-from functools import cache
+from bisect import bisect_left
+from functools import cache, lru_cache
 from typing import Any, NamedTuple, cast
 
 from lark import Lark, Token, Transformer
@@ -602,19 +603,29 @@ def _describe(tok: Token) -> str:
 
 
 def _previous_token(text: str, tok: Token) -> Token | None:
-    """The token before ``tok`` (Lark's LALR errors do not say); lexing again only on the error path."""
-    previous = None
+    """The token before ``tok`` (Lark's LALR errors do not say)."""
     end = len(text) if tok.type == "$END" or tok.start_pos is None else tok.start_pos
-    try:
-        for t in _parser().lex(text):
-            if t.start_pos is None or t.start_pos >= end:
-                break
-            previous = t
-    except UnexpectedInput:
-        pass
+    starts, tokens = _lexed(text)
+    before = bisect_left(starts, end)
+    previous = tokens[before - 1] if before else None
     if previous is not None and previous.type.startswith("__ANON") and _terminal_text(previous.type) == "->":
         return Token.new_borrow_pos("__ARROW", "->", previous)
     return previous
+
+
+@lru_cache(maxsize=1)
+def _lexed(text: str) -> tuple[list[int], list[Token]]:
+    """A file's tokens, up to any the lexer cannot read, and their offsets: lexed again only on the error path,
+    once for all of a file's syntax errors (once per error, a broken file took 8 ms an error to report)."""
+    tokens: list[Token] = []
+    try:
+        for t in _parser().lex(text):
+            if t.start_pos is None:
+                break
+            tokens.append(t)
+    except UnexpectedInput:
+        pass
+    return [t.start_pos or 0 for t in tokens], tokens
 
 
 def _unterminated(text: str) -> tuple[str, int] | None:
