@@ -1,6 +1,6 @@
 """Ending `batch` and `sim` with real signals: the workers end at once, no process is left behind, exit 130 on Ctrl-C.
 
-Real processes (a local pool of 2 spawned workers), real signals. Each wait has a time limit that fails the
+Real processes (a local pool of 2 forked workers), real signals. Each wait has a time limit that fails the
 test, and every process a test started is killed afterwards whatever happened.
 """
 
@@ -64,14 +64,15 @@ def children(pid: int) -> list[int]:
 
 
 def workers_of(pid: int) -> list[int]:
-    """The batch's worker processes (not multiprocessing's resource tracker)."""
-    def is_worker(child: int) -> bool:
+    """The batch's worker processes (not multiprocessing's resource tracker): forked, they have its command line."""
+    def command(p: int) -> bytes | None:
         try:
-            return b"spawn_main" in Path(f"/proc/{child}/cmdline").read_bytes()
+            return Path(f"/proc/{p}/cmdline").read_bytes()
         except OSError:
-            return False
+            return None
 
-    return [c for c in children(pid) if is_worker(c)]
+    batch = command(pid)
+    return [c for c in children(pid) if batch is not None and command(c) == batch]
 
 
 @contextmanager
@@ -136,7 +137,7 @@ def test_a_signal_to_batch_ends_its_workers_at_once_and_leaves_no_process(how, c
 
 
 def test_a_signal_while_the_first_worker_is_being_born_ends_the_batch_without_a_traceback():
-    # the moment the first worker exists, the batch is still writing its start to it and spawning the second;
+    # the moment the first worker exists, the batch is still writing its start to it and starting the second;
     # a signal then used to cut that short (a third of the time: EOFError in the worker, or exit 70)
     for sig in (signal.SIGINT, signal.SIGTERM):  # KeyboardInterrupt, and the SystemExit SIGTERM and SIGHUP raise
         with started(*BATCH) as proc:

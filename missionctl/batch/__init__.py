@@ -11,6 +11,7 @@ from __future__ import annotations
 import gc
 import math
 import signal
+import sys
 import threading
 from collections import Counter
 from collections.abc import Callable, Collection, Iterable, Iterator
@@ -230,7 +231,7 @@ def _on_dask(address: str, scenario: str, seeds: list[int], overrides: str) -> I
 
 
 def _on_processes(workers: int | None, scenario: str, seeds: list[int], overrides: str) -> Iterator[dict[str, Any]]:
-    """The runs on spawned local processes; however this ends (done, Ctrl-C, SIGTERM, an error), no worker
+    """The runs on local worker processes; however this ends (done, Ctrl-C, SIGTERM, an error), no worker
     outlives it and no queued run starts after it."""
     import multiprocessing
     import queue
@@ -238,14 +239,14 @@ def _on_processes(workers: int | None, scenario: str, seeds: list[int], override
 
     with _signals_held():  # it ignores Ctrl-C and SIGTERM, not a hang-up, and its successor would
         resource_tracker.ensure_running()  # complain of every semaphore: it too is born with the signals held
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(_START),
                                initializer=_worker_start)
     # The runs are awaited on a queue, not with as_completed: a signal's exception can land anywhere in this
     # thread, and one inside as_completed's acquiring of every future's lock leaves some held, so the pool's
     # manager thread, finishing a run, waits on them for ever and so does the shutdown that joins it.
     done: queue.SimpleQueue[Future[dict[str, Any]]] = queue.SimpleQueue()
     try:
-        with _signals_held():  # submitting spawns the workers: they are born with the signals held
+        with _signals_held():  # submitting starts the workers: they are born with the signals held
             futures = [pool.submit(run_one, scenario, s, overrides) for s in seeds]
             for f in futures:
                 f.add_done_callback(done.put)
@@ -255,6 +256,15 @@ def _on_processes(workers: int | None, scenario: str, seeds: list[int], override
         _terminate(pool)
         raise
     pool.shutdown()
+
+
+#: How workers start. Forked where that is safe (Linux): a worker is the batch process as it stands, with its
+#: modules and its prepared scenario (``_prepared``, made in ``run_batch``), so it starts at once; spawned, each
+#: one imported missionctl and prepared the scenario again, 0.7 s of CPU a worker. The batch forks them before
+#: it starts any thread (ProcessPoolExecutor launches all forked workers before its own manager thread), and
+#: with numpy's BLAS on one thread (``cli.main``). Spawned elsewhere: macOS's system libraries do not survive a
+#: fork.
+_START = "fork" if sys.platform.startswith("linux") else "spawn"
 
 
 def _terminate(pool: ProcessPoolExecutor) -> None:
@@ -271,19 +281,19 @@ def _terminate(pool: ProcessPoolExecutor) -> None:
 #: what a terminal sends a whole process group (Ctrl-C, the session hanging up): the batch's to handle, not
 #: the workers', which the batch then ends (SIGTERM stays theirs: it is how a pool ends its workers)
 _TERMINAL_SIGNALS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGHUP") if hasattr(signal, name))
-#: the signals that end a batch, held while it spawns
+#: the signals that end a batch, held while it starts its workers
 _HELD = (*_TERMINAL_SIGNALS, signal.SIGTERM)
 
 
 @contextmanager
 def _signals_held() -> Iterator[None]:
-    """Hold back the signals that end a batch while workers are spawned; the first that came is acted on when
+    """Hold back the signals that end a batch while workers are started; the first that came is acted on when
     the block ends.
 
     Two holds. A child inherits this thread's mask, so it is born with them blocked until ``_worker_start``:
     one arriving in between would kill it mid-import, with a traceback. And this process's handlers wait:
     blocking them in this thread is not enough, since another thread (numpy's BLAS pool) takes the signal
-    and Python runs the handler here, in the middle of a spawn, leaving the child its half-written start
+    and Python runs the handler here, in the middle of a start, leaving the child its half-written start
     (EOFError in the worker: 5 of 15 batches Ctrl-C'd at the first worker's birth before this, 0 of 30 after).
     """
     caught: list[int] = []
@@ -309,6 +319,7 @@ def _worker_start() -> None:
 
     for s in _TERMINAL_SIGNALS:
         signal.signal(s, signal.SIG_IGN)  # one held since the worker was born is dropped with it
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # a forked worker was born with the batch's own handler
     if hasattr(signal, "pthread_sigmask"):
         signal.pthread_sigmask(signal.SIG_UNBLOCK, _HELD)  # a SIGTERM held since its birth ends it now
     parent = multiprocessing.parent_process()

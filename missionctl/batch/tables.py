@@ -11,7 +11,10 @@ from missionctl.batch import Comparison, Table, wilson
 
 @contextmanager
 def progress_bar(total: int, label: str, enabled: bool = True) -> Iterator[Callable[[Any], None]]:
-    """A rich progress bar on stderr; yields the function to call once a run is done."""
+    """A rich progress bar on stderr; yields the function to call once a run is done.
+
+    Drawn when a run ends, not by rich's refresh thread: the batch forks its workers, and a thread caught
+    mid-write to stderr at a fork would leave the worker a lock it never gets back."""
     if not enabled:
         yield lambda _row: None
         return
@@ -19,9 +22,15 @@ def progress_bar(total: int, label: str, enabled: bool = True) -> Iterator[Calla
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                  console=Console(stderr=True), transient=True) as progress:
+                  console=Console(stderr=True), transient=True, auto_refresh=False) as progress:
         task = progress.add_task(label, total=total)
-        yield lambda _row: progress.advance(task)
+
+        def advance(_row: Any) -> None:
+            progress.advance(task)
+            progress.refresh()
+
+        progress.refresh()
+        yield advance
 
 
 def batch_table(t: Table) -> None:
