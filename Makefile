@@ -42,7 +42,7 @@ test: $(VENV)/.installed-test browser
 	$(BIN)/ruff check missionctl tests bench
 	$(BIN)/python -m mypy
 	$(BIN)/lint-imports --no-cache
-	PYTHONDONTWRITEBYTECODE= $(BIN)/python -m pytest -p no:cacheprovider -n 3 --dist loadscope
+	PYTHONDONTWRITEBYTECODE= $(BIN)/python -m pytest -p no:cacheprovider -n 2 --dist loadscope
 
 bench: $(VENV)/.installed-test
 	$(BIN)/pip install -q -e '.[bench]'
