@@ -148,8 +148,8 @@ def test_a_command_runs_numpys_blas_on_one_thread_unless_the_user_says(given: st
     # BLAS threads only spin on a run's small arrays: each process (and each batch worker) would start one per
     # core. The user's own OPENBLAS_NUM_THREADS is kept.
     probe = ("import os; from click.testing import CliRunner; from missionctl.cli import main; "
-             f"r = CliRunner().invoke(main, ['check', {FAX!r}, '--map', 'office']); assert r.exit_code == 0, r.output; "
-             "import numpy; print(len(os.listdir('/proc/self/task')))")
+             f"r = CliRunner().invoke(main, ['check', {FAX!r}]); assert r.exit_code == 0, r.output; "
+             "import numpy; print(len(os.listdir('/proc/self/task')))")  # numpy as a command imports it: after
     env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
     if given is not None:
         env["OPENBLAS_NUM_THREADS"] = given
