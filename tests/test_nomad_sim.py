@@ -9,7 +9,9 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from click.testing import CliRunner
 
+from missionctl.cli import main
 from missionctl.diagnostics import RobotFailure
 from missionctl.resources import scenario_path
 from missionctl.robots.clock import SteppedClock
@@ -104,14 +106,13 @@ def test_die_after_disconnects_the_robot(nomad_sim) -> None:
     (["--lockstep", "--delay", "0.5", "--baud", "9600"], 2, "--lockstep cannot be combined with --delay, --baud"),
 ], ids=["bad listen", "bad probability", "pty and listen", "lockstep and timing"])
 def test_bad_options_are_clear_errors(args: list[str], code: int, message: str) -> None:
-    r = subprocess.run([MISSIONCTL, "nomad-sim", "--empty", *args], capture_output=True, text=True, timeout=20)
-    assert r.returncode == code and message in r.stderr and "Traceback" not in r.stderr
+    r = CliRunner().invoke(main, ["nomad-sim", "--empty", *args])
+    assert r.exit_code == code and message in r.stderr and "Traceback" not in r.output
 
 
 def test_unknown_scenario_is_bad_input() -> None:
-    r = subprocess.run([MISSIONCTL, "nomad-sim", "--scenario", "no_such_scenario"], capture_output=True, text=True,
-                       timeout=20)
-    assert r.returncode == 1 and "no_such_scenario" in r.stderr and "Traceback" not in r.stderr
+    r = CliRunner().invoke(main, ["nomad-sim", "--scenario", "no_such_scenario"])
+    assert r.exit_code == 1 and "no_such_scenario" in r.stderr and "Traceback" not in r.output
 
 
 @pytest.mark.skipif(not scenario_path("helpers").exists(), reason="the helpers scenario is not shipped yet")
