@@ -10,12 +10,13 @@ from __future__ import annotations
 
 import gc
 import math
+import queue
 import signal
 import sys
 import threading
 from collections import Counter
 from collections.abc import Callable, Collection, Iterable, Iterator
-from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
@@ -205,7 +206,7 @@ def _on_dask(address: str, scenario: str, seeds: list[int], overrides: str) -> I
 
     try:
         import dask.config
-        from distributed import Client, as_completed
+        from distributed import Client
     except ImportError:
         raise BadInput.at("--dask needs the dask extra: pip install 'missionctl[dask]'") from None
     failure = None
@@ -224,8 +225,7 @@ def _on_dask(address: str, scenario: str, seeds: list[int], overrides: str) -> I
     with client:
         futures = client.map(run_one, [scenario] * len(seeds), seeds, [overrides] * len(seeds), pure=False)
         try:
-            for f in as_completed(futures):
-                yield f.result()
+            yield from _results_as_done(futures)
         finally:
             client.cancel(futures)  # interrupted: the queued runs are dropped, not left to the cluster
 
@@ -234,24 +234,16 @@ def _on_processes(workers: int | None, scenario: str, seeds: list[int], override
     """The runs on local worker processes; however this ends (done, Ctrl-C, SIGTERM, an error), no worker
     outlives it and no queued run starts after it."""
     import multiprocessing
-    import queue
     from multiprocessing import resource_tracker
 
     with _signals_held():  # it ignores Ctrl-C and SIGTERM, not a hang-up, and its successor would
         resource_tracker.ensure_running()  # complain of every semaphore: it too is born with the signals held
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(_START),
                                initializer=_worker_start)
-    # The runs are awaited on a queue, not with as_completed: a signal's exception can land anywhere in this
-    # thread, and one inside as_completed's acquiring of every future's lock leaves some held, so the pool's
-    # manager thread, finishing a run, waits on them for ever and so does the shutdown that joins it.
-    done: queue.SimpleQueue[Future[dict[str, Any]]] = queue.SimpleQueue()
     try:
         with _signals_held():  # submitting starts the workers: they are born with the signals held
             futures = [pool.submit(run_one, scenario, s, overrides) for s in seeds]
-            for f in futures:
-                f.add_done_callback(done.put)
-        for _ in futures:
-            yield done.get().result()
+        yield from _results_as_done(futures)
     except BaseException:
         _terminate(pool)
         raise
@@ -265,6 +257,20 @@ def _on_processes(workers: int | None, scenario: str, seeds: list[int], override
 #: with numpy's BLAS on one thread (``cli.main``). Spawned elsewhere: macOS's system libraries do not survive a
 #: fork.
 _START = "fork" if sys.platform.startswith("linux") else "spawn"
+
+
+def _results_as_done(futures: list[Any]) -> Iterator[dict[str, Any]]:
+    """Each run's row as it finishes (a local pool's futures or a Dask cluster's).
+
+    Awaited on a queue their done-callbacks feed, not with ``as_completed``: a signal's exception can land
+    anywhere in this thread, and one inside as_completed's acquiring of every future's lock left some held,
+    so the pool's manager thread, finishing a run, waited on them for ever, and so did the shutdown that
+    joins it (distributed's as_completed has locks of its own)."""
+    done: queue.SimpleQueue[Any] = queue.SimpleQueue()
+    for f in futures:
+        f.add_done_callback(done.put)  # called at once for a run already done
+    for _ in futures:
+        yield done.get().result()
 
 
 def _terminate(pool: ProcessPoolExecutor) -> None:
