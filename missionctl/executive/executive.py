@@ -43,6 +43,7 @@ from missionctl.reactive.assemblage import Assemblage
 from missionctl.reactive.perception import echo_points, nearest, objects
 from missionctl.reactive.schemas import Obstacle, SeenObject
 from missionctl.robots.base import OperatorEvent, Percepts, Robot
+from missionctl.shutdown import raise_if_ending
 
 #: how often a ``sample`` event records the whole state of the run (s of mission time)
 SAMPLE_PERIOD = 1.0
@@ -433,6 +434,7 @@ class Executive:
                 self.tick(p)
                 if self.done or (duration is not None and p.t + 1e-9 >= duration):
                     break
+                raise_if_ending()  # a Ctrl-C or SIGTERM whose exception Python dropped ends the run here
                 self.robot.advance()
                 p = self.robot.sense()
                 self._update(p)
