@@ -119,6 +119,10 @@ def test_an_unknown_button_is_400_and_never_reaches_the_mission(running):
 def test_the_state_has_the_documented_fields(running):
     status, state = request(running.port, "GET", "/api/state")
     assert status == 200
+    deadline = time.monotonic() + 10
+    while state["pose"] is None and time.monotonic() < deadline:  # served from before the run's first tick
+        time.sleep(0.05)
+        state = request(running.port, "GET", "/api/state")[1]
     assert {"t", "state", "pose", "belief", "motivations", "said", "outcome"} <= set(state)
     assert set(state["motivations"]) == {"curiosity", "frustration", "homesickness", "anger"}
     assert len(state["pose"]) == 3 and len(state["belief"]) == 3 and state["outcome"] is None
