@@ -225,7 +225,9 @@ def _on_dask(address: str, scenario: str, seeds: list[int], overrides: str) -> I
     with client:
         futures = client.map(run_one, [scenario] * len(seeds), seeds, [overrides] * len(seeds), pure=False)
         try:
-            yield from _results_as_done(futures)
+            with _signals_held():
+                done = _when_done(futures)
+            yield from _results(done, len(futures))
         finally:
             client.cancel(futures)  # interrupted: the queued runs are dropped, not left to the cluster
 
@@ -243,7 +245,8 @@ def _on_processes(workers: int | None, scenario: str, seeds: list[int], override
     try:
         with _signals_held():  # submitting starts the workers: they are born with the signals held
             futures = [pool.submit(run_one, scenario, s, overrides) for s in seeds]
-        yield from _results_as_done(futures)
+            done = _when_done(futures)
+        yield from _results(done, len(futures))
     except BaseException:
         _terminate(pool)
         raise
@@ -259,17 +262,25 @@ def _on_processes(workers: int | None, scenario: str, seeds: list[int], override
 _START = "fork" if sys.platform.startswith("linux") else "spawn"
 
 
-def _results_as_done(futures: list[Any]) -> Iterator[dict[str, Any]]:
-    """Each run's row as it finishes (a local pool's futures or a Dask cluster's).
+def _when_done(futures: list[Any]) -> queue.SimpleQueue[Any]:
+    """A queue each future (a local pool's or a Dask cluster's) is put on as it finishes, by its done-callback.
 
-    Awaited on a queue their done-callbacks feed, not with ``as_completed``: a signal's exception can land
-    anywhere in this thread, and one inside as_completed's acquiring of every future's lock left some held,
-    so the pool's manager thread, finishing a run, waited on them for ever, and so did the shutdown that
-    joins it (distributed's as_completed has locks of its own)."""
+    Called with the signals held: adding a callback takes the future's lock, and a signal's exception raised
+    as the lock is taken leaves it held, so the pool's manager thread, cancelling the queued runs at the end,
+    waits on it for ever (3 of 25 batches Ctrl-C'd as their workers started hung so)."""
     done: queue.SimpleQueue[Any] = queue.SimpleQueue()
     for f in futures:
         f.add_done_callback(done.put)  # called at once for a run already done
-    for _ in futures:
+    return done
+
+
+def _results(done: queue.SimpleQueue[Any], n: int) -> Iterator[dict[str, Any]]:
+    """The ``n`` runs' rows as they finish, from ``_when_done``'s queue.
+
+    Not with ``as_completed``: a signal's exception can land anywhere in this thread, and one inside
+    as_completed's acquiring of every future's lock left some held, with the same hang (distributed's
+    as_completed has locks of its own)."""
+    for _ in range(n):
         yield done.get().result()
 
 
