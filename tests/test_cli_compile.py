@@ -121,17 +121,22 @@ def test_map_shows_the_legs_of_planned_states_from_where_the_robot_comes_from(of
     assert code == 0 and "legs: (2.00, 6.00) -> " in out
 
 
+def in_a_fresh_process(args: list[str], then: str, env: dict[str, str] | None = None) -> str:
+    """Run ``missionctl ARGS`` in a new interpreter, then print ``then`` there: what it printed."""
+    probe = ("import os, sys; from click.testing import CliRunner; from missionctl.cli import main; "
+             f"r = CliRunner().invoke(main, {args!r}); assert r.exit_code == 0, r.output; print({then})")
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=60, env=env)
+    assert out.returncode == 0, out.stderr
+    return out.stdout.strip()
+
+
 @pytest.mark.parametrize("args, imported", [
     (["--help"], "[]"),
     (["check", FAX], "['lark', 'networkx']"),  # a check without a map plans nothing: no numpy, no shapely
 ])
 def test_a_command_imports_only_the_heavy_modules_it_uses(args: list[str], imported: str) -> None:
-    probe = ("import sys; from click.testing import CliRunner; from missionctl.cli import main; "
-             f"r = CliRunner().invoke(main, {args!r}); assert r.exit_code == 0, r.output; "
-             "print(sorted(m for m in ('numpy', 'shapely', 'matplotlib', 'lark', 'rich', 'starlette', 'uvicorn', "
-             "'networkx') if m in sys.modules))")
-    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=60)
-    assert out.stdout.strip() == imported, out.stdout + out.stderr
+    heavy = ("numpy", "shapely", "matplotlib", "lark", "rich", "starlette", "uvicorn", "networkx")
+    assert in_a_fresh_process(args, f"sorted(m for m in {heavy!r} if m in sys.modules)") == imported
 
 
 def test_a_planned_goal_the_map_cannot_reach_is_an_error_at_its_state(tmp_path: Path, office: str) -> None:
@@ -147,11 +152,9 @@ def test_a_planned_goal_the_map_cannot_reach_is_an_error_at_its_state(tmp_path: 
 def test_a_command_runs_numpys_blas_on_one_thread_unless_the_user_says(given: str | None, threads: int) -> None:
     # BLAS threads only spin on a run's small arrays: each process (and each batch worker) would start one per
     # core. The user's own OPENBLAS_NUM_THREADS is kept.
-    probe = ("import os; from click.testing import CliRunner; from missionctl.cli import main; "
-             f"r = CliRunner().invoke(main, ['check', {FAX!r}]); assert r.exit_code == 0, r.output; "
-             "import numpy; print(len(os.listdir('/proc/self/task')))")  # numpy as a command imports it: after
     env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
     if given is not None:
         env["OPENBLAS_NUM_THREADS"] = given
-    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=60, env=env)
-    assert out.stdout.strip() == str(threads), out.stdout + out.stderr
+    # numpy imported after the command, as a command that uses it would
+    assert in_a_fresh_process(["check", FAX], "__import__('numpy') and len(os.listdir('/proc/self/task'))",
+                              env) == str(threads)

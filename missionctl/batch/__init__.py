@@ -225,9 +225,7 @@ def _on_dask(address: str, scenario: str, seeds: list[int], overrides: str) -> I
     with client:
         futures = client.map(run_one, [scenario] * len(seeds), seeds, [overrides] * len(seeds), pure=False)
         try:
-            with _signals_held():
-                done = _when_done(futures)
-            yield from _results(done, len(futures))
+            yield from _results(_when_done(futures), len(futures))
         finally:
             client.cancel(futures)  # interrupted: the queued runs are dropped, not left to the cluster
 
@@ -245,8 +243,7 @@ def _on_processes(workers: int | None, scenario: str, seeds: list[int], override
     try:
         with _signals_held():  # submitting starts the workers: they are born with the signals held
             futures = [pool.submit(run_one, scenario, s, overrides) for s in seeds]
-            done = _when_done(futures)
-        yield from _results(done, len(futures))
+        yield from _results(_when_done(futures), len(futures))
     except BaseException:
         _terminate(pool)
         raise
@@ -265,12 +262,13 @@ _START = "fork" if sys.platform.startswith("linux") else "spawn"
 def _when_done(futures: list[Any]) -> queue.SimpleQueue[Any]:
     """A queue each future (a local pool's or a Dask cluster's) is put on as it finishes, by its done-callback.
 
-    Called with the signals held: adding a callback takes the future's lock, and a signal's exception raised
-    as the lock is taken leaves it held, so the pool's manager thread, cancelling the queued runs at the end,
-    waits on it for ever (3 of 25 batches Ctrl-C'd as their workers started hung so)."""
+    The callbacks are added with the signals held: adding one takes the future's lock, and a signal's
+    exception raised as the lock is taken left it held, so the pool's manager thread, cancelling the queued
+    runs at the end, waited on it for ever (3 of 25 batches Ctrl-C'd as their workers started hung so)."""
     done: queue.SimpleQueue[Any] = queue.SimpleQueue()
-    for f in futures:
-        f.add_done_callback(done.put)  # called at once for a run already done
+    with _signals_held():
+        for f in futures:
+            f.add_done_callback(done.put)  # called at once for a run already done
     return done
 
 
