@@ -653,6 +653,30 @@ def nomad_sim_cmd(use_pty: bool, listen: str | None, scenario: str, empty: bool,
         pass
 
 
+
+def _variants(scenario: str | None, compare: tuple[str, str] | None) -> list[tuple[str, str]]:
+    """(scenario, overrides) of each batch. ``--compare``'s two are scenarios, or with ``--scenario`` its
+    overrides: there, anything that is not a scenario is an override, refused as one if it has no ``=``."""
+    from missionctl.resources import scenario_path
+
+    def is_scenario(v: str) -> bool:
+        try:
+            return bool(v) and scenario_path(v).is_file()
+        except (OSError, ValueError):
+            return False
+
+    if not compare:
+        assert scenario is not None  # the command refuses neither
+        return [(scenario, "")]
+    if scenario is None:
+        for v in compare:
+            if "=" in v and not is_scenario(v):
+                raise BadInput.at(f"--compare {v}: KEY=VALUE overrides a scenario's settings; give that scenario "
+                                  "with --scenario", hint="such as: missionctl batch --scenario fax_trials "
+                                  "--compare localization=none localization=map")
+        return [(v, "") for v in compare]
+    return [(scenario, v) if "=" in v or not is_scenario(v) else (v, "") for v in compare]
+
 @main.command("batch")
 @click.option("--scenario", help="A shipped scenario name or a scenario file.")
 @click.option("--runs", type=click.IntRange(min=1), required=True)
@@ -669,19 +693,15 @@ def batch_cmd(scenario: str | None, runs: int, seed: int, workers: int | None, d
     """Many seeded runs of a scenario, and their table of outcomes."""
     import json
 
-    from missionctl.batch import Comparison, run_batch
+    from missionctl.batch import Comparison, prepare_variants, run_batch
     from missionctl.batch.tables import batch_table, comparison_table, progress_bar
 
     if not scenario and not compare:
         raise click.UsageError("give --scenario, or --compare A B")
-    variants: list[tuple[str, str]] = []
-    for v in compare or ():
-        variants.append((scenario, v) if scenario and "=" in v else (v, ""))
-    if not variants:
-        assert scenario is not None  # refused above without --scenario or --compare
-        variants = [(scenario, "")]
+    variants = _variants(scenario, compare)
     tables = []
     with signals_unwind():  # SIGTERM, SIGHUP: the workers are ended on the way out, as on Ctrl-C
+        prepare_variants(variants)
         for name, overrides in variants:
             with progress_bar(runs, f"{name} {overrides}".strip(), enabled=not as_json) as advance:
                 tables.append(run_batch(name, runs, seed, workers=workers, dask=dask_address, overrides=overrides,

@@ -54,7 +54,7 @@ def parse_quantity(text: str | float | int, expect: str, default_unit: str | Non
     if unit is None:
         return value
     if unit not in UNITS:
-        raise ValueError(f"unknown unit {unit!r} (units: {', '.join(UNITS)})")
+        raise ValueError(_unknown(unit, expect))
     if UNITS[unit][0] != expect:
         raise ValueError(f"expected a {expect} such as {_example(expect)}, got a {UNITS[unit][0]} ({text!r})")
     return to_si(value, unit)
@@ -70,6 +70,16 @@ def parse_clock(text: str) -> float:
     if not 2 <= len(nums) <= 3 or not (0 <= nums[0] < 24 and all(0 <= n < 60 for n in nums[1:])):
         raise ValueError(f"expected a time of day such as \"09:00\", got {text!r}")
     return nums[0] * 3600.0 + nums[1] * 60.0 + (nums[2] if len(nums) == 3 else 0)
+
+
+def _unknown(unit: str, expect: str) -> str:
+    """Why ``unit`` is refused where a ``expect`` is wanted: that dimension's units, and the near one."""
+    import difflib
+
+    same = [u for u, (dim, _) in UNITS.items() if dim == expect] or list(UNITS)
+    near = [u for u in same if u.lower() == unit.lower()] or difflib.get_close_matches(unit, same, 1)
+    kind = f"a {expect}'s units" if expect in {d for d, _ in UNITS.values()} else "units"
+    return f"unknown unit {unit!r} ({kind}: {', '.join(same)})" + (f"; did you mean {near[0]!r}?" if near else "")
 
 
 def _example(dimension_name: str) -> str:

@@ -133,13 +133,20 @@ class Document:
         errors, and those of validation, point into the override's text.
         """
         self.sources[OVERRIDE] = [overrides]
+        given: set[str] = set()
         for col, key, value_col, value in _split_overrides(overrides):
-            def refuse(message: str, col: int = col, item: str = key or value.strip()) -> BadInput:
+            def refuse(message: str, col: int = col, item: str = key) -> BadInput:
                 return BadInput(Diagnostic(f"cannot override '{item}': {message}", Span(OVERRIDE, 1, col + 1),
                                            source_line=overrides))
 
-            if not key or not value.strip():
-                raise refuse("expected KEY=VALUE")
+            if not key:
+                raise refuse("expected KEY=VALUE, KEY a dotted name such as robot.start or people.1.at",
+                             item=overrides[col:].split(",")[0].strip())
+            if not value.strip():
+                raise refuse("expected a value after the '='", col=value_col)
+            if key in given:
+                raise refuse("it is given twice", item=key)
+            given.add(key)
             try:
                 parsed = read(value, OVERRIDE, what="override", column=value_col)
             except BadInput as e:  # the whole override as the source line, not the value alone
@@ -157,9 +164,13 @@ class Document:
                     if loc[:n] not in self.spans:
                         self.spans[loc[:n]] = self.key_spans[loc[:n]] = key_span
                 else:
-                    raise refuse(f"{'.'.join(key.split('.')[:n])} is not in the scenario")
-                if not isinstance(child, (dict, list)):
+                    raise refuse(f"{'.'.join(key.split('.')[:n])} is not in the scenario"
+                                 + (" (items count from 1)" if part == -1 else ""))
+                if child is None:
                     child = parent[part] = {}  # type: ignore[index]
+                elif not isinstance(child, (dict, list)):
+                    path = ".".join(key.split(".")[:n])
+                    raise refuse(f"{path} is {describe(child)}, not a mapping: set it whole, as {path}=VALUE")
                 parent = child
             last = loc[-1]
             if isinstance(parent, dict) and isinstance(last, str):
@@ -317,7 +328,7 @@ def read(text: str, path: str, what: str = "document", column: int = 0) -> Docum
         if line > written:  # at the end of the text: point after its last character
             line, col = written, len(lines[written - 1]) + 1
         at = Span(path, line, col + column)
-        problem = getattr(e, "problem", None) or str(e)
+        problem = getattr(e, "problem", None) or str(e).split("\n")[0]  # not the reader's 'in "<unicode string>"'
         raise refuse(f"not valid YAML: {problem}", at) from None
     return doc
 
@@ -437,9 +448,9 @@ class Nouns:
 def describe(value: Any) -> str:
     """A value as a message shows it: its kind for containers, else its text (cut when long)."""
     if isinstance(value, dict):
-        return "a mapping"
+        return "a mapping" if value else "an empty mapping"
     if isinstance(value, (list, tuple)):
-        return "a list"
+        return "a list" if value else "an empty list"
     text = repr(value)
     return text if len(text) <= 60 else text[:50] + "...'"
 

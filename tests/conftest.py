@@ -107,3 +107,18 @@ def page(browser):
     yield page
     page.close()
     assert not errors, errors
+
+
+def pytest_collection_finish(session: pytest.Session) -> None:
+    """Spare the tests the garbage collector's walks over what collection built.
+
+    A worker's collection leaves a few hundred thousand long-lived objects (modules, Hypothesis strategies,
+    items), and every full collection walked them again. Frozen, with young collections every 20,000
+    allocations instead of 700, the two workers spent 2.6 s of CPU collecting instead of 4.3 s. The processes
+    the tests start keep Python's defaults.
+    """
+    import gc
+
+    gc.collect()
+    gc.freeze()
+    gc.set_threshold(20_000, 20, 20)

@@ -208,6 +208,41 @@ def test_a_bad_variant_is_bad_input_not_a_traceback():
     assert "localization" in result.output
 
 
+def test_both_variants_are_checked_before_any_run_and_their_errors_say_which(monkeypatch):
+    import missionctl.batch as batch
+
+    ran, execute = [], batch._execute
+    monkeypatch.setattr(batch, "_execute", lambda *a: ran.append(a) or execute(*a))  # each batch, recorded
+    result = CliRunner().invoke(main, ["batch", "--scenario", "fax_trials", "--runs", "2", "--workers", "1",
+                                       "--compare", "duration=10 Min", "duraton=5"])
+    assert result.exit_code == 1 and not ran, result.output
+    assert result.output.startswith(
+        "override A:1:10: error: duration: unknown unit 'Min' (a duration's units: ms, s, min, h); "
+        "did you mean 'min'?\n    duration=10 Min\n")
+    assert "override B:1:1: error: unknown key 'duraton' in the scenario\n    duraton=5\n    ^^^^^^^\n" \
+        "    did you mean 'duration'?" in result.output
+    assert result.output.rstrip().endswith("2 errors")
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--compare", "duration=10", "seed=1"],
+     "error: --compare duration=10: KEY=VALUE overrides a scenario's settings; give that scenario with --scenario"),
+    (["--scenario", "fax_trials", "--compare", "duration", "seed=1"],
+     "override A:1:1: error: cannot override 'duration': expected KEY=VALUE"),
+])
+def test_an_override_without_its_scenario_or_its_equals_sign_is_said_to_be_one(args, message):
+    result = CliRunner().invoke(main, ["batch", "--runs", "2", *args])
+    assert result.exit_code == 1 and message in result.output, result.output
+
+
+def test_a_terminal_state_that_says_its_outcome_is_not_a_success_name(tmp_path):
+    scenario = new_user(tmp_path, 3, 11, success="success: [Fetched, round_done]\n")
+    result = CliRunner().invoke(main, ["batch", "--scenario", scenario, "--runs", "2", "--workers", "1"])
+    assert result.exit_code == 1
+    assert "fetch.yaml:9:11: error: success: a run never ends as 'Fetched': entering it says `outcome fetched;`" \
+        in result.output and "did you mean 'fetched'?" in result.output
+
+
 FETCH_OR_ROUND = """import "standard.cdl";
 
 // A new user's mission: fetch a parcel from an office, or, when nobody hands it over, do a round instead.

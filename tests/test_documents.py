@@ -155,9 +155,12 @@ def test_an_override_of_a_list_item_counts_from_one() -> None:
 
 
 @pytest.mark.parametrize("overrides, message, col", [
-    ("duration", "expected KEY=VALUE", 1),
-    ("=5", "expected KEY=VALUE", 1),
-    ("seed=1,tick=", "expected KEY=VALUE", 8),
+    ("duration", "cannot override 'duration': expected KEY=VALUE", 1),
+    ("=5", "cannot override '=5': expected KEY=VALUE", 1),
+    ("seed=1,tick=", "expected a value after the '='", 13),
+    ("duration=1 s,seed=2,duration=2 s", "cannot override 'duration': it is given twice", 21),
+    ("robot.start.x=1", "robot.start is 'home', not a mapping: set it whole, as robot.start=VALUE", 1),
+    ("people.0.speed=1", "people.0 is not in the scenario (items count from 1)", 1),
     ("duration=[1", "not valid YAML", 12),
     ("duration=&a 1", "anchors (&a) are not read here", 10),
     ("duration=.nan", "'.nan' is not a finite number", 10),

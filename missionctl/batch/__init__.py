@@ -15,10 +15,10 @@ import signal
 import sys
 import threading
 from collections import Counter
-from collections.abc import Callable, Collection, Iterable, Iterator
+from collections.abc import Callable, Collection, Iterable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 from missionctl.report.summary import RunSummary
@@ -47,18 +47,47 @@ def success_of(prepared: Any) -> tuple[str, ...]:
     default the mission's ``endings``."""
     from missionctl.diagnostics import BadInput, Diagnostic, did_you_mean
 
+    from missionctl.language.ast import Outcome
+
     mission = prepared.mission
     known = endings(mission)
-    anywhere = (*dict.fromkeys([*known, *(s.name for s in mission.states if s.terminal)]), TIMEOUT)
+    # a terminal state that says an outcome as it is entered never ends a run with its own name
+    says = {s.name: a.name for s in mission.states if s.terminal for a in s.on_enter if isinstance(a, Outcome)}
+    anywhere = (*dict.fromkeys([*known, *(s.name for s in mission.states if s.terminal and s.name not in says)]),
+                TIMEOUT)
     listed = prepared.scenario.success
     if listed is None:
         return known
-    errors = [Diagnostic(f"success: '{name}' is not an outcome of mission {mission.name}", span,
+    errors = [Diagnostic(f"success: a run never ends as '{name}': entering it says `outcome {says[name]};`", span,
+                         hint=f"did you mean '{says[name]}'?") if name in says else
+              Diagnostic(f"success: '{name}' is not an outcome of mission {mission.name}", span,
                          hint=did_you_mean(name, anywhere) or f"its outcomes: {', '.join(anywhere)}")
               for name, span in listed if name not in anywhere]
     if errors:
         raise BadInput(errors)
     return tuple(name for name, _ in listed)
+
+
+def prepare_variants(variants: Sequence[tuple[str, str]]) -> None:
+    """Prepare each (scenario, overrides) a command will run, before any runs: a bad second variant of
+    ``--compare`` is refused at once, with the first's errors, not after the first's whole batch. An override's
+    errors say which variant they are in (``override B:1:5``)."""
+    from missionctl.diagnostics import BadInput, Diagnostic
+    from missionctl.yamldoc import OVERRIDE
+
+    errors: list[Diagnostic] = []
+    for label, (scenario, overrides) in zip("AB", variants):
+        try:
+            _prepared(scenario, overrides)
+        except BadInput as e:
+            for d in e.diagnostics:
+                if d.span is not None and d.span.path == OVERRIDE:
+                    d = replace(d, span=replace(d.span, path=f"{OVERRIDE} {label}"),
+                                source_line=d.source_line or overrides)
+                if d not in errors:  # two variants of one scenario file share its errors
+                    errors.append(d)
+    if errors:
+        raise BadInput(errors)
 
 
 #: each thread's prepared scenarios: a Dask worker runs its tasks on several threads, and a prepared scenario's

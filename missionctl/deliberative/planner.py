@@ -33,6 +33,7 @@ from missionctl.deliberative.floormap import FloorMap
 from missionctl.deliberative.regions import Decomposition, decompose
 from missionctl.diagnostics import BadInput, Diagnostic
 from missionctl.platform import RADIUS as ROBOT_RADIUS
+from missionctl.poses import xy_text
 
 XY = tuple[float, float]
 
@@ -193,7 +194,7 @@ class Planner:
         if d.component[s_region] != d.component[g_region]:
             reason, hint = what_closes(self.floor_map, s_free, g_free, self.robot_radius, self.clearance)
             raise PlanningError(
-                f"goal ({goal[0]:.2f}, {goal[1]:.2f}) is unreachable from start ({start[0]:.2f}, {start[1]:.2f}): "
+                f"goal {xy_text(goal)} is unreachable from start {xy_text(start)}: "
                 f"{reason}", end="goal", point=goal, hint=hint)
         chain: list[int] | None = []
         if s_region != g_region:
@@ -204,7 +205,7 @@ class Planner:
                 chain = self._search(s_free, s_region, g_free, g_region, blocked, avoid)
         if chain is None:
             raise PlanningError(
-                f"no route from ({start[0]:.2f}, {start[1]:.2f}) to ({goal[0]:.2f}, {goal[1]:.2f}) avoids the "
+                f"no route from {xy_text(start)} to {xy_text(goal)} avoids the "
                 f"blocked passage{'s' if len(blocked) > 1 else ''}", end="goal", point=goal)
         portals = [(s_free, s_free)]
         for s in chain:
@@ -339,7 +340,7 @@ class Planner:
         pt = Point(point)
         fm = self.floor_map
         end = what if what in ("start", "goal") else None
-        at = f"({point[0]:.2f}, {point[1]:.2f})"
+        at = f"{xy_text(point)}"
         if fm.solid.intersects(pt):
             inside = "a wall" if any(w.intersects(pt) for w in fm.walls) else "an obstacle"
             raise PlanningError(f"{what} {at} is inside {inside}", end=end, point=point)

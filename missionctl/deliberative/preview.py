@@ -18,6 +18,7 @@ from missionctl.compiler.fsa import FSA
 from missionctl.deliberative.planner import pinch, planner_for, widest_route
 from missionctl.diagnostics import BadInput, Diagnostic
 from missionctl.language import ast
+from missionctl.poses import xy_text
 
 Legs = dict[str, list[tuple[float, float]]]
 
@@ -53,7 +54,7 @@ def plan_preview(fsa: FSA, floor_map: Any, start: str | tuple[float, ...] = "hom
             return PlanPreview({})
         home, start = (floor_map.places[start].x, floor_map.places[start].y), f"'{start}'"
     else:
-        home, start = (float(start[0]), float(start[1])), f"the start ({start[0]:.2f}, {start[1]:.2f})"
+        home, start = (float(start[0]), float(start[1])), f"the start {xy_text(start)}"
     planner = planner_for(floor_map)
     goals: dict[str, tuple[float, float]] = {}
     problems: list[Diagnostic] = []

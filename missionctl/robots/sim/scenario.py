@@ -25,7 +25,7 @@ from pydantic import BaseModel, ConfigDict, Field, PlainValidator, ValidationInf
 from missionctl.diagnostics import BadInput, Span, did_you_mean
 from missionctl.fields import Choice, Flag, Number, Quantity, Text, Whole, is_number
 from missionctl.platform import RADIUS
-from missionctl.poses import Pose, PoseError, checked_pose, parse_pose
+from missionctl.poses import Pose, PoseError, checked_pose, parse_pose, xy_text
 from missionctl.resources import map_names, map_path, scenario_names, scenario_path
 from missionctl.robots.sim.odometry import OdometryModel
 from missionctl.robots.sim.people import EARSHOT, PERSON_RADIUS, RESPONSE, WALK_SPEED, Person
@@ -153,6 +153,13 @@ def _is_file(path: Path) -> bool:
         return False
 
 
+def _is_dir(path: Path) -> bool:
+    try:
+        return path.is_dir()
+    except (OSError, ValueError):
+        return False
+
+
 def _cut(text: str, most: int = 120) -> str:
     return text if len(text) <= most else text[:most] + "..."
 
@@ -193,6 +200,8 @@ def _map_file(value: Any, base: Path) -> Path:
     if not isinstance(value, str) or not value.strip():
         raise Invalid(f"{{what}} must be a map file or a shipped map's name, got {describe(value)}")
     p = map_path(value.strip(), base)
+    if _is_dir(p):
+        raise Invalid(f"the map file {_cut(value)} is a folder, not a file")
     if not _is_file(p):
         raise Invalid(f"the map file {_cut(value)} does not exist (looked for {_cut(str(p.resolve()))})",
                       did_you_mean(value, map_names()) or f"shipped maps: {', '.join(map_names())}")
@@ -204,6 +213,8 @@ def _mission_file(value: Any, info: ValidationInfo) -> Path:
         raise Invalid(f"{{what}} must be a mission file, got {describe(value)}")
     base: Path = (info.context or {}).get("base", Path("."))
     p = base / value.strip()
+    if _is_dir(p):
+        raise Invalid(f"the mission file {_cut(value)} is a folder, not a file")
     if not _is_file(p):
         raise Invalid(f"the mission file {_cut(value)} does not exist (looked for {_cut(str(p.resolve()))})")
     return p.resolve()
@@ -288,7 +299,7 @@ def _inside(p: tuple[float, float] | None, info: ValidationInfo, key: str, to: s
     why = None if p is None or fm is None else fm.obstruction(p[0], p[1], 0.0)
     if why is not None and (free or "outside" in why):
         why = why.replace("it would overlap", "it is in")
-        raise Invalid(f"{{what}}: ({p[0]:.2f}, {p[1]:.2f}) cannot {to}: {why}", at=(key,))  # type: ignore[index]
+        raise Invalid(f"{{what}}: {xy_text(p)} cannot {to}: {why}", at=(key,))  # type: ignore[index]
 
 
 Point = Annotated[tuple[float, float], PlainValidator(_point)]
@@ -329,7 +340,7 @@ class RobotPart(_Part):
             start = fm.places["home"].pose
         why = fm.obstruction(start[0], start[1], RADIUS)
         if why is not None:
-            raise Invalid(f"the robot cannot start at ({start[0]:.2f}, {start[1]:.2f}): {why}", at=("start",))
+            raise Invalid(f"the robot cannot start at {xy_text(start)}: {why}", at=("start",))
         return self
 
 
@@ -362,13 +373,13 @@ class PersonPart(_Part):
         for i, p in enumerate(points):  # type: ignore[arg-type]
             why = fm.obstruction(p[0], p[1], PERSON_RADIUS)
             if why is not None:
-                raise Invalid(f"{{what}} cannot stand at ({p[0]:.2f}, {p[1]:.2f}): {why}",
+                raise Invalid(f"{{what}} cannot stand at {xy_text(p)}: {why}",
                               at=(key,) if key == "at" else (key, i))
         if self.route is not None:
             for a, b in zip(self.route, self.route[1:] + self.route[:1]):
                 if a != b and LineString([a, b]).intersects(fm.solid):
-                    raise Invalid(f"{{what}} would walk through a wall from ({a[0]:.2f}, {a[1]:.2f}) to "
-                                  f"({b[0]:.2f}, {b[1]:.2f}): give waypoints (a route is walked in a loop, in "
+                    raise Invalid(f"{{what}} would walk through a wall from {xy_text(a)} to "
+                                  f"{xy_text(b)}: give waypoints (a route is walked in a loop, in "
                                   "straight lines)", at=("route",))
         return self
 

@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
+from missionctl.poses import xy_text
 from missionctl.robots.base import OperatorEvent, Sighting
 from missionctl.robots.localization import MapLocalizer, field_for, odometry_delta
 from missionctl.robots.sim import sounds as sound_law
@@ -130,7 +131,7 @@ class World:
         self._known_x, self._known_y = start[0], start[1]
         self._known_clear = self.grid.clearance(start[0], start[1])
         if self._clearance(start[0], start[1]) < 0.0:
-            raise ValueError(f"the robot's start ({start[0]:.2f}, {start[1]:.2f}) overlaps a wall, "
+            raise ValueError(f"the robot's start {xy_text(start)} overlaps a wall, "
                              "an obstacle or a person")
         # the ring fires at t = 0, then every sonar_period (every step if 0)
         self._sonar_period = sonar_period
