@@ -1,4 +1,4 @@
-"""Motor schemas against MissionLab's formulas (architecture.md)."""
+"""Motor schemas against MissionLab's formulas (reactive/schemas.py says each)."""
 
 import math
 import random

@@ -186,3 +186,34 @@ def test_the_trajectory_knows_the_people_and_sound_sources_and_each_range_gets_i
     rec.about["ranges"]["anger"] = [0.0, 10.0]  # a motivation on a range of its own gets an axis of its own
     plot_motivations(rec, tmp_path / "split.png")
     assert height(tmp_path / "split.png") > height(tmp_path / "shared.png")
+
+
+def test_no_legend_covers_the_map_or_the_states_names(tmp_path, monkeypatch):
+    from matplotlib.figure import Figure
+
+    from missionctl.deliberative.loaders import load_map
+    from missionctl.report.plots import Recorder, plot_motivations, plot_trajectory
+    from missionctl.resources import map_path
+
+    drawn = []  # each saved figure's axes and legends, in pixels, as they were drawn
+    save = Figure.savefig
+
+    def saving(fig, *args, **kw):
+        save(fig, *args, **kw)
+        r = fig.canvas.get_renderer()
+        drawn.append([(ax.get_window_extent(r), [t.get_window_extent(r) for t in ax.texts],
+                       ax.get_legend().get_window_extent(r)) for ax in fig.axes if ax.get_legend()])
+
+    monkeypatch.setattr(Figure, "savefig", saving)
+    log = tmp_path / "clapping.jsonl"
+    assert RUNNER.invoke(main, ["sim", "--scenario", "clapping", "--quiet", "--log", str(log)]).exit_code == 0
+    rec = Recorder.of(json.loads(x) for x in log.read_text().splitlines())
+    plot_trajectory(rec, load_map(map_path(rec.about["map"])), tmp_path / "path.png")
+    (axes, _, legend), = drawn.pop()
+    assert not axes.overlaps(legend)  # beside the map: no wall, obstacle or place of it under the legend
+    rec.about["ranges"]["anger"] = [0.0, 10.0]
+    plot_motivations(rec, tmp_path / "split.png")
+    panels = drawn.pop()
+    assert len(panels) == 2
+    for axes, names, legend in panels:  # the states' names along each panel's top stay readable
+        assert names and not any(legend.overlaps(n) for n in names)

@@ -46,7 +46,6 @@ def success_of(prepared: Any) -> tuple[str, ...]:
     """The outcomes that count as success: the scenario's ``success`` list, checked against the mission, or by
     default the mission's ``endings``."""
     from missionctl.diagnostics import BadInput, Diagnostic, did_you_mean
-
     from missionctl.language.ast import Outcome
 
     mission = prepared.mission

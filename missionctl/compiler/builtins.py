@@ -115,7 +115,7 @@ _TABLE = (
     Builtin("min", "function", None, (_p("a", SAME), _p("b", SAME)), variadic=True, function=min),
     Builtin("max", "function", None, (_p("a", SAME), _p("b", SAME)), variadic=True, function=max),
     Builtin("clamp", "function", None, (_p("x", SAME), _p("lo", SAME), _p("hi", SAME)), function=clamp),
-    # primitive motor schemas (their mathematics: design/architecture.md)
+    # primitive motor schemas (their mathematics: reactive/schemas.py)
     Builtin("MoveToGoal", "schema", None, (_p("goal", POINT),), doc="unit vector toward the goal"),
     Builtin("AvoidStaticObstacles", "schema", None,
             (_p("sphere", LENGTH, Number(1.5, "m")), _p("safety_margin", LENGTH, Number(0.5, "m"))),

@@ -1,6 +1,6 @@
 """The executive: one tick of the architecture, where the three parts meet.
 
-Each tick (architecture.md): sense; run the motivational processes that are
+Each tick (README, "How it is put together"): sense; run the motivational processes that are
 due; run the reactions whose condition rose; test the current state's
 exceptions, then its transitions in file order, and take the first that holds;
 drive the current assemblage's vector; emit every change on the event stream.

@@ -118,8 +118,11 @@ def plot_motivations(rec: Recorder, path: Path | str) -> None:
         pad = 0.02 * (hi - lo or 1.0)
         ax.set_ylim(lo - pad, hi + 6 * pad)
         ax.set_ylabel("activation")
-        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12 if len(groups) <= 1 else 1.0), ncol=len(members) or 1,
-                  fontsize=8, frameon=False)
+        if len(groups) <= 1:  # below the axis, in a row, as the paper's
+            ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=len(members) or 1, fontsize=8,
+                      frameon=False)
+        else:  # beside each axis: above it are the states' names
+            ax.legend(loc="upper left", bbox_to_anchor=(1.005, 1.0), fontsize=8, frameon=False)
     ax = axes[-1, 0]
     ax.set_xlim(0, max(rec.end, ts[-1] if ts else 1))
     ax.set_xlabel("mission time (s)")
@@ -150,6 +153,7 @@ def plot_trajectory(rec: Recorder, floor_map: Any, path: Path | str) -> None:
     minx, miny, maxx, maxy = floor_map.bounds()
     w = 11.0
     h = max(3.0, w * (maxy - miny) / max(maxx - minx, 1e-6) + 1.0)
+    w += 1.6  # the legend's column
     fig, ax = plt.subplots(figsize=(w, h), dpi=110)
     _fill(ax, floor_map.solid, color="0.25")  # every wall and obstacle, holes left open
     for name, p in floor_map.places.items():
@@ -171,7 +175,7 @@ def plot_trajectory(rec: Recorder, floor_map: Any, path: Path | str) -> None:
     ax.set_xlim(minx - 0.5, maxx + 0.5)
     ax.set_ylim(miny - 0.5, maxy + 0.5)
     ax.set_title(rec.title("trajectory"))
-    ax.legend(loc="upper right", fontsize=7)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0, fontsize=7)  # beside the map, not on it
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
