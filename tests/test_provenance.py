@@ -216,4 +216,4 @@ def test_no_legend_covers_the_map_or_the_states_names(tmp_path, monkeypatch):
     panels = drawn.pop()
     assert len(panels) == 2
     for axes, names, legend in panels:  # the states' names along each panel's top stay readable
-        assert names and not any(legend.overlaps(n) for n in names)
+        assert names and not any(legend.overlaps(n) for n in names) and not axes.overlaps(legend)
