@@ -296,10 +296,12 @@ def _clock(value: Any) -> float:
 def _inside(p: tuple[float, float] | None, info: ValidationInfo, key: str, to: str, free: bool = False) -> None:
     """Invalid at ``key`` when the point is outside the map (or, ``free``, inside a wall or obstacle)."""
     fm = _map(info)
-    why = None if p is None or fm is None else fm.obstruction(p[0], p[1], 0.0)
+    if p is None or fm is None:
+        return
+    why = fm.obstruction(p[0], p[1], 0.0)
     if why is not None and (free or "outside" in why):
         why = why.replace("it would overlap", "it is in")
-        raise Invalid(f"{{what}}: {xy_text(p)} cannot {to}: {why}", at=(key,))  # type: ignore[index]
+        raise Invalid(f"{{what}}: {xy_text(p)} cannot {to}: {why}", at=(key,))
 
 
 Point = Annotated[tuple[float, float], PlainValidator(_point)]
