@@ -40,7 +40,7 @@ class PoseError(ValueError):
 def xy_text(point: tuple[float, ...] | list[float]) -> str:
     """A point as messages show it, ``(1.75, 1.80)``: centimetres, or six figures for a number too large to be
     anywhere on a map (``1e+300`` typed by mistake is not printed as its 301 digits)."""
-    return "(" + ", ".join(f"{v:.2f}" if abs(v) < 1e6 else f"{v:.6g}" for v in point[:2]) + ")"
+    return "(" + ", ".join(f"{v:.2f}" if abs(v) < 1e9 else f"{v:.6g}" for v in point[:2]) + ")"
 
 
 def parse_pose(text: str, places: Mapping[str, Place] | None, map_name: str | None = None) -> Pose:

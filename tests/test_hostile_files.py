@@ -188,7 +188,7 @@ def test_a_bad_override_is_refused_like_the_same_value_in_the_file(override: str
     code, output = cli("batch", "--scenario", str(EXEC / "scenario.yaml"), "--runs", "1", "--workers", "1",
                        "--compare", override, "duration=1 min")
     assert code == 1, output
-    assert refused(output, f"override:{where}", message) == f"    {override}"
+    assert refused(output, f"override A:{where}", message) == f"    {override}"
     if hint:
         assert hint in output
 
