@@ -400,3 +400,20 @@ def test_a_weight_that_overflows_to_infinity_stops_the_robot_with_a_fault_at_its
     events = [json.loads(x) for x in log.read_text().splitlines()]
     assert events[-1]["outcome"] == "fault"
     assert all(math.isfinite(v) for e in events if e["type"] == "sample" for v in e["pose"])
+
+
+@pytest.mark.parametrize("setting", ["sphere = 1e6 m", "sphere = 1e308 m", "safety_margin = 1e6 m",
+                                     "safety_margin = 1e308 m"])
+def test_an_avoidance_that_reaches_beyond_the_map_is_checked_and_driven_in_bounded_time(tmp_path: Path,
+                                                                                         setting: str) -> None:
+    """A reach or margin larger than the map spans what the map's own diagonal spans: the planner's centring
+    and `check --map`'s widest route search no farther (a 1e6 m sphere once asked for 83 GB, 1e308 m overflowed)."""
+    text = mission("t > 3 s", 'import "standard.cdl";', state=f"GoTo(fax_room, {setting})")
+    scenario = faulty_scenario(tmp_path, text)
+    with time_limit(60):
+        checked_ = CliRunner().invoke(main, ["check", str(tmp_path / "m.cdl"), "--map", "office"])
+        ran = CliRunner().invoke(main, ["sim", "--scenario", str(scenario), "--quiet", "--json"])
+    assert checked_.exit_code == 0, checked_.output
+    if "safety_margin" in setting:  # it cannot pass the fax room's door: said, with the margin that would
+        assert "the largest margin that fits is 0.45 m" in checked_.output
+    assert ran.exit_code == 0 and json.loads(ran.output)["outcome"] == "B", ran.output

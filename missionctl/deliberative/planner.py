@@ -248,6 +248,7 @@ class Planner:
         samples = _densify(path, CENTRE_STEP)
         if len(samples) < 3 or solid.is_empty:
             return path
+        reach = min(reach, diagonal(self.floor_map))  # no chord is longer: a larger reach spans the same ones
         route = shapely.union_all(self._polygons[sorted(set(regions))])
         within, core = route.buffer(1e-6), route.buffer(-_CORE)
         shapely.prepare(within)
@@ -527,12 +528,20 @@ def pinch(floor_map: FloorMap, plan: Plan, planner: Planner, radius: float) -> t
     return width, middle, None
 
 
+def diagonal(floor_map: FloorMap) -> float:
+    """The length of the map's diagonal: no passage, chord or growth that matters is longer."""
+    x0, y0, x1, y1 = floor_map.bounds()
+    return math.hypot(x1 - x0, y1 - y0)
+
+
 def widest_route(floor_map: FloorMap, start: XY, goal: XY, lo: float,
                  hi: float) -> tuple[float, tuple[Plan, Planner]]:
     """The largest growth in [lo, hi] (to 5 mm) with which ``goal`` can still be planned to, that plan and planner.
 
     ``lo`` must be plannable. Each try builds a planner: for the rare checks that need it (``check --map``).
+    A growth of half the map's diagonal closes every passage, so ``hi`` is searched no higher.
     """
+    hi = min(hi, max(lo, diagonal(floor_map) / 2))
     best = _try_plan(floor_map, start, goal, lo, 0.0)
     assert best is not None, f"widest_route needs a plannable lo ({lo} m)"
     while hi - lo > 0.005:
