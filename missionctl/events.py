@@ -218,6 +218,12 @@ class Operator(Event):
     value: float | None = optional()
 
 
+#: the outcomes a run gives itself, which no mission may name
+TIMEOUT = "timeout"
+FAULT = "fault"
+RUN_OUTCOMES = {TIMEOUT: "its duration runs out", FAULT: "a run-time fault ends it"}
+
+
 @dataclass(frozen=True)
 class End(Event):
     """The run's ending; where it ended short of a terminal state, the goals it was still pursuing."""

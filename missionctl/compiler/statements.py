@@ -15,6 +15,7 @@ from missionctl.compiler.inference import expect, expr, type_error
 from missionctl.compiler.names import describe
 from missionctl.compiler.types import BOOL, DURATION, NUMBER, STRING, Type
 from missionctl.diagnostics import did_you_mean
+from missionctl.events import RUN_OUTCOMES
 from missionctl.language import ast
 
 
@@ -89,6 +90,9 @@ def actions(ck: Checker, actions_: tuple[ast.Action, ...], scope: Scope) -> None
             assign(ck, act, scope)
         elif isinstance(act, ast.Say):
             expect(ck, act.text, STRING, scope, "say")
+        elif isinstance(act, ast.Outcome) and act.name in RUN_OUTCOMES:
+            ck.error(f"`outcome {act.name};`: '{act.name}' is the run's own outcome when {RUN_OUTCOMES[act.name]}, "
+                     "so batch could not tell them apart", act.span, "name the mission's outcome otherwise")
 
 
 def assign(ck: Checker, act: ast.Assign, scope: Scope) -> None:

@@ -18,6 +18,7 @@ from missionctl.compiler.fsa import guarded
 from missionctl.compiler.inference import expect
 from missionctl.compiler.statements import actions, condition, duration, reaction, state_list
 from missionctl.diagnostics import did_you_mean
+from missionctl.events import RUN_OUTCOMES
 from missionctl.language import ast
 from missionctl.language.limits import LIMITS_HINT, MAX_EDGES, MAX_EXCEPTIONS
 
@@ -32,6 +33,10 @@ def mission(ck: Checker, m: ast.MissionDecl) -> None:
                  f"a mission has exactly one", extra.span_of("name"))
     counts(ck, m)
     for s in m.states:
+        says = any(isinstance(a, ast.Outcome) for i in s.items if isinstance(i, ast.OnEnter) for a in i.actions)
+        if s.terminal and s.name in RUN_OUTCOMES and not says:  # a run entering it having said none ends so named
+            ck.error(f"terminal state '{s.name}': a run ending there would end as '{s.name}', the run's own "
+                     f"outcome when {RUN_OUTCOMES[s.name]}", s.span_of("name"), "name the state otherwise")
         if s.assemblage is not None:
             behavior_call(ck, s.assemblage, None)
         for item in s.items:

@@ -448,7 +448,7 @@ class Executive:
             fault = self._fault(found, p)
         self.robot.stop()
         self._sample(p, force=True)
-        outcome = self.outcome or ("timeout" if not self.done else self.current.state.name)
+        outcome = self.outcome or (ev.TIMEOUT if not self.done else self.current.state.name)
         pose_error = math.dist(p.pose[:2], p.true_pose[:2]) if p.true_pose else None
         pursued = [] if self.done else [g for *_, goals in self.current.transitions for g in goals()]
         self.stream.emit(ev.End(p.t, outcome=outcome, sim_time=p.t, ticks=self.ticks, state=self.current.state.name,
@@ -463,7 +463,7 @@ class Executive:
         state = self.current.state.name
         self.stream.emit(ev.Fault(p.t, fault="arithmetic", detail=fault.message, state=state,
                                   source=fault.span.short if fault.span else None))
-        self.outcome, self.done = "fault", True
+        self.outcome, self.done = ev.FAULT, True
         return MissionFault(fault, state, p.t)
 
     def _update(self, p: Percepts) -> None:
