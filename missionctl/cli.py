@@ -9,7 +9,9 @@ so ``missionctl --help`` starts fast.
 
 from __future__ import annotations
 
+import errno
 import functools
+import math
 import os
 import sys
 from collections.abc import Callable, Iterable
@@ -23,14 +25,41 @@ from missionctl.diagnostics import BadInput, Diagnostic, RobotFailure
 from missionctl.shutdown import INTERRUPTED, signals_unwind
 
 
+class Number(click.FloatRange):
+    """A float option within a range, and finite: click's range lets ``nan`` through (every comparison with it is
+    false), and ``inf`` s of delay or a speed of ``inf`` x are no settings."""
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
+        x = super().convert(value, param, ctx)
+        if not math.isfinite(x):
+            self.fail(f"{value!r} is not a finite number.", param, ctx)
+        return x
+
+
+#: a seed, as a scenario's ``seed:`` takes one (docs/formats.md, limits: whole numbers up to 2^63 - 1)
+_SEED = click.IntRange(0, 2**63 - 1)
+
+
 class Output(click.Path):
     """A file a command writes: checked before any work starts (``_check_outputs``), so an unwritable place is
     a clear error at once (exit 1) rather than after a whole simulation. ``folder_ok``: a folder may be given
     (written into), and missing folders are made."""
 
-    def __init__(self, folder_ok: bool = False) -> None:
+    def __init__(self, folder_ok: bool = False, image: bool = False) -> None:
         super().__init__(path_type=Path)
         self.folder_ok = folder_ok
+        self.image = image  # a figure: its extension names a format matplotlib writes
+
+
+def _image_format(path: Path) -> None:
+    """Raise ValueError unless ``path``'s extension is a format matplotlib writes (it says so only after the run,
+    and writes ``plot.png`` when asked for ``plot``)."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    formats = FigureCanvasBase.get_supported_filetypes()
+    if path.suffix.lower().lstrip(".") not in formats:
+        given = f"'{path.suffix}' is not an image format" if path.suffix else "no extension says the image's format"
+        raise ValueError(f"{given}: give one of {', '.join('.' + f for f in sorted(formats))}")
 
 
 def _check_outputs(params: list[click.Parameter], values: dict[str, Any]) -> None:
@@ -40,6 +69,8 @@ def _check_outputs(params: list[click.Parameter], values: dict[str, Any]) -> Non
         path = values.get(param.name or "")
         if isinstance(param.type, Output) and path is not None:
             try:
+                if param.type.image:
+                    _image_format(path)
                 _writable(path, param.type.folder_ok)
             except OSError as e:
                 raise BadInput.at(f"{max(param.opts, key=len)} {path}: cannot write there: {e.strerror or e}") \
@@ -63,11 +94,17 @@ def _writable(path: Path, folder_ok: bool) -> None:
         raise ValueError(f"{folder} is not a folder")
     if path.is_file():
         open(path, "ab").close()  # append mode: tried, not truncated
+    elif path.exists() and not path.is_dir():  # /dev/null, a terminal, a pipe: opened without waiting for a reader
+        os.close(os.open(path, os.O_WRONLY | os.O_APPEND | os.O_NONBLOCK))
     elif folder_ok:
         tempfile.TemporaryFile(dir=folder).close()
     else:  # the name itself may be refused (too long, say): a file by that name, made and removed
         path.touch(exist_ok=False)
         path.unlink()
+
+
+#: errors of writing that say the machine has no room (a full disk, a quota, a file too large), not a bug
+_FULL = {errno.ENOSPC, errno.EDQUOT, errno.EFBIG}
 
 
 def _reports_errors(fn: Callable[..., Any]) -> Callable[..., Any]:
@@ -98,6 +135,9 @@ def _reports_errors(fn: Callable[..., Any]) -> Callable[..., Any]:
             sys.stderr.close()
             os._exit(0)
         except Exception as e:  # a bug of ours, not the user's input: say so briefly
+            if isinstance(e, OSError) and e.errno in _FULL:  # a full disk or quota: the machine's, not a bug
+                click.echo(f"missionctl: cannot write: {e.strerror}", err=True)
+                sys.exit(1)
             if os.environ.get("MISSIONCTL_DEBUG"):
                 raise
             click.echo(f"missionctl: internal error: {type(e).__name__}: {e}\n"
@@ -244,7 +284,7 @@ def check_cmd(mission: Path, map_path: Path | None, libs: tuple[Path, ...], time
 @click.option("--from", "start", required=True, help="A place of the map or x,y in metres.")
 @click.option("--to", "goal", required=True, help="A place of the map or x,y in metres.")
 @click.option("--json", "as_json", is_flag=True, help="Print the plan as JSON.")
-@click.option("--plot", type=Output(), help="Draw map, regions, graph and path.")
+@click.option("--plot", type=Output(image=True), help="Draw map, regions, graph and path.")
 @_reports_errors
 def plan_cmd(map_path: Path, start: str, goal: str, as_json: bool, plot: Path | None) -> None:
     """Plan a path between two places of a floor plan."""
@@ -269,7 +309,7 @@ def plan_cmd(map_path: Path, start: str, goal: str, as_json: bool, plot: Path | 
 @main.command("map")
 @click.argument("map_path", metavar="MAP", type=click.Path(dir_okay=False, path_type=Path), callback=_shipped_map)
 @click.option("--json", "as_json", is_flag=True, help="Print the map as JSON (missionctl-map/1).")
-@click.option("--plot", type=Output(), help="Draw the map with its names.")
+@click.option("--plot", type=Output(image=True), help="Draw the map with its names.")
 @_reports_errors
 def map_cmd(map_path: Path, as_json: bool, plot: Path | None) -> None:
     """Show a map (a map file or a MissionLab overlay): walls, doors, rooms, places, bounds, warnings."""
@@ -353,16 +393,16 @@ def _console(where: str | None, hold: bool, mission: Any, floor_map: Any, pace: 
 
 @main.command("sim")
 @click.option("--scenario", required=True, help="A shipped scenario name or a scenario file.")
-@click.option("--seed", type=int, help="Overrides the scenario's seed.")
+@click.option("--seed", type=_SEED, help="Overrides the scenario's seed.")
 @click.option("--log", "log_path", type=Output(), help="JSONL event log.")
-@click.option("--plot", type=Output(), help="Motivations over time (Fig. 7).")
-@click.option("--trajectory", type=Output(), help="Map and paths (Fig. 3).")
+@click.option("--plot", type=Output(image=True), help="Motivations over time (Fig. 7).")
+@click.option("--trajectory", type=Output(image=True), help="Map and paths (Fig. 3).")
 @click.option("--without", "without", multiple=True, metavar="NAME",
               help="Leave out a process, reaction, trigger's effects or exception (repeatable): a what-if run.")
 @click.option("--json", "as_json", is_flag=True, help="Print the run's summary as JSON.")
 @click.option("--quiet", is_flag=True, help="No live view.")
 @click.option("--realtime", is_flag=True, help="Run at wall-clock speed (as --speed 1).")
-@click.option("--speed", type=click.FloatRange(min=0.01), metavar="K",
+@click.option("--speed", type=Number(min=0.01), metavar="K",
               help="Run at K x wall-clock speed (with --console, 1 unless given).")
 @_console_options
 @_reports_errors
@@ -445,8 +485,8 @@ def _draw(recorder: Any, fig7: Path | None, trajectory: Path | None, floor_map: 
 
 @main.command("plot")
 @click.argument("log_path", metavar="LOG.jsonl", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--fig7", type=Output(), help="Motivations over time (Fig. 7).")
-@click.option("--trajectory", type=Output(), help="Map and paths (Fig. 3).")
+@click.option("--fig7", type=Output(image=True), help="Motivations over time (Fig. 7).")
+@click.option("--trajectory", type=Output(image=True), help="Map and paths (Fig. 3).")
 @_map_option
 @_reports_errors
 def plot_cmd(log_path: Path, fig7: Path | None, trajectory: Path | None, map_path: Path | None) -> None:
@@ -477,7 +517,7 @@ def plot_cmd(log_path: Path, fig7: Path | None, trajectory: Path | None, map_pat
 
 @main.command("why")
 @click.argument("log_path", metavar="LOG.jsonl", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--at", "at", type=float, required=True, metavar="T", help="Seconds of mission time.")
+@click.option("--at", "at", type=Number(), required=True, metavar="T", help="Seconds of mission time.")
 @click.option("--json", "as_json", is_flag=True, help="Print the explanation as JSON.")
 @_reports_errors
 def why_cmd(log_path: Path, at: float, as_json: bool) -> None:
@@ -523,7 +563,7 @@ def diff_cmd(log_a: Path, log_b: Path, as_json: bool) -> None:
 @click.option("--events", "events_path", type=click.Path(dir_okay=False, path_type=Path),
               help="Scripted operator commands instead of the terminal.")
 @_lib_option
-@click.option("--speed", type=click.FloatRange(min=0.01), default=1.0, show_default=True,
+@click.option("--speed", type=Number(min=0.01), default=1.0, show_default=True,
               help="Mission seconds per wall-clock second: only to rehearse against `nomad-sim --speed`.")
 @click.option("--lockstep", is_flag=True,
               help="Let one tick of mission time pass per cycle, without waiting for the wall clock: only to "
@@ -578,7 +618,7 @@ def run_cmd(robot: str, port: str, baud: int, map_path: Path, start: str, missio
         console.wait()
 
 
-_probability = click.FloatRange(0.0, 1.0)
+_probability = Number(0.0, 1.0)
 
 
 @main.command("nomad-sim")
@@ -590,18 +630,18 @@ _probability = click.FloatRange(0.0, 1.0)
 @click.option("--corrupt", type=_probability, default=0.0, help="Probability a reply has a bit flipped.")
 @click.option("--nak", type=_probability, default=0.0, help="Probability of a NAK instead of the reply.")
 @click.option("--noise", type=_probability, default=0.0, help="Probability of stray bytes before a reply.")
-@click.option("--delay", type=click.FloatRange(min=0.0), default=0.0, help="Seconds every reply is late.")
-@click.option("--die-after", type=click.FloatRange(min=0.0), help="Disconnect this many s after the first command.")
-@click.option("--hang-after", type=click.FloatRange(min=0.0), help="Fall silent this many s after the first command.")
+@click.option("--delay", type=Number(min=0.0), default=0.0, help="Seconds every reply is late.")
+@click.option("--die-after", type=Number(min=0.0), help="Disconnect this many s after the first command.")
+@click.option("--hang-after", type=Number(min=0.0), help="Fall silent this many s after the first command.")
 @click.option("--baud", type=click.IntRange(min=300), help="Pace the line as if at this baud rate.")
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the fault draws.")
+@click.option("--seed", type=_SEED, default=0, show_default=True, help="Seed of the fault draws.")
 @click.option("--bumper-lsb-first", is_flag=True, help="Send the bumper bytes least significant first.")
-@click.option("--zr-time", type=click.FloatRange(min=0.0), default=0.0, help="Seconds zr takes.")
+@click.option("--zr-time", type=Number(min=0.0), default=0.0, help="Seconds zr takes.")
 @click.option("--zr-reply-when-done", is_flag=True, help="Answer zr only when zeroing ends.")
 @click.option("--watchdog-resets", type=click.Choice(["motion", "any"]), default="motion", show_default=True,
               help="Which commands reset the conf_tm watchdog.")
 @click.option("--trace", is_flag=True, help="Print every command received (stderr).")
-@click.option("--speed", type=click.FloatRange(min=0.01), default=1.0, show_default=True,
+@click.option("--speed", type=Number(min=0.01), default=1.0, show_default=True,
               help="Robot seconds per wall-clock second (rehearse faster with `run --speed` the same).")
 @click.option("--lockstep", is_flag=True,
               help="Robot time moves on 0.1 s with each vm, the host's cycle, and not otherwise "
@@ -680,7 +720,7 @@ def _variants(scenario: str | None, compare: tuple[str, str] | None) -> list[tup
 @main.command("batch")
 @click.option("--scenario", help="A shipped scenario name or a scenario file.")
 @click.option("--runs", type=click.IntRange(min=1), required=True)
-@click.option("--seed", type=int, default=0, show_default=True, help="Run i uses a seed derived from (SEED, i).")
+@click.option("--seed", type=_SEED, default=0, show_default=True, help="Run i uses a seed derived from (SEED, i).")
 @click.option("--workers", type=click.IntRange(min=1), help="Local worker processes (default: all cores).")
 @click.option("--dask", "dask_address", metavar="tcp://HOST:8786", help="Run on this Dask scheduler instead.")
 @click.option("--compare", nargs=2, metavar="A B",

@@ -6,6 +6,8 @@ check ran before the command did anything with its input (no simulation, no comp
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -77,3 +79,44 @@ def test_import_makes_the_missing_folders_of_its_output(tmp_path):
     result = CliRunner().invoke(main, ["import", str(DATA / "missionlab" / "lab.ovl"), "-o", str(out)])
     assert result.exit_code == 0, result.output
     assert [p.suffix for p in out.iterdir()] == [".yaml"]
+
+
+IMAGES = [(option, command) for option, command in COMMANDS if option in ("--plot", "--trajectory", "--fig7")]
+
+
+@pytest.mark.parametrize("option, command", IMAGES, ids=[f"{c[0]} {o}" for o, c in IMAGES])
+@pytest.mark.parametrize("name, says", [("fig.xyz", "'.xyz' is not an image format: give one of"),
+                                        ("fig", "no extension says the image's format")])
+def test_an_image_in_a_format_matplotlib_cannot_write_is_refused_before_any_work(tmp_path, option, command,
+                                                                                   name, says):
+    where = tmp_path / name
+    result = CliRunner().invoke(main, [a.replace("{out}", str(where)) for a in command])
+    assert result.exit_code == 1, result.output
+    first = result.output.splitlines()[0]
+    assert first.startswith(f"error: {option} {where}: {says}") and ".png" in first and ".svg" in first
+
+
+def test_a_device_is_written_as_a_file_is_and_a_full_one_is_said_to_be():
+    ok = CliRunner().invoke(main, ["compile", "missions/fax_delivery.cdl", "-o", "/dev/null"])
+    assert ok.exit_code == 0, ok.output
+    full = CliRunner().invoke(main, ["compile", "missions/fax_delivery.cdl", "-o", "/dev/full"])
+    assert full.exit_code == 1 and "error: cannot write /dev/full: No space left on device" in full.output
+    with open("/dev/full", "w") as stdout:  # the standard output on a full disk: the machine's, not a bug
+        shown = subprocess.run([sys.executable, "-m", "missionctl", "map", "office"], stdout=stdout,
+                               stderr=subprocess.PIPE, text=True, timeout=60)
+    assert shown.returncode == 1 and shown.stderr == "missionctl: cannot write: No space left on device\n"
+
+
+@pytest.mark.parametrize("args, option, says", [
+    (["sim", "--scenario", "no_helpers", "--speed", "nan"], "--speed", "'nan' is not a finite number"),
+    (["sim", "--scenario", "no_helpers", "--speed", "inf"], "--speed", "'inf' is not a finite number"),
+    (["nomad-sim", "--pty", "--delay", "nan"], "--delay", "'nan' is not a finite number"),
+    (["nomad-sim", "--pty", "--zr-time", "nan"], "--zr-time", "'nan' is not a finite number"),
+    (["why", "no_such_log.jsonl", "--at", "nan"], "--at", "'nan' is not a finite number"),
+    (["sim", "--scenario", "no_helpers", "--seed", "-1"], "--seed", "-1 is not in the range 0<=x<=9223372036854775807"),
+    (["batch", "--scenario", "fax_trials", "--seed", str(2**63)], "--seed", "is not in the range"),
+])
+def test_a_number_option_that_is_not_finite_or_not_a_seed_is_wrong_usage_before_any_work(args, option, says):
+    result = CliRunner().invoke(main, args)
+    assert result.exit_code == 2 and f"Invalid value for '{option}'" in result.output and says in result.output, \
+        result.output
