@@ -124,6 +124,15 @@ def test_a_condition_that_can_never_hold_is_a_warning_with_its_place():
     assert "can never hold in A" in w.message and w.span.short == "never.cdl:6:3"
 
 
+@pytest.mark.parametrize("hi", ["1e300", "1.7e308"])
+def test_a_range_as_wide_as_numbers_go_gets_its_timeline(hi):
+    """A range too wide to cross in the horizon once overflowed the float of its crossing time (exit 70)."""
+    fsa = compile_source(f"motivation m = 0 range 0 .. {hi};\nprocess P every 10 s {{ m += 1; }}\n"
+                         "mission M {\n  start state A;\n  terminal state B;\n  A -> B when m >= 5;\n}\n", "wide.cdl")
+    [c] = timeline(fsa).conditions
+    assert c.earliest == c.latest == 50.0  # the fifth step, whatever the range's end
+
+
 def test_check_timeline_json_has_the_documented_shape():
     result = CliRunner().invoke(main, ["check", "--timeline", str(FAX), "--map", "office", "--json"])
     assert result.exit_code == 0, result.output

@@ -660,8 +660,9 @@ class _Analysis:
         slowest = 0.0
         for m, (lo_r, hi_r) in self.ranges.items():
             rate = _drift(writers, m)
-            if rate:
-                slowest = max(slowest, (hi_r - lo_r) / abs(rate))
+            if rate:  # a range too wide to cross within the horizon (1e300 wide: the quotient overflows a float)
+                span, r = hi_r - lo_r, abs(rate)
+                slowest = max(slowest, HORIZON if span > HORIZON * r else span / r)
         return min(HORIZON, slowest + 2 * cycle + max(w.period for w in writers))
 
     def _first(self, dnf: list[_Conj], entry: Entry, writers: list[_Writer], reacting: list[ast.Assign],
