@@ -32,6 +32,7 @@ BOMB = "\n".join(['lol0: &a0 ["lol", "lol", "lol", "lol", "lol", "lol", "lol", "
 def folder(tmp_path: Path) -> Path:
     for name in ("two_rooms.yaml", "go_east.cdl"):
         shutil.copy(EXEC / name, tmp_path / name)
+    (tmp_path / "nohome.yaml").write_text((EXEC / "two_rooms.yaml").read_text().replace("home:", "den:"))
     return tmp_path
 
 
@@ -135,6 +136,14 @@ SCENARIO_CASES = {
                               "sound 1: (1000000.00, 0.00) cannot be heard: it is outside the map"),
     "long map name": (SCENARIO.replace("two_rooms.yaml", "x" * 300), "2:6", "the map file xxxxxxxx"),
     "python tag": (SCENARIO.replace("seed: 7", "seed: !!python/object/new:int [7]"), "4:7", "the tag"),
+    "the default tick against a short duration": (SCENARIO.replace("tick: 0.1 s\n", "").replace("120 s", "1 ms"),
+                                                  "5:11", "tick 0.1 s is longer than the duration, 0.001 s"),
+    "a person on the robot's start": (SCENARIO + "people:\n  - {name: p, at: home}\n", "15:19",
+                                      "person 'p' at (1.50, 1.50) stands on the robot's start (1.50, 1.50)"),
+    "a walker starting on the robot": (SCENARIO + "people:\n  - {name: p, route: [[1.7, 1.5], east]}\n", "15:23",
+                                       "person 'p' at (1.70, 1.50) stands on the robot's start"),
+    "no start on a map without home": (SCENARIO.replace("  start: home\n", "").replace("two_rooms.yaml",
+                                       "nohome.yaml"), "2:6", "the scenario has no robot start and map"),
 }
 
 

@@ -99,8 +99,10 @@ def test_shipped_scenarios_load_and_build(name):
     assert robot.sense().sonar
 
 
-def test_a_person_standing_on_the_robot_is_a_bad_input_not_a_crash(tmp_path):
+def test_a_person_standing_on_the_robot_is_a_bad_input_at_the_person_not_a_crash(tmp_path):
     p = write(tmp_path, "people:\n  - {name: a, at: home}\n")
     with pytest.raises(BadInput) as e:
-        build_robot(load_scenario(str(p)))
-    assert "overlaps a wall, an obstacle or a person" in str(e.value)
+        load_scenario(str(p))
+    [d] = e.value.diagnostics
+    assert "person 'a' at (1.00, 2.00) stands on the robot's start (1.00, 2.00)" in d.message  # home
+    assert (d.span.line, d.span.col) == (p.read_text().splitlines().index("  - {name: a, at: home}") + 1, 19)

@@ -338,7 +338,7 @@ class RobotPart(_Part):
         start = self.start
         if start is None:
             if "home" not in fm.places:
-                raise Invalid("the scenario has no robot start and the map has no place 'home'")
+                return self  # the scenario says so, at its map (ScenarioDocument)
             start = fm.places["home"].pose
         why = fm.obstruction(start[0], start[1], RADIUS)
         if why is not None:
@@ -449,16 +449,30 @@ class ScenarioDocument(_Part):
     success: Annotated[tuple[str, ...], PlainValidator(_outcomes)] | None = None
 
     @model_validator(mode="after")
-    def _consistent(self) -> ScenarioDocument:
+    def _consistent(self, info: ValidationInfo) -> ScenarioDocument:
+        timing = ("tick",) if "tick" in self.model_fields_set else ("duration",)  # where the file says it
         if self.tick > self.duration:
-            raise Invalid(f"tick {self.tick:g} s is longer than the duration, {self.duration:g} s", at=("tick",))
+            raise Invalid(f"tick {self.tick:g} s is longer than the duration, {self.duration:g} s", at=timing)
         ticks = self.duration / self.tick
         if ticks > MAX_TICKS:
             raise Invalid(f"a tick of {self.tick:g} s for {self.duration:g} s makes {ticks:,.0f} ticks: a run has at "
-                          f"most {MAX_TICKS:,} (a longer tick, or a shorter duration)", at=("tick",))
+                          f"most {MAX_TICKS:,} (a longer tick, or a shorter duration)", at=timing)
         names: dict[str, int] = {}
         for i, p in enumerate(self.people):
             if p.name in names:
                 raise Invalid(f"two people are called '{p.name}'", at=("people", i, "name"))
             names[p.name] = i
+        fm = _map(info)
+        if fm is None:
+            return self
+        start = self.robot.start or (fm.places["home"].pose if "home" in fm.places else None)
+        if start is None:
+            raise Invalid(f"the scenario has no robot start and map '{fm.name}' has no place 'home'", at=("map",),
+                          hint="give the robot's start: robot: {start: PLACE or [x, y, heading_deg]}")
+        for i, p in enumerate(self.people):  # where each one first stands, clear of the robot at its start
+            first, key = (p.at, "at") if p.at is not None else (p.route[0] if p.route else None, "route")
+            if first is not None and math.dist(first, start[:2]) < RADIUS + PERSON_RADIUS:
+                raise Invalid(f"person '{p.name}' at {xy_text(first)} stands on the robot's start {xy_text(start)}: "
+                              f"their centres need {RADIUS + PERSON_RADIUS:g} m between them",
+                              at=("people", i, key) if key == "at" else ("people", i, key, 0))
         return self
