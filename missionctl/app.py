@@ -8,10 +8,11 @@ run can be watched or plotted without the executive knowing.
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
+from missionctl.diagnostics import BadInput, Diagnostic, did_you_mean
 from missionctl.events import EventStream, Fault, LinkFaultKind, Listener
 from missionctl.report.summary import RunSummary, Summary
 
@@ -43,7 +44,30 @@ def prepare(scenario_name: str, libs: Iterable[Path] = (), overrides: str = "") 
     floor_map = load_map(scenario.map_path)
     mission = compile_file(scenario.mission_path, libs=tuple(libs), floor_map=floor_map)
     planned_legs(mission, floor_map, scenario.start)  # refuse static goals that cannot be planned
+    unheard = _unheard(scenario, mission)
+    if unheard:
+        mission = replace(mission, warnings=(*mission.warnings, *unheard))
     return Prepared(scenario, floor_map, mission, planner_for(floor_map))
+
+
+def _unheard(scenario: Any, mission: Any) -> list[Diagnostic]:
+    """The scenario's requests and buttons that the mission never tests: an error where the name is near one
+    it does (a typo: the run would wait for it in vain), else a warning (nothing hears them)."""
+    errors, warnings = [], []
+    for kind, name, span in scenario.operator_names:
+        known = mission.operator_names(kind)
+        if name in known:
+            continue
+        near = did_you_mean(name, known)
+        if near:
+            errors.append(Diagnostic(f"mission {mission.name} tests no {kind} '{name}'", span, hint=near))
+        else:
+            tested = f"it tests {', '.join(known)}" if known else f"it tests no {kind}"
+            warnings.append(Diagnostic(f"mission {mission.name} tests no {kind} '{name}', so nothing hears it "
+                                       f"({tested})", span, severity="warning"))
+    if errors:
+        raise BadInput(errors)
+    return warnings
 
 
 def places_of(floor_map: Any) -> dict[str, tuple[float, float]]:

@@ -33,7 +33,7 @@ mission Tour {
     state B: GoTo((3 m, 4 m)) { on exit { say "bye"; } }
     terminal state C;
     A -> B when DetectSoundMotivated and not bumped;
-    any -> C when t > 10 min or Tired(0.9) { outcome timeout; }
+    any -> C when t > 10 min or Tired(0.9) { outcome gave_up; }
     B -> previous when AtGoal((3 m, 4 m), tolerance = 1 m);
     exception Lost when no_progress() during B -> replan;
 }

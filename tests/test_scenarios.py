@@ -106,3 +106,24 @@ def test_a_person_standing_on_the_robot_is_a_bad_input_at_the_person_not_a_crash
     [d] = e.value.diagnostics
     assert "person 'a' at (1.00, 2.00) stands on the robot's start (1.00, 2.00)" in d.message  # home
     assert (d.span.line, d.span.col) == (p.read_text().splitlines().index("  - {name: a, at: home}") + 1, 19)
+
+
+def test_a_request_or_button_the_mission_never_tests_is_said_where_it_is_written(tmp_path):
+    """A typo of a request or button name would leave the run waiting for it in vain, silently."""
+    from missionctl.app import prepare
+
+    mission = data_dir("missions") / "fax_delivery.cdl"
+    p = tmp_path / "typos.yaml"
+    p.write_text(f"map: office\nmission: {mission}\nduration: 8 s\n"
+                 "people:\n  - {name: p, at: office_12, button: fax_takn}\n"
+                 "events:\n  - {at: 1 s, request: fax_delivry, from: office_12}\n  - {at: 3 s, button: lunch}\n")
+    with pytest.raises(BadInput) as e:
+        prepare(str(p))
+    assert [(d.message, d.span.line, d.span.col, d.hint) for d in e.value.diagnostics] == [
+        ("mission FaxDelivery tests no request 'fax_delivry'", 7, 24, "did you mean 'fax_delivery'?"),
+        ("mission FaxDelivery tests no button 'fax_takn'", 5, 38, "did you mean 'fax_taken'?")]
+    p.write_text(p.read_text().replace("fax_takn", "fax_taken").replace("fax_delivry", "fax_delivery"))
+    [w] = [w for w in prepare(str(p)).mission.warnings if "lunch" in w.message]  # far from any: nothing hears it
+    assert w.severity == "warning" and (w.span.line, w.span.col) == (8, 23)
+    assert w.message == ("mission FaxDelivery tests no button 'lunch', so nothing hears it "
+                         "(it tests fax_loaded, fax_taken)")

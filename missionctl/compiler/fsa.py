@@ -21,7 +21,7 @@ from functools import cached_property
 from typing import Protocol
 
 from missionctl.diagnostics import Diagnostic, Span
-from missionctl.language.ast import Action, Binary, Expr, Name, Number, Strategy, Unary
+from missionctl.language.ast import Action, Binary, Call, Expr, Name, Number, Strategy, Unary
 
 
 @dataclass(frozen=True)
@@ -200,6 +200,21 @@ class FSA:
             for name in self.guarded(x):
                 found.setdefault(name, []).append(x)
         return {name: tuple(xs) for name, xs in found.items()}
+
+    def operator_names(self, kind: str) -> tuple[str, ...]:
+        """The names of ``kind`` (``request``, ``button``) the mission's conditions test, sorted: what an
+        operator's events must name to be heard."""
+        from missionctl.compiler.folding import children
+
+        found: dict[str, None] = {}
+        stack = [*(t.condition for t in self.transitions), *(x.condition for x in self.exceptions),
+                 *(r.condition for r in self.reactions), *(r.condition for s in self.states for r in s.reactions)]
+        while stack:
+            e = stack.pop()
+            if isinstance(e, Call) and e.func == kind and e.args and isinstance(e.args[0], Name):
+                found[e.args[0].id] = None
+            stack.extend(children(e))
+        return tuple(sorted(found))
 
     def thresholds(self) -> dict[str, set[float]]:
         """The numbers each motivation is compared with in a condition (the dashed lines of Fig. 7)."""

@@ -79,6 +79,9 @@ class Scenario:
     #: the outcomes that count as success in a batch, each with where it is written (None: the outcomes the
     #: mission names; checked against the mission by ``batch.success_of``, docs/trials.md)
     success: tuple[tuple[str, Span | None], ...] | None = None
+    #: the requests and buttons its events and people make, (kind, name, where it is written): checked against
+    #: the mission's by ``app.prepare``, as ``success`` is by batch
+    operator_names: tuple[tuple[str, str, Span | None], ...] = ()
 
 
 #: how a scenario's messages name its parts
@@ -143,7 +146,12 @@ def load_scenario(name_or_path: str, overrides: str = "") -> Scenario:
                                     name=e.request or e.button or "", place=e.from_) for e in model.events),
         localization=model.localization, localization_delay=model.localization_delay, sonar_period=r.sonar_period,
         success=None if model.success is None else tuple(
-            (name, doc.span(("success", i))) for i, name in enumerate(model.success)))
+            (name, doc.span(("success", i))) for i, name in enumerate(model.success)),
+        operator_names=(*((("request", e.request, doc.span(("events", i, "request"))) if e.request else
+                            ("button", e.button or "", doc.span(("events", i, "button"))))
+                          for i, e in enumerate(model.events)),
+                        *(("button", p.button, doc.span(("people", i, "button")))
+                          for i, p in enumerate(model.people) if p.button)))
 
 
 def _is_file(path: Path) -> bool:
