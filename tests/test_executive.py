@@ -279,3 +279,27 @@ def test_a_circadian_rhythm_follows_the_scenarios_time_of_day(tmp_path):
         clock = 9 * 3600 + t  # the scenario starts at 09:00
         assert samples[t] == pytest.approx(0.5 - 0.5 * math.cos(2 * math.pi * clock / 86400), abs=1e-4)
     assert samples[59] == 0.0  # nothing before the first period
+
+
+def test_a_requester_no_request_has_placed_holds_the_robot_with_a_plan_fault(tmp_path):
+    """``requester`` was (0, 0) until a request said where: the robot planned to a corner of the map."""
+    summary, seen = run(tmp_path, GO_EAST, duration=8, events="  - {at: 2 s, request: go}")
+    [fault] = of(seen, "fault")
+    assert fault.fault == "plan" and fault.detail == "the goal is not known yet: no request has said where it comes from"
+    assert summary.outcome == "timeout" and summary.pursued == []  # no goal to judge the robot against
+    samples = of(seen, "sample")
+    assert max(abs(a - b) for s in samples for a, b in zip(s.pose[:2], samples[0].pose[:2])) < 0.05  # it held still
+
+
+def test_fig7_of_a_mission_without_motivations_warns_of_nothing(tmp_path):
+    import warnings
+
+    from missionctl.report.plots import Recorder, plot_motivations
+    from missionctl.report.record import as_record
+
+    _, seen = run(tmp_path, GO_EAST.replace("motivation boredom = 0.2;", "").replace(
+        "process Bored every 5 s { boredom += 0.1; }", ""), duration=4)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # matplotlib's "No artists with labels" reached the user's terminal
+        plot_motivations(Recorder.of(as_record(e) for e in seen), tmp_path / "7.png")
+    assert (tmp_path / "7.png").stat().st_size > 0

@@ -118,8 +118,10 @@ def plot_motivations(rec: Recorder, path: Path | str) -> None:
         pad = 0.02 * (hi - lo or 1.0)
         ax.set_ylim(lo - pad, hi + 6 * pad)
         ax.set_ylabel("activation")
+        if not members:  # a mission without motivations has no legend to show
+            continue
         if len(groups) <= 1:  # below the axis, in a row, as the paper's
-            ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=len(members) or 1, fontsize=8,
+            ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=len(members), fontsize=8,
                       frameon=False)
         else:  # beside each axis: above it are the states' names
             ax.legend(loc="upper left", bbox_to_anchor=(1.005, 1.0), fontsize=8, frameon=False)

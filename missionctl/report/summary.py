@@ -83,7 +83,8 @@ class Summary:
 
 
 def _judged(d: dict[str, Any]) -> list[dict[str, Any]]:
-    """An event's goals, each with the true distance to it and the belief's error (m)."""
+    """An event's goals, each with the true distance to it and the belief's error (m); a goal not known yet
+    (``requester`` before any request said where, logged as null) is none to judge."""
     error = round(math.dist(d["belief"][:2], d["pose"][:2]), 3)
     return [{"goal": g["goal"], "tolerance": g["tolerance"], "distance": round(math.dist(d["pose"][:2], g["goal"]), 3),
-             "error": error} for g in d["goals"]]
+             "error": error} for g in d["goals"] if None not in g["goal"]]
