@@ -162,7 +162,7 @@ def main() -> None:
 
 
 _lib_option = click.option(
-    "--lib", "libs", multiple=True, type=click.Path(file_okay=False, path_type=Path),
+    "--lib", "libs", multiple=True, type=click.Path(exists=True, file_okay=False, path_type=Path),
     help="Extra folder to search for imports (after the importing file's folder).",
 )
 def _shipped_map(ctx: click.Context, param: click.Parameter, value: Path | None) -> Path | None:

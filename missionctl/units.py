@@ -56,7 +56,9 @@ def parse_quantity(text: str | float | int, expect: str, default_unit: str | Non
     if unit not in UNITS:
         raise ValueError(_unknown(unit, expect))
     if UNITS[unit][0] != expect:
-        raise ValueError(f"expected a {expect} such as {_example(expect)}, got a {UNITS[unit][0]} ({text!r})")
+        got = UNITS[unit][0]
+        raise ValueError(f"expected a {expect} such as {_example(expect)}, got {'an' if got[0] in 'aeiou' else 'a'} "
+                         f"{got} ({text!r})")
     return to_si(value, unit)
 
 

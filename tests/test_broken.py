@@ -66,3 +66,13 @@ def test_broken_mission_is_reported_where_it_is_wrong(path: Path, monkeypatch: p
         prefix = f"{shown}:{line}:{col}: error: "
         hits = [ln for ln in result.output.splitlines() if ln.startswith(prefix)]
         assert any(message in h for h in hits), f"expected {prefix}...{message}\ngot:\n{result.output}"
+
+
+def test_a_folder_imported_as_a_mission_is_said_to_be_one(tmp_path):
+    (tmp_path / "lib.cdl").mkdir()
+    (tmp_path / "m.cdl").write_text('import "lib.cdl";\n'
+                                    "mission M { start state A; terminal state B; A -> B when t > 1 s; }\n")
+    result = CliRunner().invoke(main, ["check", str(tmp_path / "m.cdl")])
+    assert result.exit_code == 1
+    assert f"m.cdl:1:8: error: cannot import 'lib.cdl': {tmp_path / 'lib.cdl'} is a folder, not a mission file" \
+        in result.output and "did you mean" not in result.output

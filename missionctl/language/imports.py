@@ -76,6 +76,10 @@ class _Loader:
         folders = [importer.parent, data_dir("behaviors"), *self.libs]
         found = _find(item.path, folders)
         if found is None:
+            folder = next((f / item.path for f in folders if os.path.isdir(f / item.path)), None)
+            if folder is not None:
+                return [Diagnostic(f"cannot import '{item.path}': {os.path.normpath(folder)} is a folder, not a "
+                                   "mission file", where)]
             return [Diagnostic(f"cannot find import '{item.path}'", where,
                                hint=_near(item.path, _candidates(item.path, folders))
                                or "searched " + ", ".join(f"'{f}'" for f in _shown_folders(folders)))]
@@ -111,7 +115,7 @@ def _candidates(name: str, folders: Iterable[Path]) -> list[str]:
     names: list[str] = []
     for folder in folders:
         try:
-            names.extend(os.path.join(sub, p.name) for p in sorted((folder / sub).glob("*.cdl")))
+            names.extend(os.path.join(sub, p.name) for p in sorted((folder / sub).glob("*.cdl")) if p.is_file())
         except OSError:
             continue
     return names
