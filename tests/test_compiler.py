@@ -276,10 +276,11 @@ mission M {
     terminal state B;
     A -> B when sound_bearing > 0 and distance_to(home) / time_in_state < 1 m/s
         and sin(sound_bearing) < 0.5 and min(t, 5 s) > 2 s and clamp(m, 0.1, 0.9) > 0.2
-        and t * 0.5 > 10 s and person_near() and abs(-m) < 1 and exp(m * 2) > 1;
+        and t * 0.5 > 10 s and person_near() and abs(-m) < 1 and exp(m * 2) > 1
+        and t * 0 >= 0 s and 0.0 * distance_to(home) < 1 m and t + 0 > 1 s and 0 < moved_distance;
 }
 """
-    compile_source(ok)
+    compile_source(ok)  # a bare 0 is a number as a factor (t * 0 was a duration^2), the other side's type elsewhere
     assert any("cannot compare an angle with a length" in m
                for m in errors(MINIMAL.replace("time_in_state > 5 s", "sound_bearing > 2 m")))
     assert any("min() takes arguments of one type" in m

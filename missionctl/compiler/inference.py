@@ -103,10 +103,11 @@ def binary(ck: Checker, e: ast.Binary, scope: Scope, hint: Type | None) -> Type:
         lt = expr(ck, e.left, scope, rt) if _is_param(e.left, scope) else lt
     if lt.is_unknown or rt.is_unknown:
         return BOOL if op in _COMPARE else UNKNOWN
-    if is_zero(e.left) and rt.is_quantity:
-        lt = rt
-    if is_zero(e.right) and lt.is_quantity:
-        rt = lt
+    if op not in "*/":  # a bare 0 is of the other side's type where sums and comparisons need one; a factor is a number
+        if is_zero(e.left) and rt.is_quantity:
+            lt = rt
+        if is_zero(e.right) and lt.is_quantity:
+            rt = lt
     if op in _COMPARE:
         ok = lt == rt and (lt.is_quantity or op in ("==", "!="))
         if not ok:
