@@ -133,6 +133,19 @@ def test_a_range_as_wide_as_numbers_go_gets_its_timeline(hi):
     assert c.earliest == c.latest == 50.0  # the fifth step, whatever the range's end
 
 
+def test_a_fast_process_leaves_the_slow_ones_their_firings_and_no_false_never():
+    """The firings the timeline follows were used up writer by writer: a process every second took them all before
+    one every minute fired, and the condition only the slow one can meet was said never to hold."""
+    fsa = compile_source("motivation s = 0;\nprocess Q every 1 s { s += 1e-9; }\n"
+                         "process D every 1 min { s = 0.5 - 0.5 * cos(2 * pi * clock / 24 h); }\n"
+                         "mission M {\n  start state A;\n  terminal state B;\n  A -> B when s > 0.99999;\n}\n",
+                         "fast.cdl")
+    tl = timeline(fsa)
+    [c] = tl.conditions
+    assert not c.never and c.earliest == 60.0  # D's first firing
+    assert not any("can never hold" in w.message for w in tl.warnings)
+
+
 def test_check_timeline_json_has_the_documented_shape():
     result = CliRunner().invoke(main, ["check", "--timeline", str(FAX), "--map", "office", "--json"])
     assert result.exit_code == 0, result.output

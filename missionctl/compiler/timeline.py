@@ -42,9 +42,10 @@ What it assumes, in the order it matters (docs/timeline.md says it for users):
 
 from __future__ import annotations
 
+import heapq
 import math
 import operator
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any, NamedTuple
@@ -236,20 +237,26 @@ def _first_firing(t: tuple[float, float], period: float) -> tuple[float, float]:
     return ((jb + 1) * period - b, (ja + 1) * period - a)
 
 
-def _events(writers: list[_Writer], t: tuple[float, float], until: float) -> dict[str, list[_Event]]:
-    """The writers' firings up to ``until`` in the state, by the motivation they write, in order of their start."""
-    out: dict[str, list[_Event]] = {}
-    n = 0
-    for w in writers:
+def _events(writers: list[_Writer], t: tuple[float, float], until: float) -> tuple[dict[str, list[_Event]], float]:
+    """The writers' firings up to ``until`` in the state, by the motivation they write, in order of their start;
+    and where they were cut: the first MAX_EVENTS in time order (all writers' alike: a process every 1 ms no
+    longer uses them all before a slow one fires), INF when none was left out."""
+    def firings(i: int, w: _Writer) -> Iterator[tuple[float, int, float]]:
         lo, hi = _first_firing(t, w.period) if w.grid else (w.period, w.period)
         k = 0
-        while lo + k * w.period <= until + _EPS and n < MAX_EVENTS:
-            out.setdefault(w.target, []).append(_event(lo + k * w.period, hi + k * w.period, hi - lo < _EPS, w))
+        while lo + k * w.period <= until + _EPS:
+            yield lo + k * w.period, i, hi + k * w.period
             k += 1
-            n += 1
-    for mine in out.values():
-        mine.sort(key=lambda e: e.start)
-    return out
+
+    out: dict[str, list[_Event]] = {}
+    cut = INF
+    for n, (start, i, end) in enumerate(heapq.merge(*(firings(i, w) for i, w in enumerate(writers)))):
+        if n == MAX_EVENTS:
+            cut = start
+            break
+        w = writers[i]
+        out.setdefault(w.target, []).append(_event(start, end, end - start < _EPS, w))
+    return out, cut
 
 
 def _step(x: int, op: str, value: int, lo: int, hi: int) -> int:
@@ -640,9 +647,11 @@ class _Analysis:
         return box
 
     def _times(self, entry: Entry, writers: list[_Writer], dnf: list[_Conj] | None, travel: tuple[float, float],
-               until: float) -> tuple[list[float], dict[str, list[_Event]]]:
-        """The times in the state at which something can change, up to ``until``, and the firings by then."""
-        events = _events(writers, entry.t, until)
+               until: float) -> tuple[list[float], dict[str, list[_Event]], float]:
+        """The times in the state at which something can change, up to ``until``, and the firings by then (up
+        to where they were cut, ``MAX_EVENTS``)."""
+        events, cut = _events(writers, entry.t, until)
+        until = min(until, cut)  # nothing later is known
         times = {0.0}
         for e in (e for mine in events.values() for e in mine):
             times.update((e.start, e.end))
@@ -650,7 +659,7 @@ class _Analysis:
             times.update(x for x in (*c.in_state, *_operator_times(c, entry.t)) if not math.isinf(x))
             if c.travel:
                 times.update(x for x in travel if not math.isinf(x))
-        return sorted(x for x in times if 0.0 <= x <= until + _EPS), events
+        return sorted(x for x in times if 0.0 <= x <= until + _EPS), events, cut
 
     def _settled(self, writers: list[_Writer]) -> float:
         """A time in the state after which nothing new happens: every motivation has reached its end or its cycle."""
@@ -671,7 +680,7 @@ class _Analysis:
         until = self._settled(writers) + max((x for c in dnf for x in (*c.in_state, *(travel if c.travel else ()),
                                                                         *_operator_times(c, entry.t))
                                               if not math.isinf(x)), default=0.0)
-        times, events = self._times(entry, writers, dnf, travel, until)
+        times, events, cut = self._times(entry, writers, dnf, travel, until)
         earliest = latest = None
         trace: list[Box] = []
         for tau in times:
@@ -682,12 +691,16 @@ class _Analysis:
             if _must(dnf, box, tau, travel, entry.t):
                 latest = tau
                 break
+        if earliest is None and cut < until:  # not before the cut; after it, not known: it may hold from then
+            earliest = cut
         return earliest, latest, trace
 
     def _hull(self, entry: Entry, writers: list[_Writer], reacting: list[ast.Assign], frm: float, to: float) -> Box:
         """Each motivation's interval over ``frm`` .. ``to`` s in the state (to may be unbounded)."""
         until = min(to, frm + self._settled(writers)) if not math.isinf(to) else frm + self._settled(writers)
-        times, events = self._times(entry, writers, None, (INF, INF), until)
+        times, events, cut = self._times(entry, writers, None, (INF, INF), until)
+        if cut < until:  # firings past the cut were not followed: anything in range may happen then
+            return {m: self.ranges[m] for m in entry.box}
         boxes = [self._box(entry, events, reacting, tau) for tau in [frm, *(x for x in times if x > frm), until]]
         hull = {m: (min(b[m][0] for b in boxes), max(b[m][1] for b in boxes)) for m in entry.box}
         if math.isinf(to):  # drifting on for ever: the end of the range it drifts to
