@@ -9,6 +9,7 @@ exits 1. Nothing a user types should ever surface as a Python traceback.
 from __future__ import annotations
 
 import difflib
+import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -100,6 +101,20 @@ class BadInput(Exception):
 
 class RobotFailure(Exception):
     """The robot or its link failed during a run; the robot was told to stop (exit 3)."""
+
+
+def utf8_text(data: bytes, path: str, what: str) -> str:
+    """``data`` as text, a byte-order mark dropped; BadInput at the line and column of the first byte that is not
+    UTF-8 (``what`` names the file: "the map file"), so a file saved as Latin-1 is told where, not just that."""
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        lines = re.split("\r\n|\r|\n", data[:e.start].decode("utf-8-sig"))  # all good up to the bad byte
+        line, col = len(lines), len(lines[-1]) + 1
+        shown = re.split("\r\n|\r|\n", data.decode("utf-8-sig", errors="replace"))[line - 1]
+        raise BadInput(Diagnostic(f"{what} is not UTF-8 text (byte 0x{data[e.start]:02x})",
+                                  Span(path, line, col, line, col + 1), hint="save it as UTF-8",
+                                  source_line=shown)) from None
 
 
 def did_you_mean(name: str, candidates: Iterable[str]) -> str | None:

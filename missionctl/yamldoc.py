@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NamedTuple, TypeVar, Union, get_args, get_origin
 
-from missionctl.diagnostics import BadInput, Diagnostic, Span, did_you_mean
+from missionctl.diagnostics import BadInput, Diagnostic, Span, did_you_mean, utf8_text
 
 if TYPE_CHECKING:
     from pydantic import BaseModel, ValidationError
@@ -227,10 +227,10 @@ def read_file(path: Path, what: str) -> Document:
         if size > MAX_BYTES:
             raise BadInput.at(f"the {what} file {path} is {size / 2**20:.1f} MB: more than any {what} needs "
                               f"(the limit is {MAX_BYTES // 2**20} MB)")
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise BadInput.at(f"cannot read {what} file {path}: {getattr(e, 'strerror', None) or e}") from None
-    return read(text, str(path), what)
+        data = path.read_bytes()
+    except OSError as e:
+        raise BadInput.at(f"cannot read {what} file {path}: {e.strerror or e}") from None
+    return read(utf8_text(data, str(path), f"the {what} file"), str(path), what)
 
 
 def read(text: str, path: str, what: str = "document", column: int = 0) -> Document:

@@ -99,6 +99,22 @@ def test_a_map_name_that_is_no_file_is_a_clear_error(name: str) -> None:
     assert code == 1 and "cannot read map file" in output and "shipped maps: marc3f, office" in output
 
 
+@pytest.mark.parametrize("name, first, args", [
+    ("latin1.yaml", "name: x", ["map"]),
+    ("latin1.ovl", "MISSION-AREA 10 10", ["map"]),
+    ("latin1.yaml", "map: two_rooms.yaml", ["sim", "--quiet", "--scenario"]),
+    ("latin1.cdl", "mission Idle {", ["import", "-o", "out", "--"]),
+])
+def test_a_file_not_in_utf8_is_refused_at_its_first_bad_byte(folder: Path, name: str, first: str,
+                                                              args: list[str]) -> None:
+    path = folder / name
+    path.write_bytes(first.encode() + b"\r\n# caf\xc3\xa9 cr\xe8me\n")  # UTF-8's e-acute, then Latin-1's e-grave
+    code, output = cli(*(str(folder / a) if a == "out" else a for a in args), str(path))
+    assert code == 1, output
+    shown = refused(output, f"{path}:2:10", "is not UTF-8 text (byte 0xe8)")
+    assert shown.strip() == "# caf\u00e9 cr\ufffdme" and "save it as UTF-8" in output
+
+
 # -- scenario files ---------------------------------------------------------------------------------------------
 
 SCENARIO_CASES = {

@@ -391,6 +391,14 @@ def test_scripted_events_file(tmp_path: Path) -> None:
     assert [(e.kind, e.t) for e in script.poll(1000.0)] == [("button", 90.0)]
 
 
+def test_an_events_file_not_in_utf8_is_refused_at_its_first_bad_byte(tmp_path: Path) -> None:
+    f = tmp_path / "latin1.events"
+    f.write_bytes(b"5 s press fax_loaded\n# caf\xe9\n")
+    with pytest.raises(BadInput) as e:
+        ScriptedEvents.from_file(f, PLACES.__getitem__)
+    assert e.value.diagnostics[0].render().startswith(f"{f}:2:6: error: the events file is not UTF-8 text (byte 0xe9)")
+
+
 def test_bad_events_file_names_line_and_column(tmp_path: Path) -> None:
     f = tmp_path / "bad.events"
     f.write_text("5 s request fax_delivery from office_13\nsoon press fax_loaded\n3 s pres fax_loaded\n")

@@ -15,7 +15,7 @@ from pathlib import Path
 from missionctl.deliberative.floormap import FloorMap
 from missionctl.deliberative.maps import floor_map_of
 from missionctl.deliberative.overlay import overlay_map
-from missionctl.diagnostics import BadInput, Span, did_you_mean
+from missionctl.diagnostics import BadInput, Span, did_you_mean, utf8_text
 from missionctl.yamldoc import read_file
 
 #: the suffixes ``load_map`` reads as MissionLab overlays
@@ -61,10 +61,10 @@ def _read_map(path: Path) -> FloorMap:
 def read_map_text(path: Path) -> str:
     """A map file's text (an overlay's); BadInput naming the shipped maps when it cannot be read."""
     try:
-        return path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise BadInput.at(f"cannot read map file {path}: {getattr(e, 'strerror', None) or e}",
-                          hint=_shipped_hint(path)) from None
+        data = path.read_bytes()
+    except OSError as e:
+        raise BadInput.at(f"cannot read map file {path}: {e.strerror or e}", hint=_shipped_hint(path)) from None
+    return utf8_text(data, str(path), "the map file")
 
 
 def _shipped_hint(path: Path) -> str:

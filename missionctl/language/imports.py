@@ -15,7 +15,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from missionctl.diagnostics import BadInput, Diagnostic, Span
+from missionctl.diagnostics import BadInput, Diagnostic, Span, utf8_text
 from missionctl.language import ast
 from missionctl.language.parser import parse
 from missionctl.resources import data_dir
@@ -142,10 +142,4 @@ def _read(path: Path, shown: str, imported_at: Span | None) -> str:
         raise BadInput.at(f"cannot read '{shown}': it is a folder", imported_at) from None
     except OSError as e:
         raise BadInput.at(f"cannot read '{shown}': {e.strerror}", imported_at) from None
-    try:
-        return data.decode("utf-8-sig")
-    except UnicodeDecodeError as e:
-        line = data.count(b"\n", 0, e.start) + 1
-        col = e.start - (data.rfind(b"\n", 0, e.start) + 1) + 1
-        raise BadInput.at(f"'{shown}' is not UTF-8 text (byte 0x{data[e.start]:02x})",
-                          Span(shown, line, col, line, col + 1)) from None
+    return utf8_text(data, shown, f"'{shown}'")

@@ -17,7 +17,7 @@ from pathlib import Path
 from missionctl.deliberative import overlay
 from missionctl.deliberative.loaders import OVERLAY_SUFFIXES, read_map_text
 from missionctl.deliberative.maps import dump_map, map_from_dict
-from missionctl.diagnostics import BadInput, Diagnostic, Span
+from missionctl.diagnostics import BadInput, Diagnostic, Span, utf8_text
 from missionctl.missionlab import command
 from missionctl.missionlab.command import Output
 
@@ -63,9 +63,10 @@ def import_file(path: Path, out_dir: Path, mission: Path | None = None) -> tuple
 
 def _read(path: Path) -> str:
     try:
-        return path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise BadInput.at(f"cannot read {path}: {getattr(e, 'strerror', None) or e}") from None
+        data = path.read_bytes()
+    except OSError as e:
+        raise BadInput.at(f"cannot read {path}: {e.strerror or e}") from None
+    return utf8_text(data, str(path), path.name)
 
 
 def import_overlay(path: Path, text: str, out_dir: Path, mission: Path | None = None

@@ -25,7 +25,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TextIO
 
-from missionctl.diagnostics import BadInput, Diagnostic, Span, did_you_mean
+from missionctl.diagnostics import BadInput, Diagnostic, Span, did_you_mean, utf8_text
 from missionctl.events import OperatorKind
 from missionctl.poses import PoseError, parse_pose
 from missionctl.robots.base import OperatorEvent, OperatorInput, Point
@@ -91,9 +91,10 @@ class ScriptedEvents:
     def from_file(cls, path: Path, resolve: Resolver | None = None) -> ScriptedEvents:
         """Read and check the whole file first, so a typo fails before the robot moves."""
         try:
-            text = Path(path).read_text(encoding="utf-8")
+            data = Path(path).read_bytes()
         except OSError as e:
             raise BadInput.at(f"cannot read the events file: {e.strerror}", Span(str(path), 1, 1)) from None
+        text = utf8_text(data, str(path), "the events file")
         timed, problems = [], []
         for n, line in enumerate(text.splitlines(), 1):
             body = line.split("#", 1)[0]
