@@ -418,9 +418,9 @@ class Nouns:
 
     def name(self, loc: Loc, doc: Document) -> str:
         for n in range(len(loc), -1, -1):
-            noun = self._lookup(self.patterns, loc[:n])
-            if noun is not None:
-                base = self._fill(noun, loc[:n], doc)
+            pattern = next((p for p in self.patterns if self._match(p, loc[:n])), None)
+            if pattern is not None:
+                base = self._fill(self.patterns[pattern], pattern, loc[:n], doc)
                 rest = " ".join(str(p + 1 if isinstance(p, int) else p) for p in loc[n:])
                 return base if not rest else (rest if n == 0 else f"{base} {rest}")
         return " ".join(map(str, loc))
@@ -430,9 +430,11 @@ class Nouns:
         return shape if isinstance(shape, str) else None
 
     @staticmethod
-    def _fill(noun: Noun, loc: Loc, doc: Document) -> str:
+    def _fill(noun: Noun, pattern: tuple[Any, ...], loc: Loc, doc: Document) -> str:
+        """The noun for ``loc``: ``{key}`` is the key its pattern's ``str`` matched (room 'r3' of its outline),
+        never a fixed key after it (``polygon``)."""
         ints = [p for p in loc if isinstance(p, int)]
-        keys = [p for p in loc if isinstance(p, str)]
+        keys = [p for p, kind in zip(loc, pattern) if kind is str]
         item = max((i + 1 for i, p in enumerate(loc) if isinstance(p, int)), default=len(loc))
         own = doc.get(loc[:item])  # the list item named (a person): its own name
         name = own.get("name") if isinstance(own, dict) else None

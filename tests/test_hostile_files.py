@@ -71,6 +71,15 @@ MAP_CASES = {
     "inf coordinate": (MAP.replace("[3, 4]", "[3, -.inf]"), "12:13", "'-.inf' is not a finite number"),
     "long string": (MAP.replace("name: two_rooms", "name: " + "x" * 100_000), "2:7", "a value of 100000 characters"),
     "nesting": ("walls: " + "[" * 100 + "]" * 100 + "\n", "1:40", "nested more than 32 levels deep"),
+    "door of no width": (MAP.replace("[[6, 2.5], [6, 3.5]]", "[[6, 3], [6, 3]]"), "9:66",
+                         "the door of room 'east_room' has no width"),
+    "door wider than its gap": (MAP.replace("[[6, 2.5], [6, 3.5]]", "[[6, 1], [6, 5]]"), "9:66",
+                                "the door of room 'east_room' is 4 m wide, but walls or obstacles cover all but 1 m"),
+    "room outline of one point": (MAP.replace("[[6, 0], [12, 0], [12, 6], [6, 6]]", "[[6, 0], [6, 0], [6, 0]]"),
+                                  "9:24", "the outline of room 'east_room' needs at least 3 distinct points, got 1"),
+    "place outside the bounds": (MAP.replace("units: m\n", "units: m\nbounds: [0, 0, 12, 6]\n")
+                                 .replace("doorway: [6, 3]", "doorway: [6, 30]"), "16:12",
+                                 "place 'doorway' at (6, 30) is outside the map: its bounds [0, 0, 12, 6]"),
     "CR-only line endings": (MAP.replace("places:", "place:").replace("\n", "\r"), "10:1",
                              "unknown key 'place' in the map"),
 }

@@ -3,10 +3,14 @@
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 from shapely.geometry import Point
 
 from missionctl.deliberative.generate import office, office_data
@@ -159,3 +163,131 @@ def test_a_map_file_read_again_is_the_same_map_until_its_bytes_change(tmp_path: 
     assert errors(path)  # a bad edit is an error, whatever was read before
     path.write_text(GOOD.format(units="cm"))
     assert load_map(path).point("home") == pytest.approx((1.0, 1.0))
+
+
+def where(folder: Path, line: int, written: str) -> str:
+    """``PATH:LINE:COL: error: `` at the first ``written`` on line ``line`` of the map ``write`` wrote."""
+    path = folder / "m.yaml"
+    return f"{path}:{line}:{path.read_text().splitlines()[line - 1].index(written) + 1}: error: "
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ("[[600, 0], [1000, 0], [1000, 600], [600, 600]]", "[[600, 0], [1000, 600], [1000, 0], [600, 600]]",
+     "the outline of room 'lab' crosses itself near (800, 300) cm"),
+    ("[[600, 100], [600, 200]]", "[[600, 100]]", "the door of room 'lab' needs at least 2 points, got 1"),
+    ("[[600, 100], [600, 200]]", "[[600, 100], [600, x]]", "a coordinate of a point of the door of room 'lab'"),
+])
+def test_a_rooms_errors_name_the_room_not_its_key(tmp_path: Path, old: str, new: str, message: str) -> None:
+    text = GOOD.format(units="cm").replace(old, new)
+    (rendered,) = errors(write(tmp_path, text))
+    assert rendered.startswith(where(tmp_path, 9, "[600, x]" if "x" in new else new) + message), rendered
+
+
+def test_a_door_of_no_width_is_refused_where_it_is_written(tmp_path: Path) -> None:
+    text = GOOD.format(units="cm").replace("[[600, 100], [600, 200]]", "[[600, 100], [600, 100]]")
+    (rendered,) = errors(write(tmp_path, text))
+    assert rendered.startswith(where(tmp_path, 9, "[[600, 100], [600, 100]]")
+                               + "the door of room 'lab' has no width: both its end points are (600, 100) cm")
+
+
+def test_a_door_must_lie_along_its_rooms_outline_not_across_a_corner(tmp_path: Path) -> None:
+    text = GOOD.format(units="cm").replace("[[600, 100], [600, 200]]", "[[600, 100], [700, 0]]")
+    (rendered,) = errors(write(tmp_path, text))
+    assert rendered.startswith(where(tmp_path, 9, "[[600, 100], [700, 0]]") + "the door of room 'lab' is not on the "
+                               "room's outline: (650, 50) cm is 50 cm from it"), rendered
+
+
+def _door_along(door: list[list[float]], grow: float) -> list[list[float]]:
+    """``door`` with each end moved ``grow`` m outward along it."""
+    (x0, y0), (x1, y1) = door
+    ux, uy = (x1 - x0) / math.dist((x0, y0), (x1, y1)), (y1 - y0) / math.dist((x0, y0), (x1, y1))
+    return [[x0 - grow * ux, y0 - grow * uy], [x1 + grow * ux, y1 + grow * uy]]
+
+
+@settings(max_examples=25, deadline=None)
+@given(rooms=st.integers(1, 12), pillars=st.booleans(), seed=st.integers(0, 2**16), pick=st.integers(0, 100),
+       grow=st.floats(0.06, 1.0))
+def test_a_door_wider_than_the_gap_in_its_walls_is_refused_with_the_gap_as_hint(
+        rooms: int, pillars: bool, seed: int, pick: int, grow: float) -> None:
+    data = office_data(rooms, pillars, seed)
+    room = sorted(data["rooms"])[pick % len(data["rooms"])]
+    gap = data["rooms"][room]["door"]
+    xs = [x for x, _ in data["rooms"][room]["polygon"]]
+    (x0, _), (x1, _) = sorted(gap)  # the generated doors run along x
+    grow = min(grow, x0 - min(xs), max(xs) - x1)  # still along the room's side
+    assume(grow > 0.06)
+    data["rooms"][room]["door"] = _door_along(gap, grow)
+    with pytest.raises(BadInput) as e:
+        map_from_dict(data)
+    (d,) = e.value.diagnostics
+    width = math.dist(*gap)
+    assert d.message == (f"the door of room '{room}' is {round(width + 2 * grow, 6):g} m wide, but walls or "
+                         f"obstacles cover all but {round(width, 6):g} m of it: the door must be the opening itself")
+    assert d.hint is not None
+    assert np.allclose(yaml.safe_load(d.hint.removeprefix("the opening is door: ")), gap, atol=1e-6)
+    data["rooms"][room]["door"] = _door_along(gap, -width / 4)  # inside the gap: a door
+    assert math.dist(*map_from_dict(data).rooms[room].door) == pytest.approx(width / 2)
+
+
+def test_a_door_over_a_gap_half_closed_by_an_obstacle_is_refused(tmp_path: Path) -> None:
+    gapped = GOOD.format(units="cm").replace("walls:\n", "walls:\n  - {points: [[600, 0], [600, 100]]}\n"
+                                             "  - {points: [[600, 200], [600, 600]]}\n")
+    assert load_map(write(tmp_path, gapped)).rooms["lab"]
+    box = "  - {polygon: [[590, 175], [610, 175], [610, 195], [590, 195]]}\n"
+    text = gapped.replace("obstacles:\n", "obstacles:\n" + box)
+    (rendered,) = errors(write(tmp_path, text))
+    assert "the door of room 'lab' is 100 cm wide, but walls or obstacles cover all but 75 cm of it" in rendered
+    assert rendered.endswith("the opening is door: [[600, 100], [600, 175]]"), rendered
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ("walls:\n", "bounds: [0, 0, 900, 400]\nwalls:\n",
+     "place 'lab' at (800, 500) cm is outside the map: its bounds [0, 0, 900, 400]"),
+    ("lab: [800, 500]", "lab: [1800, 500]", "place 'lab' at (1800, 500) cm is outside the map: its walls and "
+     "obstacles span x -7.5 cm to 1007.5 cm, y -7.5 cm to 607.5 cm"),
+])
+def test_a_place_outside_the_map_is_refused_where_it_is_written(tmp_path: Path, old: str, new: str,
+                                                                message: str) -> None:
+    text = GOOD.format(units="cm").replace(old, new)
+    (rendered,) = errors(write(tmp_path, text))
+    line = next(n for n, ln in enumerate(text.splitlines(), 1) if ln.startswith("  lab: ["))
+    assert rendered.startswith(where(tmp_path, line, "[") + message), rendered
+
+
+@settings(max_examples=40, deadline=None)
+@given(x=st.floats(-3, 13), y=st.floats(-3, 9), bounded=st.booleans())
+def test_a_place_is_taken_exactly_where_the_planner_could_stand_on_it(x: float, y: float, bounded: bool) -> None:
+    """The map's check and the planner's agree: a place is refused iff it is outside the map or in the solid."""
+    data = yaml.safe_load(GOOD.format(units="m").replace("thickness: 15", "thickness: 0.15"))
+    data["bounds"] = [-1, -1, 11, 7] if bounded else None
+    data = {k: v for k, v in data.items() if v is not None}
+    empty = map_from_dict({**data, "places": {}})
+    try:
+        map_from_dict({**data, "places": {"p": [x, y]}})
+        taken = True
+    except BadInput:
+        taken = False
+    assert taken == (empty.obstruction(x, y, 0.0) is None)
+
+
+GRID = st.tuples(st.integers(0, 2), st.integers(0, 2))
+
+
+@settings(max_examples=150, deadline=None)
+@given(points=st.lists(GRID, min_size=3, max_size=6), as_room=st.booleans())
+def test_an_outline_that_is_no_simple_polygon_is_said_in_our_words_not_geos(points: list[tuple[int, int]],
+                                                                            as_room: bool) -> None:
+    outline = [list(p) for p in points]
+    data = ({"rooms": {"r3": {"polygon": outline, "door": [outline[0], [9, 9]]}}} if as_room else
+            {"obstacles": [{"polygon": outline}]})
+    try:
+        map_from_dict(data)
+        return
+    except BadInput as e:
+        messages = [d.message for d in e.diagnostics]
+    shape = [m for m in messages if ("outline of room 'r3'" if as_room else "obstacle 1") in m]
+    assert shape or as_room, messages  # an obstacle is refused for its outline alone; a room may be for its door
+    for m in shape:
+        assert not re.search(r"geometry|component|Self-intersection|Ring|\[", m), m
+        assert re.search(r"needs at least 3 distinct points|has no area|crosses itself near \(|touches itself near \(",
+                         m), m

@@ -162,6 +162,31 @@ def test_a_room_without_a_door_or_with_its_door_walled_up_is_left_out_with_a_war
     assert any(w.startswith("11: ROOM 'Vault' is left out") and "closed by a wall" in w for w in warnings(fm))
 
 
+def test_a_room_whose_door_is_wider_than_the_gap_in_its_wall_is_left_out_with_a_warning(tmp_path: Path) -> None:
+    path = overlay(tmp_path, "")
+    path.write_text(path.read_text().replace('DOOR "" 3 4 4 4', 'DOOR "" 2.5 4 4.5 4'))
+    fm = load(path)
+    assert fm.rooms == {}
+    assert "7: ROOM 'Lab' is left out of the map's rooms: its door (DOOR at line 8) is 2.00 m wide but the walls " \
+           "leave 1.00 m of it open, so door() and outside() could not answer" in warnings(fm)
+
+
+def test_a_pp_outside_the_mission_area_is_left_out_of_the_places_with_a_warning(tmp_path: Path) -> None:
+    fm = load(overlay(tmp_path, "PP far 3 100\nPP spot 5 8"))
+    assert set(fm.places) == {"base", "spot"}
+    assert "10: PP 'far' is not used: it is outside the MISSION-AREA (x 0 to 20, y 0 to 10), where no planned GoTo " \
+           "can reach it; it is left out of the map's places" in warnings(fm)
+    path = overlay(tmp_path, "PP far 3 100\nPP spot 5 8", info="ORIGIN 0 0")  # no MISSION-AREA: the walls' extent
+    assert set(load(path).places) == {"base", "spot"}
+
+
+@needs_examples
+def test_robot_lab1s_compass_points_100_m_off_are_warned_about_not_refused() -> None:
+    fm = load(EXAMPLES / "robot-lab1.ovl")
+    assert {"north", "south", "east", "west"}.isdisjoint(fm.places) and {"StartPlace", "NearDoor"} <= set(fm.places)
+    assert any(w.startswith("34: a PP is not used (4 of them, at lines 34, 35, 36, 37)") for w in warnings(fm))
+
+
 def test_every_rule_of_the_overlay_grammar_is_covered_by_these_tests() -> None:
     """A rule added to grammar/overlay.lark needs a decision (used, warned, error) and a test here."""
     rules = {r.origin.name for r in syntax._parser("overlay").rules if not str(r.origin.name).startswith("_")}

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import Literal, NamedTuple
 
 import numpy as np
 import shapely
@@ -45,7 +46,7 @@ class Place:
 
 @dataclass(frozen=True)
 class Room:
-    """A named region with one door, given by the two end points of its opening."""
+    """A named region with one door, given by the two (distinct) end points of its opening."""
 
     name: str
     polygon: Polygon
@@ -163,19 +164,45 @@ class FloorMap:
         return (x, y)
 
 
+class DoorFault(NamedTuple):
+    """Why a door cannot be its room's: ``kind`` "off" (``at`` is ``distance`` m off the room's outline),
+    "walled" (a wall or obstacle stands at its middle ``at``), or "narrow" (walls or obstacles cover part of it:
+    ``opening`` is the open stretch around its middle)."""
+
+    kind: Literal["off", "walled", "narrow"]
+    at: tuple[float, float]
+    distance: float = 0.0
+    opening: tuple[tuple[float, float], tuple[float, float]] | None = None
+
+
 def door_fault(outline: Polygon, door: tuple[tuple[float, float], tuple[float, float]],
-               solid: shapely.Geometry) -> tuple[str, tuple[float, float], float] | None:
+               solid: shapely.Geometry) -> DoorFault | None:
     """Why ``door`` cannot be the door of a room of this outline, or None.
 
-    ``("off", end, distance)``: an end is more than DOOR_TOLERANCE off the
-    outline; ``("walled", middle, 0)``: a wall or obstacle fills the opening.
+    A door is what the exception manager waits beside and the planner names
+    when it is too narrow: it must lie along its room's outline (DOOR_TOLERANCE),
+    and be open from end to end, so that its width and middle are the gap's.
+    A door narrower than the gap it is in is taken (a room open on one side
+    names the part of that side that is its door).
     """
+    ring = outline.exterior
     for end in door:
-        d = outline.exterior.distance(Point(end))
+        d = ring.distance(Point(end))
         if d > DOOR_TOLERANCE:
-            return ("off", end, d)
-    mid = ((door[0][0] + door[1][0]) / 2, (door[0][1] + door[1][1]) / 2)
-    return ("walled", mid, 0.0) if solid.contains(Point(mid)) else None
+            return DoorFault("off", end, d)
+    line = LineString(door)
+    off = line.difference(ring.buffer(DOOR_TOLERANCE, quad_segs=2))
+    if not off.is_empty:  # both ends on the outline, the middle across the room (a corner cut)
+        p = off.interpolate(0.5, normalized=True)
+        return DoorFault("off", (p.x, p.y), ring.distance(p))
+    mid = line.interpolate(0.5, normalized=True)
+    if solid.intersects(mid):
+        return DoorFault("walled", (mid.x, mid.y))
+    opening = min(shapely.get_parts(line.difference(solid)), key=mid.distance)
+    if opening.length < line.length - 2 * DOOR_TOLERANCE:
+        (ax, ay), (bx, by) = opening.coords[0], opening.coords[-1]
+        return DoorFault("narrow", (mid.x, mid.y), opening=((ax, ay), (bx, by)))
+    return None
 
 
 def wall_polygon(points: list[tuple[float, float]], thickness: float) -> Polygon:

@@ -5,9 +5,10 @@ YAML, every value's position) and checked against ``MapDocument``, the typed
 model of its keys: lengths in the file's ``units``, every coordinate finite
 and within ``MAX_EXTENT``, sizes within ``MAX_SIZE``, so nothing reaches the
 geometry that GEOS cannot compute with. The checks that need the whole map
-(doors on their room's outline and open, places in free space, aliases) come
-after, on the ``FloorMap`` itself. Every mistake is a ``BadInput`` pointing at
-the key or value at fault (file:line:col), with the file's own units.
+(doors along their room's outline and open from end to end, places inside the
+map and in free space, aliases) come after, on the ``FloorMap`` itself. Every
+mistake is a ``BadInput`` pointing at the key or value at fault
+(file:line:col), with the file's own units.
 
 ``load_map`` is the one place that tells map formats apart, by suffix: a
 MissionLab overlay (``.ovl``) is read by ``missionctl.deliberative.overlay``
@@ -119,8 +120,19 @@ def shown(x: float, y: float, unit: str) -> str:
     return f"({round(x / scale, 6):g}, {round(y / scale, 6):g})" + ("" if unit == "m" else f" {unit}")
 
 
+def length(value: float, unit: str) -> str:
+    """A length (m) as the file would write it, in the file's units."""
+    return f"{_numbers((value,), unit)} {unit}"
+
+
+def _numbers(values: Iterable[float], unit: str) -> str:
+    """Lengths (m) in the file's units, as a list of them is written: ``4, 4.5``."""
+    return ", ".join(f"{round(v / UNITS[unit][1], 6):g}" for v in values)
+
+
 def _whole_map_errors(fm: FloorMap, doc: Document, unit: str) -> list[Diagnostic]:
-    """Checks that need the whole map: doors off their room or walled up, places in walls or obstacles."""
+    """Checks that need the whole map: doors off their room, walled up or wider than their gap; places in walls
+    or obstacles, or outside the map."""
     import shapely
     from shapely.geometry import Point
 
@@ -130,15 +142,32 @@ def _whole_map_errors(fm: FloorMap, doc: Document, unit: str) -> list[Diagnostic
     for name, room in fm.rooms.items():
         fault = door_fault(room.polygon, room.door, solid)
         loc = ("rooms", name, "door")
-        if fault is not None and fault[0] == "off":
+        if fault is None:
+            continue
+        if fault.kind == "off":
             errors.append(doc.diagnostic(f"the door of room '{name}' is not on the room's outline: "
-                                         f"{shown(*fault[1], unit)} is {fault[2]:.2f} m from it", loc))
-        elif fault is not None:
+                                         f"{shown(*fault.at, unit)} is {length(fault.distance, unit)} from it", loc))
+        elif fault.kind == "walled":
             errors.append(doc.diagnostic(f"the door of room '{name}' is walled up: there is no opening at "
-                                         f"{shown(*fault[1], unit)}", loc))
+                                         f"{shown(*fault.at, unit)}", loc))
+        else:
+            assert fault.opening is not None
+            a, b = fault.opening
+            errors.append(doc.diagnostic(
+                f"the door of room '{name}' is {length(math.dist(*room.door), unit)} wide, but walls or obstacles "
+                f"cover all but {length(math.dist(a, b), unit)} of it: the door must be the opening itself", loc,
+                hint=f"the opening is door: [[{_numbers(a, unit)}], [{_numbers(b, unit)}]]"))
+    x0, y0, x1, y1 = fm.bounds()
+    extent = (f"its bounds [{_numbers(fm.area, unit)}]" if fm.area else
+              f"its walls and obstacles span x {length(x0, unit)} to {length(x1, unit)}, "
+              f"y {length(y0, unit)} to {length(y1, unit)}")
     for name, place in fm.places.items():
         pt = Point(place.x, place.y)
-        if solid.intersects(pt):
+        if not (x0 <= place.x <= x1 and y0 <= place.y <= y1):
+            errors.append(doc.diagnostic(
+                f"place '{name}' at {shown(place.x, place.y, unit)} is outside the map: {extent}", ("places", name),
+                hint="give the map 'bounds' that hold it" if fm.area is None else "widen the map's 'bounds'"))
+        elif solid.intersects(pt):
             what = "a wall" if any(w.intersects(pt) for w in fm.walls) else "an obstacle"
             errors.append(doc.diagnostic(f"place '{name}' at {shown(place.x, place.y, unit)} is inside {what}",
                                          ("places", name)))
@@ -246,23 +275,33 @@ def _points(minimum: int) -> Any:
 
 
 def _outline(value: Any, info: ValidationInfo) -> Any:
-    """A simple polygon of at least 3 points, counter-clockwise; its fault (a crossing, with where) otherwise."""
+    """A simple polygon of at least 3 points, counter-clockwise; its fault, in our words and with where, otherwise.
+
+    GEOS's validity reason ("Too few points in geometry component[3 3]") is read, never shown.
+    """
     import shapely
-    from shapely.geometry import Polygon
+    from shapely.geometry import MultiPoint, Polygon
 
     pts = _point_list(value, info, 3)
     poly = Polygon(pts)
     if poly.is_valid and poly.area > 0:
         return shapely.orient_polygons(poly)
+    distinct = len(set(pts))
+    if distinct < 3:
+        raise Invalid(f"{{what}} needs at least 3 distinct points, got {distinct}")
+    if MultiPoint(pts).convex_hull.area == 0:
+        raise Invalid("{what} has no area: its points lie on one line")
     reason = shapely.is_valid_reason(poly)
-    if poly.is_valid:
-        raise Invalid("{what} has no area")
-    if "Self-intersection" in reason:
-        raise Invalid(f"{{what}} crosses itself near {_reason_location(reason, _context(info)[0])}")
-    raise Invalid(f"{{what}} is not a simple polygon ({reason})")
+    where = _reason_location(reason, _context(info)[0])
+    near = f" near {where}" if where else ""
+    if reason.startswith("Ring Self-intersection"):
+        raise Invalid(f"{{what}} touches itself{near}: its outline must not come back to a point it passed")
+    if reason.startswith("Self-intersection"):
+        raise Invalid(f"{{what}} crosses itself{near}")
+    raise Invalid(f"{{what}} is not a simple polygon{near}")
 
 
-def _reason_location(reason: str, unit: str) -> str:
+def _reason_location(reason: str, unit: str) -> str | None:
     """The point in shapely's validity reason ("Self-intersection[3 4]"), in the file's units."""
     if "[" in reason and "]" in reason:
         inner = reason[reason.index("[") + 1: reason.index("]")].split()
@@ -270,7 +309,7 @@ def _reason_location(reason: str, unit: str) -> str:
             return shown(float(inner[0]), float(inner[1]), unit)
         except (ValueError, IndexError):
             pass
-    return "an unknown point"
+    return None
 
 
 def _bounds(value: Any, info: ValidationInfo) -> tuple[float, float, float, float]:
@@ -285,9 +324,12 @@ def _bounds(value: Any, info: ValidationInfo) -> tuple[float, float, float, floa
 
 
 def _door(value: Any, info: ValidationInfo) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The opening's two end points, apart: a door of no width has no middle to go through, no side to wait at."""
     pts = _point_list(value, info, 2)
     if len(pts) != 2:
         raise Invalid("{what} must be its opening's two end points")
+    if pts[0] == pts[1]:
+        raise Invalid(f"{{what}} has no width: both its end points are {shown(*pts[0], _context(info)[0])}")
     return (pts[0], pts[1])
 
 

@@ -244,12 +244,13 @@ def convert(text: str, path: str) -> Conversion:
         doc["walls"] = walls
     if obstacles:
         doc["obstacles"] = obstacles
+    solid = map_from_dict({k: v for k, v in doc.items() if k in ("walls", "obstacles")}, path=path).solid
+    places = _places_in(places, doc["bounds"].value if "bounds" in doc else None, solid, conv)
     if places:
         doc["places"] = {}
         for name, st in places.items():
             doc["places"][Spanned(name, st.span)] = Spanned(list(st.points[0]), st.span)
             conv.sources[("places", name)] = _where(st)
-    solid = map_from_dict({k: v for k, v in doc.items() if k in ("walls", "obstacles")}, path=path).solid
     found = _rooms(rooms, doors, gaps, statements, solid, conv)
     if found:
         doc["rooms"] = found
@@ -260,6 +261,28 @@ def convert(text: str, path: str) -> Conversion:
                                               noun="the height of a WALL or OBSTACLE"))
     conv.warnings.sort(key=lambda d: (d.span.line, d.span.col) if d.span else (0, 0))
     return conv
+
+
+def _places_in(places: dict[str, Statement], bounds: list[float] | None, solid: Any,
+               conv: Conversion) -> dict[str, Statement]:
+    """The PPs inside the map (its MISSION-AREA, else the extent of its walls and obstacles); the others, warned
+    about, are left out.
+
+    MissionLab's robot-lab1 puts ``north`` 100 m beyond its 15 x 10 m area, a
+    direction for a robot to steer toward; no planned GoTo can reach it.
+    """
+    if bounds is None and solid.is_empty:
+        return places
+    x0, y0, x1, y1 = bounds if bounds is not None else solid.bounds
+    inside = {n: st for n, st in places.items() if x0 <= st.points[0][0] <= x1 and y0 <= st.points[0][1] <= y1}
+    outside = [st for n, st in places.items() if n not in inside]
+    if outside:
+        area = "MISSION-AREA" if bounds is not None else "extent of the walls and obstacles"
+        noun = f"PP '{outside[0].name}'" if len(outside) == 1 else "a PP"
+        conv.warnings.append(_ignored_warning(
+            outside, f"it is outside the {area} (x {x0:g} to {x1:g}, y {y0:g} to {y1:g}), where no planned GoTo "
+            "can reach it; it is left out of the map's places", noun=noun))
+    return inside
 
 
 def _rooms(rooms: list[Statement], doors: list[Statement], gaps: list[Statement], statements: list[Statement],
@@ -280,7 +303,8 @@ def _rooms(rooms: list[Statement], doors: list[Statement], gaps: list[Statement]
             pts = pts[:-1]
         outline = Polygon(pts) if len(pts) >= 3 else None
         if outline is None or not outline.is_valid or outline.area <= 0:
-            door_stub = [list(pts[0]), list(pts[0])]  # the map's validation reports the outline at this line
+            other = next((p for p in pts if p != pts[0]), pts[0])  # a door of some width: the outline is at fault
+            door_stub = [list(pts[0]), list(other)]  # the map's validation reports the outline at this line
             out[Spanned(st.name or f"room_{st.span.line}", st.span)] = Spanned(
                 {"polygon": [list(p) for p in pts], "door": door_stub}, st.span)
             continue
@@ -304,7 +328,9 @@ def _rooms(rooms: list[Statement], doors: list[Statement], gaps: list[Statement]
         fault = door_fault(outline, door, solid) if door is not None else None
         if door is None or fault is not None:
             why = ("no DOOR or Gap lies on its outline" if door is None else
-                   f"its door ({source}) is closed by a wall" if fault and fault[0] == "walled" else
+                   f"its door ({source}) is closed by a wall" if fault and fault.kind == "walled" else
+                   f"its door ({source}) is {math.dist(*door):.2f} m wide but the walls leave "
+                   f"{math.dist(*fault.opening):.2f} m of it open" if fault and fault.opening else
                    f"its door ({source}) runs off its outline")
             conv.warnings.append(Diagnostic(
                 f"ROOM '{name}' is left out of the map's rooms: {why}, so door() and outside() could not answer",

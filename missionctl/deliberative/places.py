@@ -38,9 +38,7 @@ def outside(floor_map: FloorMap, name: str, offset: float = 1.0) -> XY:
     r = room(floor_map, name)
     (x0, y0), (x1, y1) = r.door
     mx, my = (x0 + x1) / 2, (y0 + y1) / 2
-    width = math.hypot(x1 - x0, y1 - y0)
-    if width == 0:
-        raise BadInput.at(f"the door of room '{name}' has no width")
+    width = math.hypot(x1 - x0, y1 - y0)  # never 0: the map refuses a door of no width
     nx, ny = -(y1 - y0) / width, (x1 - x0) / width
     probe = min(0.05, offset) or 0.05
     if r.polygon.contains(Point(mx + probe * nx, my + probe * ny)):
