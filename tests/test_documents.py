@@ -120,8 +120,9 @@ def test_an_unreadable_file_is_a_clear_error(tmp_path: Path) -> None:
     with pytest.raises(BadInput, match="cannot read map file .*No such file"):
         read_file(tmp_path / "missing.yaml", "map")
     (tmp_path / "latin1.yaml").write_bytes(b"name: caf\xe9\n")
-    with pytest.raises(BadInput, match="cannot read map file"):
+    with pytest.raises(BadInput) as e:  # not UTF-8: where its first bad byte is
         read_file(tmp_path / "latin1.yaml", "map")
+    assert str(e.value).startswith(f"{tmp_path / 'latin1.yaml'}:1:10: error: the map file is not UTF-8 text")
     with pytest.raises(BadInput, match="cannot read map file"):
         read_file(tmp_path / ("x" * 300 + ".yaml"), "map")
 
