@@ -71,6 +71,15 @@ MAP_CASES = {
     "inf coordinate": (MAP.replace("[3, 4]", "[3, -.inf]"), "12:13", "'-.inf' is not a finite number"),
     "long string": (MAP.replace("name: two_rooms", "name: " + "x" * 100_000), "2:7", "a value of 100000 characters"),
     "nesting": ("walls: " + "[" * 100 + "]" * 100 + "\n", "1:40", "nested more than 32 levels deep"),
+    "door of no width": (MAP.replace("[[6, 2.5], [6, 3.5]]", "[[6, 3], [6, 3]]"), "9:66",
+                         "the door of room 'east_room' has no width"),
+    "door wider than its gap": (MAP.replace("[[6, 2.5], [6, 3.5]]", "[[6, 1], [6, 5]]"), "9:66",
+                                "the door of room 'east_room' is 4 m wide, but walls or obstacles cover all but 1 m"),
+    "room outline of one point": (MAP.replace("[[6, 0], [12, 0], [12, 6], [6, 6]]", "[[6, 0], [6, 0], [6, 0]]"),
+                                  "9:24", "the outline of room 'east_room' needs at least 3 distinct points, got 1"),
+    "place outside the bounds": (MAP.replace("units: m\n", "units: m\nbounds: [0, 0, 12, 6]\n")
+                                 .replace("doorway: [6, 3]", "doorway: [6, 30]"), "16:12",
+                                 "place 'doorway' at (6, 30) is outside the map: its bounds [0, 0, 12, 6]"),
     "CR-only line endings": (MAP.replace("places:", "place:").replace("\n", "\r"), "10:1",
                              "unknown key 'place' in the map"),
 }
@@ -97,6 +106,22 @@ def test_a_10_mb_map_file_is_refused_by_its_size(folder: Path) -> None:
 def test_a_map_name_that_is_no_file_is_a_clear_error(name: str) -> None:
     code, output = cli("map", name)
     assert code == 1 and "cannot read map file" in output and "shipped maps: marc3f, office" in output
+
+
+@pytest.mark.parametrize("name, first, args", [
+    ("latin1.yaml", "name: x", ["map"]),
+    ("latin1.ovl", "MISSION-AREA 10 10", ["map"]),
+    ("latin1.yaml", "map: two_rooms.yaml", ["sim", "--quiet", "--scenario"]),
+    ("latin1.cdl", "mission Idle {", ["import", "-o", "out", "--"]),
+])
+def test_a_file_not_in_utf8_is_refused_at_its_first_bad_byte(folder: Path, name: str, first: str,
+                                                              args: list[str]) -> None:
+    path = folder / name
+    path.write_bytes(first.encode() + b"\r\n# caf\xc3\xa9 cr\xe8me\n")  # UTF-8's e-acute, then Latin-1's e-grave
+    code, output = cli(*(str(folder / a) if a == "out" else a for a in args), str(path))
+    assert code == 1, output
+    shown = refused(output, f"{path}:2:10", "is not UTF-8 text (byte 0xe8)")
+    assert shown.strip() == "# caf\u00e9 cr\ufffdme" and "save it as UTF-8" in output
 
 
 # -- scenario files ---------------------------------------------------------------------------------------------
