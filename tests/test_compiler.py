@@ -389,3 +389,18 @@ def test_exactly_the_states_no_path_reaches_are_warned_unreachable(n: int, edges
                 frontier.append(b)
     warned = {w.message.split("'")[1] for w in compile_source("\n".join(lines)).warnings if "unreachable" in w.message}
     assert warned == {f"S{i}" for i in range(n) if i not in reached}
+
+
+def test_a_constant_argument_below_what_means_anything_is_a_warning_at_it() -> None:
+    """Through the library's triggers and assemblages, to the built-in that gets the value: AtGoal(x, -1 m)
+    never holds, and was checked without a word."""
+    fsa = compile_source('import "standard.cdl";\nmission M {\n  start state A: GoTo(home, sphere = -1 m);\n'
+                         "  state W: Wander(persistence = 0);\n  terminal state B;\n"
+                         "  A -> W when AtGoal(home, -1 m) or person_near(-2 m);\n  W -> B when t > 5 s;\n}\n",
+                         "neg.cdl")
+    assert [(w.span.line, w.span.col, w.message) for w in fsa.warnings if "less than" in w.message] == [
+        (3, 38, "AvoidStaticObstacles()'s sphere is -1 m, less than 0 m: it pushes from nothing"),
+        (4, 33, "Noise()'s persistence is 0, less than 1: each direction is held one tick, as with 1"),
+        (6, 28, "at_goal()'s tolerance is -1 m, less than 0 m: it can never hold"),
+        (6, 49, "person_near()'s distance is -2 m, less than 0 m: it can never hold")]
+    assert not [w for w in compile_source(MINIMAL).warnings if "less than" in w.message]

@@ -38,6 +38,9 @@ class BuiltinParam:
     name: str
     type: ParamType
     default: Expr | None = None
+    #: the least value that means anything (lints.py warns of a constant below it), and what it does below
+    least: float | None = None
+    below: str = ""
 
 
 @dataclass(frozen=True)
@@ -64,8 +67,13 @@ class Builtin:
         return self.params is not None and len(self.params) > 0 and self.params[0].type in _BARE
 
 
-def _p(name: str, type_: ParamType, default: Expr | None = None) -> BuiltinParam:
-    return BuiltinParam(name, type_, default)
+def _p(name: str, type_: ParamType, default: Expr | None = None, least: float | None = None,
+       below: str = "") -> BuiltinParam:
+    return BuiltinParam(name, type_, default, least, below)
+
+
+_NEVER = "it can never hold"
+_REACHES_NOTHING = "it pushes from nothing"
 
 
 def clamp(x: float, lo: float, hi: float) -> float:
@@ -87,12 +95,12 @@ _TABLE = (
     Builtin("clock", "percept", DURATION, doc="time of day"),
     Builtin("pi", "constant", NUMBER, doc="3.14159...", value=math.pi),
     # percepts and deliberative queries that take arguments
-    Builtin("at_goal", "percept", BOOL, (_p("goal", POINT), _p("tolerance", LENGTH, Number(0.5, "m"))),
+    Builtin("at_goal", "percept", BOOL, (_p("goal", POINT), _p("tolerance", LENGTH, Number(0.5, "m"), 0.0, _NEVER)),
             doc="believed pose within tolerance of goal"),
     Builtin("distance_to", "percept", LENGTH, (_p("goal", POINT),), doc="believed distance to goal"),
     Builtin("button", "percept", BOOL, (_p("name", SYMBOL),), doc="an operator pressed NAME (consumed when taken)"),
     Builtin("request", "percept", BOOL, (_p("name", SYMBOL),), doc="an operator request NAME is pending"),
-    Builtin("person_near", "percept", BOOL, (_p("distance", LENGTH, Number(2, "m")),),
+    Builtin("person_near", "percept", BOOL, (_p("distance", LENGTH, Number(2, "m"), 0.0, _NEVER),),
             doc="a person is detected within distance"),
     Builtin("no_progress", "percept", BOOL,
             (_p("window", DURATION, Number(30, "s")), _p("distance", LENGTH, Number(0.2, "m"))),
@@ -118,16 +126,19 @@ _TABLE = (
     # primitive motor schemas (their mathematics: reactive/schemas.py)
     Builtin("MoveToGoal", "schema", None, (_p("goal", POINT),), doc="unit vector toward the goal"),
     Builtin("AvoidStaticObstacles", "schema", None,
-            (_p("sphere", LENGTH, Number(1.5, "m")), _p("safety_margin", LENGTH, Number(0.5, "m"))),
+            (_p("sphere", LENGTH, Number(1.5, "m"), 0.0, _REACHES_NOTHING),
+             _p("safety_margin", LENGTH, Number(0.5, "m"), 0.0, _REACHES_NOTHING)),
             doc="away from sensed obstacles, falling off linearly over sphere; distances from the robot's centre"),
-    Builtin("Noise", "schema", None, (_p("persistence", NUMBER, Number(10)),),
+    Builtin("Noise", "schema", None,
+            (_p("persistence", NUMBER, Number(10), 1.0, "each direction is held one tick, as with 1"),),
             doc="a random unit direction held for persistence ticks"),
     Builtin("MoveToObject", "schema", None, (_p("cls", CLASS),),
             doc="unit vector toward the nearest point of the nearest object of class cls in sight; zero if none"),
     Builtin("AvoidObjects", "schema", None,
-            (_p("cls", CLASS), _p("sphere", LENGTH, Number(1.0, "m")), _p("safety_margin", LENGTH, Number(0.5, "m"))),
+            (_p("cls", CLASS), _p("sphere", LENGTH, Number(1.0, "m"), 0.0, _REACHES_NOTHING),
+             _p("safety_margin", LENGTH, Number(0.5, "m"), 0.0, _REACHES_NOTHING)),
             doc="AvoidStaticObstacles' repulsion from the objects of class cls in sight (their nearest points)"),
-    Builtin("MoveToFreeSpace", "schema", None, (_p("horizon", LENGTH, Number(2.0, "m")),),
+    Builtin("MoveToFreeSpace", "schema", None, (_p("horizon", LENGTH, Number(2.0, "m"), 0.0, "every sector is open"),),
             doc="toward the open 30 deg sector nearest the heading (no obstacle within horizon); weaker the "
                 "further it turns, zero if all are closed"),
     Builtin("Stop", "schema", None, (), doc="no motion"),

@@ -14,7 +14,41 @@ from missionctl.language import ast
 
 def lint(fsa: FSA) -> list[Diagnostic]:
     """Every FSA-level warning."""
-    return shadowed_exceptions(fsa)
+    return [*shadowed_exceptions(fsa), *meaningless_arguments(fsa)]
+
+
+#: the SI unit a quantity's value is in, as messages show it
+_SI = {"length": " m", "duration": " s", "angle": " rad", "speed": " m/s"}
+
+
+def meaningless_arguments(fsa: FSA) -> list[Diagnostic]:
+    """A built-in's constant argument below the least that means anything (``AtGoal(x, -1 m)`` never holds):
+    read where a trigger's or an assemblage's parameters have become the values given at their call."""
+    from missionctl.compiler.builtins import BUILTINS
+    from missionctl.compiler.folding import children, const_value
+
+    calls: list[tuple[str, list[tuple[str, ast.Expr]]]] = []
+    stack = [*(t.condition for t in fsa.transitions), *(x.condition for x in fsa.exceptions),
+             *(r.condition for r in fsa.reactions), *(r.condition for s in fsa.states for r in s.reactions)]
+    while stack:
+        e = stack.pop()
+        if isinstance(e, ast.Call) and e.func in BUILTINS and BUILTINS[e.func].params:
+            calls.append((e.func, [(p.name, a) for p, a in zip(BUILTINS[e.func].params or (), e.args)]))
+        stack.extend(children(e))
+    calls += [(sc.name, list(sc.args)) for s in fsa.states for sc in s.behavior.schemas]
+    out: dict[tuple[str, Diagnostic], None] = {}  # an assemblage used by several states is said once
+    for func, args in calls:
+        params = {p.name: p for p in BUILTINS[func].params or ()} if func in BUILTINS else {}
+        for name, arg in args:
+            p, v = params.get(name), const_value(arg)
+            if p is None or p.least is None or not isinstance(v, (int, float)) or isinstance(v, bool):
+                continue
+            if v < p.least:
+                unit = _SI.get(str(p.type), "")
+                d = Diagnostic(f"{func}()'s {name} is {v:g}{unit}, less than {p.least:g}{unit}: {p.below}", arg.span,
+                               severity="warning")
+                out[(func, d)] = None
+    return sorted((d for _, d in out), key=lambda d: (d.span.line, d.span.col) if d.span else (0, 0))
 
 
 def shadowed_exceptions(fsa: FSA) -> list[Diagnostic]:
