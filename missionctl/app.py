@@ -183,9 +183,9 @@ def run_on_robot(prepared: PreparedRun, port: str, baud: int, *,
 
     mission, floor_map = prepared.mission, prepared.floor_map
     if events_path is not None:
-        typed: Any = ScriptedEvents.from_file(events_path, resolve=floor_map.point)
+        typed: Any = ScriptedEvents.from_file(events_path, resolve=floor_map.free_point)
     else:
-        typed = TerminalInput(operator_stream, resolve=floor_map.point, on_error=on_operator_error)
+        typed = TerminalInput(operator_stream, resolve=floor_map.free_point, on_error=on_operator_error)
     if operator is not None:
         typed = Merged(typed, operator)
     summary = Summary(mission.name, None)

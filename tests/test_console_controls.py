@@ -61,6 +61,7 @@ def test_good_events_become_operator_events():
     ({"kind": "sound", "at": [10, 5], "level": 6}, "at most 5"),
     ({"kind": "sound", "at": [10, 5], "level": 0}, "above 0"),
     ({"kind": "sound", "at": [10, 50], "level": 3}, "off the map"),
+    ({"kind": "request", "name": "fax_delivery", "place": [3.5, 2]}, "'place' (3.5, 2) is in a wall or an obstacle"),
     ({"kind": "Press", "name": "fax_loaded"}, "did you mean 'press'?"),
     ({"name": "fax_loaded"}, "'kind' null is unknown"),
     ("press fax_loaded", "expected a JSON object"),

@@ -416,3 +416,24 @@ def test_terminal_end_of_input_is_no_error() -> None:
     terminal = TerminalInput(io.StringIO("press fax_loaded\n"), on_error=errors.append)
     terminal._thread.join(10)
     assert [e.name for e in terminal.poll(1.0)] == ["fax_loaded"] and terminal.poll(2.0) == [] and not errors
+
+
+def test_an_events_file_keeps_to_a_day_and_its_requests_to_free_places_of_the_map(tmp_path: Path) -> None:
+    """As a scenario's events: `1e400 s` and `1e308 h` were accepted, and so was a request from inside a wall."""
+    from missionctl.deliberative.loaders import load_map
+    from missionctl.resources import map_path
+
+    office = load_map(map_path("office"))
+    f = tmp_path / "session.events"
+    f.write_text("1e400 s press fax_loaded\n1e308 h press fax_loaded\n-1 s press fax_taken\n"
+                 "5 s request fax_delivery from 0.05,5\n6 s request fax_delivery from 1e6,1e6\n"
+                 "7 s request fax_delivery from office_12\n")
+    with pytest.raises(BadInput) as e:
+        ScriptedEvents.from_file(f, office.free_point)
+    assert [(d.span.line, d.message) for d in e.value.diagnostics] == [
+        (1, "a time in an events file is 0 to 24 h, got 1e400 s"),
+        (2, "a time in an events file is 0 to 24 h, got 1e308 h"),
+        (3, "a time in an events file is 0 to 24 h, got -1 s"),
+        (4, "(0.05, 5.00) cannot be reached: it is in a wall or an obstacle"),
+        (5, "(1000000.00, 1000000.00) cannot be reached: it is outside the map (x -0.125 to 30.125, y -0.125 to "
+            "10.125)")]

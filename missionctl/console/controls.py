@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import queue
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -38,6 +39,8 @@ class Controls:
     places: dict[str, Point]
     bounds: tuple[float, float, float, float]
     simulated: bool  # sounds exist only in a simulated world
+    #: why a point is no place to stand (``FloorMap.obstruction`` for a disc of radius 0), None where it is
+    obstruction: Callable[[float, float, float], str | None] | None = None
 
     @classmethod
     def of(cls, mission: Any, floor_map: Any, simulated: bool) -> Controls:
@@ -47,7 +50,7 @@ class Controls:
                    buttons=tuple(dict.fromkeys(n for k, n in consumed if k == "button")),
                    motivations={m.name: (m.lo, m.hi) for m in mission.motivations},
                    places={name: (p.x, p.y) for name, p in floor_map.places.items()},
-                   bounds=floor_map.bounds(), simulated=simulated)
+                   bounds=floor_map.bounds(), simulated=simulated, obstruction=floor_map.obstruction)
 
     def kinds(self) -> tuple[str, ...]:
         return ("request", "press", "set", "sound") if self.simulated else ("request", "press", "set")
@@ -117,6 +120,9 @@ class Controls:
         x0, y0, x1, y1 = self.bounds
         if not (x0 - MARGIN <= x <= x1 + MARGIN and y0 - MARGIN <= y <= y1 + MARGIN):
             raise ValueError(f"'{what}' ({x:g}, {y:g}) is off the map ({x0:g} .. {x1:g}, {y0:g} .. {y1:g})")
+        why = self.obstruction(x, y, 0.0) if self.obstruction is not None and what == "place" else None
+        if why is not None and "outside" not in why:  # a request comes from where someone stands
+            raise ValueError(f"'{what}' ({x:g}, {y:g}) is in a wall or an obstacle")
         return (x, y)
 
 

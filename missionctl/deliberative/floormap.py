@@ -21,7 +21,7 @@ import shapely
 from shapely.geometry import LinearRing, LineString, Point, Polygon
 
 from missionctl.diagnostics import BadInput, Diagnostic
-from missionctl.poses import PoseError, parse_pose
+from missionctl.poses import PoseError, parse_pose, xy_text
 
 #: how far (m) a door's end points may lie from its room's outline
 DOOR_TOLERANCE = 0.05
@@ -161,6 +161,14 @@ class FloorMap:
             x, y, _ = parse_pose(text_or_name, self.places, self.name)
         except PoseError as e:
             raise BadInput.at(e.message, hint=e.hint) from None
+        return (x, y)
+
+    def free_point(self, text_or_name: str) -> tuple[float, float]:
+        """``point``, and somewhere a request can come from: on the map, not in a wall or an obstacle."""
+        x, y = self.point(text_or_name)
+        why = self.obstruction(x, y, 0.0)
+        if why is not None:
+            raise BadInput.at(f"{xy_text((x, y))} cannot be reached: {why.replace('it would overlap', 'it is in')}")
         return (x, y)
 
 

@@ -80,6 +80,10 @@ def _place(text: str, resolve: Resolver | None) -> Point:
         raise ValueError(f"unknown place {text!r}{why}") from None
 
 
+#: the latest time an events file may give, as a scenario's events and durations (docs/formats.md, limits)
+MAX_TIME = 24 * 3600.0
+
+
 class ScriptedEvents:
     """A scripted operator session: each command released when its time has come."""
 
@@ -107,8 +111,9 @@ class ScriptedEvents:
                                            Span(str(path), n, col), source_line=line))
                 continue
             t = parse_quantity(f"{m.group(1)} {m.group(2) or 's'}", "duration")
-            if t < 0:
-                problems.append(Diagnostic("a time in an events file cannot be negative",
+            if not 0 <= t <= MAX_TIME:  # as a scenario's events: within a day of mission time
+                problems.append(Diagnostic(f"a time in an events file is 0 to {MAX_TIME / 3600:g} h, got "
+                                           f"{m.group(1)} {m.group(2) or 's'}",
                                            Span(str(path), n, col, n, m.end(1) + 1), source_line=line))
                 continue
             try:
