@@ -23,7 +23,7 @@ import re
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, NamedTuple, TypeVar, Union, get_args, get_origin
+from typing import TYPE_CHECKING, Any, Literal, NamedTuple, TypeVar, Union, get_args, get_origin
 
 from missionctl.diagnostics import BadInput, Diagnostic, Span, did_you_mean, utf8_text
 
@@ -80,13 +80,14 @@ class Document:
                 return self.spans[loc[:n]]
         return None
 
-    def diagnostic(self, message: str, loc: Loc, key: bool = False, hint: str | None = None) -> Diagnostic:
+    def diagnostic(self, message: str, loc: Loc, key: bool = False, hint: str | None = None,
+                   severity: Literal["error", "warning"] = "error") -> Diagnostic:
         span = self.span(loc, key)
         line = None
         if span is not None and span.path in self.sources:
             lines = self.sources[span.path]
             line = lines[span.line - 1] if 0 < span.line <= len(lines) else ""
-        return Diagnostic(message, span, hint=hint, source_line=line)
+        return Diagnostic(message, span, severity=severity, hint=hint, source_line=line)
 
     def get(self, loc: Loc) -> Any:
         """The value at ``loc``, or None where there is none."""

@@ -291,3 +291,20 @@ def test_an_outline_that_is_no_simple_polygon_is_said_in_our_words_not_geos(poin
         assert not re.search(r"geometry|component|Self-intersection|Ring|\[", m), m
         assert re.search(r"needs at least 3 distinct points|has no area|crosses itself near \(|touches itself near \(",
                          m), m
+
+
+def test_a_place_no_mission_can_name_is_a_warning_at_its_key(tmp_path):
+    """`pi`, `requester` and a keyword mean something else in a mission; `office 3` and `` are no names there."""
+    path = tmp_path / "names.yaml"
+    path.write_text("name: names\nwalls:\n  - {points: [[0, 0], [10, 0], [10, 10], [0, 10], [0, 0]]}\n"
+                    "places:\n  pi: [1, 1]\n  'office 3': [2, 2]\n  requester: [3, 3]\n  ok_one: [4, 4]\n"
+                    "  state: [5, 5]\n  '': [6, 6]\n")
+    fm = load_map(path)
+    assert set(fm.places) == {"pi", "office 3", "requester", "ok_one", "state", ""}  # kept: plan --from takes them
+    assert [(w.span.line, w.severity, w.message.split(":")[0]) for w in fm.warnings] == [
+        (5, "warning", "place 'pi' cannot be named by a mission"),
+        (6, "warning", "place 'office 3' is not a name a mission can write"),
+        (7, "warning", "place 'requester' cannot be named by a mission"),
+        (9, "warning", "place 'state' cannot be named by a mission"),
+        (10, "warning", "place '' is not a name a mission can write")]
+    assert not load_map(Path(__file__).parents[1] / "maps" / "office.yaml").warnings

@@ -21,7 +21,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from typing import Annotated, Any
 
 from pydantic import BaseModel, ConfigDict, Field, PlainValidator, ValidationInfo, model_validator
@@ -82,7 +82,7 @@ def map_from_dict(data: dict[str, Any], name: str = "generated", path: str | Non
     ``Spanned`` gives its errors that source position.
     """
     fm = floor_map_of(Document.of_data(data, path), default_name=name, path=path)
-    fm.warnings = tuple(warnings)
+    fm.warnings = (*warnings, *fm.warnings)
     return fm
 
 
@@ -111,7 +111,25 @@ def floor_map_of(doc: Document, default_name: str, path: str | None) -> FloorMap
     errors += _aliases(fm, doc, model.aliases)
     if errors:
         raise BadInput(errors)
+    fm.warnings = tuple(_unnamable(fm, doc))
     return fm
+
+
+def _unnamable(fm: FloorMap, doc: Document) -> Iterator[Diagnostic]:
+    """Places a mission cannot name: not a name of the language, or one it already means (``pi``, ``t``,
+    ``requester``, a keyword). The map still has them (``plan --from``, the console), so each is a warning."""
+    from missionctl.compiler.builtins import BUILTINS
+    from missionctl.language.parser import KEYWORDS
+
+    for name in fm.places:
+        loc = ("aliases", name) if ("aliases", name) in doc.spans else ("places", name)
+        if not name.isidentifier():
+            yield doc.diagnostic(f"place '{name}' is not a name a mission can write: letters, digits and _, "
+                                 "not starting with a digit", loc, key=True, severity="warning")
+        elif name in BUILTINS or name in KEYWORDS:
+            what = "a word of the language" if name in KEYWORDS else f"the built-in {BUILTINS[name].kind} '{name}'"
+            yield doc.diagnostic(f"place '{name}' cannot be named by a mission: there '{name}' is {what}", loc,
+                                 key=True, severity="warning", hint="rename the place")
 
 
 def shown(x: float, y: float, unit: str) -> str:
