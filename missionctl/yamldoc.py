@@ -454,6 +454,8 @@ def describe(value: Any) -> str:
         return "a mapping" if value else "an empty mapping"
     if isinstance(value, (list, tuple)):
         return "a list" if value else "an empty list"
+    if isinstance(value, bool) or value is None:  # as the file writes them, not as Python does
+        return {True: "true", False: "false", None: "null"}[value]
     text = repr(value)
     return text if len(text) <= 60 else text[:50] + "...'"
 

@@ -174,3 +174,11 @@ def test_bad_overrides_point_into_the_override(overrides: str, message: str, col
     rendered = d.render()
     assert rendered.startswith(f"{OVERRIDE}:1:{col}: error: ") and message in rendered, rendered
     assert rendered.splitlines()[1] == f"    {overrides}"
+
+
+@pytest.mark.parametrize("value, shown", [(True, "true"), (False, "false"), (None, "null"), ([], "an empty list"),
+                                          ({}, "an empty mapping"), ("x", "'x'")])
+def test_a_value_is_described_as_the_file_writes_it(value, shown) -> None:
+    from missionctl.yamldoc import describe
+
+    assert describe(value) == shown  # "got True" was Python's spelling, not YAML's
