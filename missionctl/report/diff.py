@@ -48,9 +48,15 @@ def describe(r: dict[str, Any] | None) -> str:
         return f"{t:g} s: {r['from']} -> {r['to']} ({r['cause']})"
     if kind == "sample":
         values = ", ".join(f"{k} {v:g}" for k, v in r["motivations"].items())
-        return f"{t:g} s: in {r['state']} at ({r['pose'][0]:g}, {r['pose'][1]:g}), {values}"
+        x, y = (_g(v) for v in r["pose"][:2])
+        return f"{t:g} s: in {r['state']} at ({x}, {y}), {values}"
     rest = ", ".join(f"{k} {v}" for k, v in r.items() if k not in ("t", "type"))
     return f"{t:g} s: {kind} {rest}"
+
+
+def _g(v: float | None) -> str:
+    """A coordinate as the log has it: null where it was not finite."""
+    return "null" if v is None else f"{v:g}"
 
 
 def render(d: dict[str, Any], names: tuple[str, str] = ("A", "B")) -> str:

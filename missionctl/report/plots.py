@@ -171,8 +171,9 @@ def plot_trajectory(rec: Recorder, floor_map: Any, path: Path | str) -> None:
                 lw=1.4, label="true trajectory")
         ax.plot([s["belief"][0] for s in rec.samples], [s["belief"][1] for s in rec.samples], color="tab:red",
                 lw=1.0, ls=":", label="believed trajectory")
-        ax.plot(*rec.samples[0]["pose"][:2], marker="s", color="k", label="start")
-        ax.plot(*rec.samples[-1]["pose"][:2], marker="*", color="k", ms=9, label="end")
+        first, last = rec.samples[0]["pose"], rec.samples[-1]["pose"]  # as lists: a coordinate may be null
+        ax.plot([first[0]], [first[1]], marker="s", color="k", label="start")
+        ax.plot([last[0]], [last[1]], marker="*", color="k", ms=9, label="end")
     ax.set_aspect("equal")
     ax.set_xlim(minx - 0.5, maxx + 0.5)
     ax.set_ylim(miny - 0.5, maxy + 0.5)
