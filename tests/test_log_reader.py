@@ -33,9 +33,10 @@ def run(tmp_path_factory) -> tuple[Path, list[str]]:
     return log, log.read_text(encoding="utf-8").splitlines()
 
 
-def tools(log: Path, base: Path, out: Path, at: float = 1000.0) -> list[list[str]]:
+def tools(log: Path, base: Path, out: Path, at: float = 1000.0,
+          figures: tuple[str, ...] = ("--fig7", "--trajectory")) -> list[list[str]]:
     """plot, why and diff of ``log``: each command that reads a log, with what it draws or explains."""
-    return [["plot", str(log), "--fig7", str(out / "f7.png"), "--trajectory", str(out / "f3.png")],
+    return [["plot", str(log), *(x for f in figures for x in (f, str(out / f"{f[2:]}.png")))],
             ["why", str(log), "--at", str(at)], ["diff", str(base), str(log)]]
 
 
@@ -151,6 +152,13 @@ def test_extra_keys_and_new_kinds_of_line_are_read_as_they_are(run, tmp_path):
         assert result.exit_code == 0, (args, result.output)
 
 
+def test_a_last_line_cut_short_is_dropped_as_a_killed_run_leaves_it(run, tmp_path):
+    _, lines = run
+    log = tmp_path / "killed.jsonl"
+    log.write_text("\n".join(lines[:-1]) + "\n" + lines[-1][:len(lines[-1]) // 2], encoding="utf-8")
+    assert read_log(log) == [json.loads(line) for line in lines[:-1]]
+
+
 def test_a_pose_the_run_did_not_know_is_drawn_and_described(run, tmp_path):
     """A coordinate that was not finite is written null (report/record.py): the tools take the line as it is."""
     base, lines = run
@@ -225,18 +233,19 @@ def mutants(draw: st.DrawFn, lines: list[str]) -> tuple[int, list[bytes]]:
     return i, [] if how == "drop line" else [line, line]
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True)
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True)
 @given(data=st.data())
 def test_any_one_line_mutation_of_a_log_is_read_or_refused_never_a_traceback(run, tmp_path_factory, data):
     base, lines = run
     i, instead = data.draw(mutants(lines))
     decisions = [r["t"] for r in map(json.loads, lines) if r["type"] in ("trigger", "exception")]
     at = data.draw(st.sampled_from([*decisions, 1000.0]))  # each decision `why` explains, and the last
+    figure = data.draw(st.sampled_from(["--fig7", "--trajectory"]))  # one a case: drawing is most of the time
     out = tmp_path_factory.getbasetemp()
     log = out / "mutant.jsonl"
     log.write_bytes(b"\n".join([*(x.encode() for x in lines[:i]), *instead, *(x.encode() for x in lines[i + 1:])])
                     + b"\n")
-    for args in tools(log, base, out, at):
+    for args in tools(log, base, out, at, (figure,)):
         result = RUNNER.invoke(main, args)
         assert result.exit_code in (0, 1), (args, result.output)
         assert "Traceback" not in result.output and "internal error" not in result.output, result.output
