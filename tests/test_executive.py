@@ -304,3 +304,13 @@ def test_fig7_of_a_mission_without_motivations_warns_of_nothing(tmp_path):
         warnings.simplefilter("error")  # matplotlib's "No artists with labels" reached the user's terminal
         plot_motivations(Recorder.of(as_record(e) for e in seen), tmp_path / "7.png")
     assert (tmp_path / "7.png").stat().st_size > 0
+
+
+def test_fig7_of_a_range_as_wide_as_floats_go_is_drawn_on_what_it_took(tmp_path):
+    from missionctl.report.plots import Recorder, plot_motivations
+    from missionctl.report.record import as_record
+
+    wide = GO_EAST.replace("motivation boredom = 0.2;", "motivation boredom = 0.2 range 0 .. 1.7e308;")
+    _, seen = run(tmp_path, wide, duration=12)
+    plot_motivations(Recorder.of(as_record(e) for e in seen), tmp_path / "7.png")  # axis limits were inf: exit 70
+    assert (tmp_path / "7.png").stat().st_size > 0

@@ -109,14 +109,14 @@ def plot_motivations(rec: Recorder, path: Path | str) -> None:
     ts = [s["t"] for s in rec.samples]
     limits = rec.thresholds
     for ax, ((lo, hi), members) in zip(axes[:, 0], groups.items() or [((0.0, 1.0), [])]):
+        lo, hi = _drawn_range(lo, hi, [s["motivations"][n] for s in rec.samples for n in members])
         for name in members:
             color = _COLORS[names.index(name) % len(_COLORS)]
             ax.plot(ts, [s["motivations"][name] for s in rec.samples], color=color, lw=1.8, label=name)
             for th in sorted(limits.get(name, ())):
                 ax.axhline(th, color=color, ls="--", lw=0.8, alpha=0.7)
         _state_bands(ax, rec, lo, hi)
-        pad = 0.02 * (hi - lo or 1.0)
-        ax.set_ylim(lo - pad, hi + 6 * pad)
+        ax.set_ylim(*_limits(lo, hi))
         ax.set_ylabel("activation")
         if not members:  # a mission without motivations has no legend to show
             continue
@@ -134,6 +134,23 @@ def plot_motivations(rec: Recorder, path: Path | str) -> None:
     plt.close(fig)
 
 
+def _limits(lo: float, hi: float, above: float = 0.12) -> tuple[float, float]:
+    """An axis for a range: 2 % below it, ``above`` of it above (room for the states' names)."""
+    span = (hi - lo) or 1.0
+    return lo - 0.02 * span, hi + above * span
+
+
+#: the widest range an axis is drawn on: beyond it matplotlib's transforms overflow (0 .. 1.7e308 is declarable)
+_DRAWABLE = 1e300
+
+
+def _drawn_range(lo: float, hi: float, values: list[float]) -> tuple[float, float]:
+    """The range an axis shows: the motivation's own, or, where that is too wide to draw, what it took."""
+    if max(abs(lo), abs(hi)) < _DRAWABLE:
+        return lo, hi
+    return min(values, default=0.0), max(values, default=1.0)
+
+
 def _state_bands(ax: Any, rec: Recorder, lo: float = 0.0, hi: float = 1.0) -> None:
     cmap: dict[str, str] = {}
     palette = ["#e8eef7", "#f7efe4", "#e9f5e9", "#f6e6ee", "#eeeaf7", "#f4f4df", "#e3f3f3", "#f1e4e0"]
@@ -142,7 +159,7 @@ def _state_bands(ax: Any, rec: Recorder, lo: float = 0.0, hi: float = 1.0) -> No
         color = cmap.setdefault(state, palette[len(cmap) % len(palette)])
         ax.axvspan(t0, t1, ymin=0, ymax=1, color=color, lw=0, zorder=0)
         if t1 - t0 > 0.03 * max(rec.end, 1):
-            ax.text((t0 + t1) / 2, hi + 0.07 * (hi - lo or 1.0), state, ha="center", va="center", fontsize=7,
+            ax.text((t0 + t1) / 2, _limits(lo, hi, 0.07)[1], state, ha="center", va="center", fontsize=7,
                     rotation=0, clip_on=True,
                     bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.7, "pad": 1})
 
