@@ -15,6 +15,7 @@ import pytest
 from click.testing import CliRunner
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from pydantic import TypeAdapter
 
 from missionctl.cli import main
 from missionctl.diagnostics import BadInput
@@ -171,17 +172,25 @@ def test_a_pose_the_run_did_not_know_is_drawn_and_described(run, tmp_path):
     assert "at (null, " in result.output  # diff's, of the first line that differs
 
 
-def table(rows: str) -> dict[str, set[str]]:
-    """docs/formats.md's rows that match ``rows`` (a type, then its keys): each type's keys."""
+def table(rows: str) -> dict[str, tuple[set[str], set[str]]]:
+    """docs/formats.md's rows that match ``rows`` (a type, then its keys): each type's keys, and those in brackets."""
     found = re.findall(rf"^\s*\| `(\w+)`{rows} \| (.*) \|\s*$", DOC.read_text(encoding="utf-8"), re.M)
-    return {kind: set(re.findall(r"`(\w+)`", keys)) for kind, keys in found}
+    out = {}
+    for kind, keys in found:
+        keys = re.sub(r"`([^`]*)`", lambda m: m[0] if re.fullmatch(r"\w+", m[1]) else "", keys)  # no shapes
+        optional = re.findall(r"`(\w+)`", "".join(re.findall(r"\[[^\]]*\]", keys)))
+        out[kind] = set(re.findall(r"`(\w+)`", keys)), set(optional)
+    return out
 
 
 def test_the_reader_needs_only_keys_the_run_writes_and_docs_say_which():
     written, needed = table(""), table(" line")  # the table of events, and that of what the reader refuses
-    assert needed == {kind: set(needs) for kind, needs in NEEDS.items()}
-    for kind, needs in NEEDS.items():
-        assert set(needs) <= written[kind], kind
+    schemas = {kind: TypeAdapter(model).json_schema() for kind, model in NEEDS.items()}
+    models = {kind: (set(s["properties"]) - {"t", "type"}, set(s["properties"]) - set(s["required"]))
+              for kind, s in schemas.items()}
+    assert needed == models
+    for kind, (keys, _) in models.items():
+        assert keys <= written[kind][0], kind
 
 
 # one-line mutations: a key dropped, a value replaced (by JSON of another kind, or by a number JSON does not

@@ -12,17 +12,22 @@ line should have carried (``NEEDS``), before any tool reads a key of it.
 from __future__ import annotations
 
 import json
-import math
 import re
 import sys
-from collections.abc import Callable
-from itertools import chain
+from functools import cache, reduce
+from operator import or_
 from pathlib import Path
-from typing import IO, Any, NamedTuple
+from typing import IO, TYPE_CHECKING, Annotated, Any, NotRequired
+
+from pydantic import AllowInfNan, Discriminator, Field, Strict, Tag, TypeAdapter
+from typing_extensions import TypedDict  # pydantic reads typing's own only from Python 3.12
 
 from missionctl.diagnostics import BadInput, Diagnostic, Span
 from missionctl.events import Event
 from missionctl.report.record import as_record
+
+if TYPE_CHECKING:
+    from pydantic_core import ErrorDetails
 
 
 class JsonlLog:
@@ -43,97 +48,120 @@ class JsonlLog:
         self._file.close()
 
 
-class Kind(NamedTuple):
-    """What a key of a line holds: in words, for the message, and as a test of a list of values.
-
-    The test takes the values of every line of a type at once, in a few passes in C (sets of types, ``in``),
-    so checking a log costs less than parsing it; a line alone is a list of one.
-    """
-
-    says: str
-    ok: Callable[[list[Any]], bool]
-    optional: bool = False  # the key may be left out: the tools that read it have a default for it
-
-
-def maybe(kind: Kind) -> Kind:
-    """``kind``, or the key left out."""
-    return kind._replace(optional=True)
+Number = Annotated[float, Strict(), AllowInfNan(False), Field(description="a number")]  # finite: 1e400 is inf
+Text = Annotated[str, Strict(), Field(description="a string")]
+TextOrNull = Annotated[str | None, Strict(), Field(description="a string or null")]
+Object = Annotated[dict[str, Any], Field(description="an object")]
+Point = Annotated[list[Number], Field(min_length=2, max_length=2), Field(description="[x, y]")]
+Points = Annotated[list[Point], Field(description="[[x, y], ...]")]
+#: null: a coordinate that was not finite (report/record.py)
+Pose = Annotated[list[Number | None], Field(min_length=3, max_length=3), Field(description="[x, y, heading]")]
+Names = Annotated[list[Text], Field(description='["name", ...]')]
+Motivations = Annotated[dict[str, Number], Field(description='{"name": number, ...}')]
+Ranges = Annotated[dict[str, Point], Field(description='{"name": [lo, hi], ...}')]
+Thresholds = Annotated[dict[str, list[Number]], Field(description='{"name": [number, ...], ...}')]
 
 
-_ABSENT = object()  # a key left out, which no kind takes
+class Person(TypedDict):
+    name: Text
+    route: Annotated[list[Point], Field(min_length=1)]
 
 
-def _types(*types: type) -> Callable[[list[Any]], bool]:
-    allowed = frozenset(types)
-    return lambda vs: {*map(type, vs)} <= allowed
+class Sound(TypedDict, total=False):
+    at: Point
+    source: Text
 
 
-def _finite(types: Callable[[list[Any]], bool]) -> Callable[[list[Any]], bool]:
-    """Numbers (of ``types``) none of which is an infinity: what ``1e400`` parses to (NaN is refused there)."""
-    return lambda vs: types(vs) and math.inf not in vs and -math.inf not in vs
+People = Annotated[list[Person], Field(description='[{"name": "...", "route": [[x, y], ...]}, ...]')]
+Sounds = Annotated[list[Sound], Field(description='[{"at": [x, y]} or {"source": "name"}, ...]')]
 
 
-def _lists_of(item: Callable[[list[Any]], bool], n: int | None = None) -> Callable[[list[Any]], bool]:
-    """Lists (of ``n`` items, if given) of ``item``."""
-    return lambda vs: ({*map(type, vs)} <= {list} and (n is None or {*map(len, vs)} <= {n})
-                       and item(list(chain.from_iterable(vs))))
+# What each type of line must carry: the keys ``plot``, ``why`` and ``diff`` read, as the run writes them
+# (docs/formats.md, "Logs and outputs"); NotRequired: the key may be left out (the tools that read it have a
+# default for it), though not null. Other keys, and lines of other types (``Line``), are read as they are.
+class Line(TypedDict):
+    """What every line carries."""
+
+    t: Number
+    type: Text
 
 
-def _objects_of(value: Callable[[list[Any]], bool]) -> Callable[[list[Any]], bool]:
-    """Objects (``{"name": ...}``) whose every value is ``value``."""
-    return lambda vs: {*map(type, vs)} <= {dict} and value(list(chain.from_iterable(map(dict.values, vs))))
+class Start(Line):
+    state: Text
+    source: NotRequired[Text]
+    map: NotRequired[TextOrNull]
+    motivations: NotRequired[Motivations]
+    ranges: NotRequired[Ranges]
+    thresholds: NotRequired[Thresholds]
+    people: NotRequired[People]
+    sounds: NotRequired[Sounds]
+    without: NotRequired[Names]
 
 
-def _records_of(needs: dict[str, Kind]) -> Callable[[list[Any]], bool]:
-    """Objects with these keys (the optional ones where given), each of its kind: lines of a type, or their parts."""
-    def ok(vs: list[Any]) -> bool:
-        return {*map(type, vs)} <= {dict} and all(
-            kind.ok([v[key] for v in vs if key in v] if kind.optional else [v.get(key, _ABSENT) for v in vs])
-            for key, kind in needs.items())
-    return ok
+class Sample(Line):
+    state: Text
+    pose: Pose
+    belief: Pose
+    motivations: Motivations
 
 
-_text = _types(str)
-_numbers = _finite(_types(int, float))
+class Write(Line):
+    name: Text
+    op: NotRequired[Text]
+    before: Number
+    after: Number
+    by: Text
+    source: NotRequired[TextOrNull]
 
-TEXT = Kind("a string", _text)
-TEXT_OR_NULL = Kind("a string or null", _types(str, type(None)))
-NUMBER = Kind("a number", _numbers)
-OBJECT = Kind("an object", _types(dict))
-POSE = Kind("[x, y, heading]", _lists_of(_finite(_types(int, float, type(None))), 3))  # null: not finite (record.py)
-POINT = Kind("[x, y]", _lists_of(_numbers, 2))
-POINTS = Kind("[[x, y], ...]", _lists_of(POINT.ok))
-NAMES = Kind('["name", ...]', _lists_of(_text))
-MOTIVATIONS = Kind('{"name": number, ...}', _objects_of(_numbers))
-RANGES = Kind('{"name": [lo, hi], ...}', _objects_of(POINT.ok))
-THRESHOLDS = Kind('{"name": [number, ...], ...}', _objects_of(_lists_of(_numbers)))
-ROUTE = Kind("[[x, y], ...], not empty", lambda vs: all(vs) and POINTS.ok(vs))
-PEOPLE = Kind('[{"name": "...", "route": [[x, y], ...]}, ...]', _lists_of(_records_of({"name": TEXT, "route": ROUTE})))
-SOUNDS = Kind('[{"at": [x, y]} or {"source": "name"}, ...]',
-              _lists_of(_records_of({"at": maybe(POINT), "source": maybe(TEXT)})))
 
-#: what every line carries
-LINE = {"t": NUMBER, "type": TEXT}
-#: what each type of line must carry: the keys ``plot``, ``why`` and ``diff`` read, as the run writes them
-#: (docs/formats.md, "Logs and outputs"). Other keys, and lines of other types, are read as they are.
-NEEDS: dict[str, dict[str, Kind]] = {
-    "start": {"state": TEXT, "source": maybe(TEXT), "map": maybe(TEXT_OR_NULL), "motivations": maybe(MOTIVATIONS),
-              "ranges": maybe(RANGES), "thresholds": maybe(THRESHOLDS), "people": maybe(PEOPLE),
-              "sounds": maybe(SOUNDS), "without": maybe(NAMES)},
-    "sample": {"state": TEXT, "pose": POSE, "belief": POSE, "motivations": MOTIVATIONS},
-    "write": {"name": TEXT, "op": maybe(TEXT), "before": NUMBER, "after": NUMBER, "by": TEXT,
-              "source": maybe(TEXT_OR_NULL)},
-    "transition": {"from": TEXT, "to": TEXT, "cause": TEXT},
-    "trigger": {"name": TEXT, "state": maybe(TEXT), "condition": maybe(TEXT), "values": maybe(OBJECT),
-                "source": maybe(TEXT_OR_NULL)},
-    "exception": {"name": TEXT, "state": maybe(TEXT), "target": maybe(TEXT), "condition": maybe(TEXT),
-                  "values": maybe(OBJECT), "source": maybe(TEXT_OR_NULL)},
-    "plan": {"waypoints": POINTS, "start": POINT},
-    "say": {"text": TEXT},
-}
-_LINES = _records_of(LINE)
-_TYPED = {kind: _records_of(needs) for kind, needs in NEEDS.items()}
-_NOTHING: dict[str, Kind] = {}
+#: ``from`` is a keyword: the functional form
+Transition = TypedDict("Transition", {"t": Number, "type": Text, "from": Text, "to": Text, "cause": Text})
+
+
+class Trigger(Line):
+    name: Text
+    state: NotRequired[Text]
+    condition: NotRequired[Text]
+    values: NotRequired[Object]
+    source: NotRequired[TextOrNull]
+
+
+class Exception_(Trigger):
+    target: NotRequired[Text]
+
+
+class Plan(Line):
+    waypoints: Points
+    start: Point
+
+
+class Say(Line):
+    text: Text
+
+
+#: each type of line's model, by its ``type``
+NEEDS: dict[str, type] = {"start": Start, "sample": Sample, "write": Write, "transition": Transition,
+                          "trigger": Trigger, "exception": Exception_, "plan": Plan, "say": Say}
+
+
+def _model(record: Any) -> str:
+    """The tag of the model a record is checked against: its type's, else ``line`` (an unknown type, or no event)."""
+    kind = record.get("type") if type(record) is dict else None
+    return kind if type(kind) is str and kind in NEEDS else "line"
+
+
+@cache
+def _lines() -> TypeAdapter[list[Any]]:
+    """The log's records, each by the model of its type: built when a log is first read (a run only writes one)."""
+    tagged = reduce(or_, (Annotated[model, Tag(kind)] for kind, model in (*NEEDS.items(), ("line", Line))))
+    return TypeAdapter(list[Annotated[tagged, Discriminator(_model)]])  # type: ignore[valid-type]
+
+
+@cache
+def _says(kind: str) -> dict[str, str]:
+    """What each key of a type of line must be, in words: its model's descriptions (the messages', the docs')."""
+    schema = TypeAdapter(NEEDS.get(kind, Line)).json_schema()
+    return {key: field["description"] for key, field in schema["properties"].items()}
 
 
 def _constant(token: str) -> Any:
@@ -205,46 +233,41 @@ def read_log(path: Path | str) -> list[dict[str, Any]]:
         numbers.append(i)
     if not records:
         raise BadInput.at(f"{path}: the log is empty")
-    if not _intact(records):
-        fault = _fault(records, numbers)
-        if fault is not None:
-            message, i, key = fault
-            raise refuse(message, i, _column(lines[i - 1], key))
+    from pydantic import ValidationError
+
+    try:
+        _lines().validate_python(records)
+        first = None
+    except ValidationError as e:
+        first = e.errors(include_url=False)[0]  # at (the record, its model's tag, a key of it, ...)
+    bad = int(first["loc"][0]) if first else len(records)
+    fault = _across(records[:bad], numbers) or (_fault(first, numbers) if first else None)
+    if fault is not None:
+        message, i, key = fault
+        raise refuse(message, i, _column(lines[i - 1], key))
     return records
 
 
-def _intact(records: list[Any]) -> bool:
-    """Whether every line has what its type needs, the start line is the first and every sample has each of the
-    run's motivations: the whole log at once, a type at a time."""
-    if not _LINES(records):
-        return False
-    by_type: dict[str, list[dict[str, Any]]] = {}
-    for r in records:
-        by_type.setdefault(r["type"], []).append(r)
-    if not all(ok(by_type.get(kind, [])) for kind, ok in _TYPED.items()):
-        return False
-    starts, samples = by_type.get("start", []), by_type.get("sample", [])
-    if starts and (len(starts) > 1 or starts[0] is not records[0]):
-        return False
-    declared = (starts[0].get("motivations") if starts else None) or (samples[0]["motivations"] if samples else {})
-    return all(map(declared.keys().__le__, map(dict.keys, (s["motivations"] for s in samples))))
+def _fault(err: ErrorDetails, numbers: list[int]) -> tuple[str, int, str]:
+    """A model's error in words: what is wrong, the line, and the key where (its value, or ``type``, which
+    says what the line needs)."""
+    index, kind, *where = err["loc"]
+    i, kind = numbers[int(index)], str(kind)
+    key = str(where[0]) if where else "type"
+    if not where or key in ("t", "type"):
+        return 'not a log line: expected an object with "t" (a number) and "type" (a string)', i, key
+    says = _says(kind)[key]
+    if err["type"] == "missing" and len(where) == 1:
+        return f'{_a(kind)} needs "{key}": {says}', i, "type"
+    return f'{_a(kind)}\'s "{key}" must be {says}', i, key
 
 
-def _fault(records: list[Any], numbers: list[int]) -> tuple[str, int, str] | None:
-    """The first line that has not what ``_intact`` asks, line by line: what is wrong, the line, and the key
-    where (its value, or ``type``, which says what the line needs)."""
+def _across(records: list[dict[str, Any]], numbers: list[int]) -> tuple[str, int, str] | None:
+    """The first line that breaks what holds across lines (each line is as its type needs): the start line
+    is the first and the only one, and every sample has each of the run's motivations."""
     declared: tuple[int, dict[str, Any]] | None = None  # the run's motivations: the start line's, else a sample's
     for i, r in zip(numbers, records):
-        if not _LINES([r]):
-            bad = "t" if type(r) is dict and not NUMBER.ok([r.get("t", _ABSENT)]) else "type"
-            return 'not a log line: expected an object with "t" (a number) and "type" (a string)', i, bad
         kind = r["type"]
-        for key, (says, ok, optional) in NEEDS.get(kind, _NOTHING).items():
-            v = r.get(key, _ABSENT)
-            if v is _ABSENT and not optional:
-                return f'{_a(kind)} needs "{key}": {says}', i, "type"
-            if v is not _ABSENT and not ok([v]):
-                return f'{_a(kind)}\'s "{key}" must be {says}', i, key
         if kind == "start":
             if r is not records[0]:
                 return "a start line after the first: the start is the run's header, the log's first line", i, "type"
