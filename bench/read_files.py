@@ -5,10 +5,20 @@ missionctl/yamldoc.py, builds the document with every value's position; the
 typed models check it; the map's geometry and its checks). "read": the reader
 alone. Baseline, measured in the same run: PyYAML's C ``safe_load`` of the same
 text, the parse without positions or checks.
+
+Then a run's log (the 230 s of ``no_helpers``, 360 lines): ``read_log`` whole
+(UTF-8, each line's JSON, each line's model, the checks across lines) against
+``json.loads`` of each line, in the same run; and a fresh process's first read,
+which also imports pydantic and builds the models' validator (a tool reads one
+log a process, two for ``diff``).
 """
 
 from __future__ import annotations
 
+import json
+import subprocess
+import sys
+import tempfile
 import time
 from collections.abc import Callable
 from functools import partial
@@ -20,11 +30,18 @@ import yaml
 from missionctl.deliberative.generate import office_data
 from missionctl.deliberative.loaders import load_map
 from missionctl.deliberative.maps import dump_map
+from missionctl.report.log import read_log
 from missionctl.resources import data_dir
 from missionctl.robots.sim.scenario import load_scenario
 from missionctl.yamldoc import read
 
 REPEATS = 20
+FIRST_READ = """
+import time; t = time.process_time()
+from missionctl.report.log import read_log
+read_log({path!r})
+print((time.process_time() - t) * 1000)
+"""
 
 
 def best_ms(fn: Callable[[], Any]) -> float:
@@ -50,6 +67,16 @@ def main() -> None:
     print(f"{'no_helpers (and its map)':36} {best_ms(lambda: load_scenario('no_helpers')):9.1f} "
           f"{best_ms(lambda: read(text, str(path))):9.1f} "
           f"{best_ms(lambda: yaml.load(text, Loader=yaml.CSafeLoader)):13.1f}")
+
+    log = Path(tempfile.mkdtemp()) / "no_helpers.jsonl"
+    subprocess.run([sys.executable, "-m", "missionctl", "sim", "--scenario", "no_helpers", "--quiet", "--log",
+                    str(log)], check=True, stdout=subprocess.DEVNULL)
+    first = min(float(subprocess.run([sys.executable, "-c", FIRST_READ.format(path=str(log))], check=True,
+                                     capture_output=True, text=True).stdout) for _ in range(5))
+    print(f"\n{'log':36} {'read_log ms':>12} {'json.loads ms':>14} {'first read ms':>14}")
+    print(f"{'no_helpers.jsonl':36} {best_ms(lambda: read_log(log)):12.2f} "
+          f"{best_ms(lambda: [json.loads(x) for x in log.read_text(encoding='utf-8').splitlines()]):14.2f} "
+          f"{first:14.1f}")
 
 
 if __name__ == "__main__":
