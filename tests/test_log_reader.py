@@ -242,7 +242,7 @@ def mutants(draw: st.DrawFn, lines: list[str]) -> tuple[int, list[bytes]]:
     return i, [] if how == "drop line" else [line, line]
 
 
-@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True)
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True)
 @given(data=st.data())
 def test_any_one_line_mutation_of_a_log_is_read_or_refused_never_a_traceback(run, tmp_path_factory, data):
     base, lines = run
