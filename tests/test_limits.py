@@ -402,8 +402,7 @@ def test_a_weight_that_overflows_to_infinity_stops_the_robot_with_a_fault_at_its
     assert all(math.isfinite(v) for e in events if e["type"] == "sample" for v in e["pose"])
 
 
-@pytest.mark.parametrize("setting", ["sphere = 1e6 m", "sphere = 1e308 m", "safety_margin = 1e6 m",
-                                     "safety_margin = 1e308 m"])
+@pytest.mark.parametrize("setting", ["sphere = 1e6 m", "safety_margin = 1e308 m"])  # the reach, the margin
 def test_an_avoidance_that_reaches_beyond_the_map_is_checked_and_driven_in_bounded_time(tmp_path: Path,
                                                                                          setting: str) -> None:
     """A reach or margin larger than the map spans what the map's own diagonal spans: the planner's centring

@@ -167,14 +167,20 @@ def test_the_log_is_the_same_byte_for_byte_run_after_run(runs, tmp_path):
     assert again.read_bytes() == plain.read_bytes()
 
 
-def test_the_trajectory_knows_the_people_and_sound_sources_and_each_range_gets_its_axis(tmp_path):
+@pytest.fixture(scope="module")
+def clapping(tmp_path_factory) -> Path:
+    """The clapping scenario's log: people, a sound source, four motivations."""
+    log = tmp_path_factory.mktemp("clapping") / "clapping.jsonl"
+    assert CliRunner().invoke(main, ["sim", "--scenario", "clapping", "--quiet", "--log", str(log)]).exit_code == 0
+    return log
+
+
+def test_the_trajectory_knows_the_people_and_sound_sources_and_each_range_gets_its_axis(tmp_path, clapping):
     import struct
 
     from missionctl.report.plots import Recorder, plot_motivations
 
-    log = tmp_path / "clapping.jsonl"
-    assert CliRunner().invoke(main, ["sim", "--scenario", "clapping", "--quiet", "--log", str(log)]).exit_code == 0
-    rec = Recorder.of(json.loads(x) for x in log.read_text().splitlines())
+    rec = Recorder.of(json.loads(x) for x in clapping.read_text().splitlines())
     assert {p["name"] for p in rec.about["people"]} == {"person1", "person2", "person3"}
     assert rec.about["sounds"] == [{"source": "person3"}]
     assert rec.range_of("anger") == (0.0, 1.0)
@@ -188,7 +194,7 @@ def test_the_trajectory_knows_the_people_and_sound_sources_and_each_range_gets_i
     assert height(tmp_path / "split.png") > height(tmp_path / "shared.png")
 
 
-def test_no_legend_covers_the_map_or_the_states_names(tmp_path, monkeypatch):
+def test_no_legend_covers_the_map_or_the_states_names(tmp_path, monkeypatch, clapping):
     from matplotlib.figure import Figure
 
     from missionctl.deliberative.loaders import load_map
@@ -205,9 +211,7 @@ def test_no_legend_covers_the_map_or_the_states_names(tmp_path, monkeypatch):
                        ax.get_legend().get_window_extent(r)) for ax in fig.axes if ax.get_legend()])
 
     monkeypatch.setattr(Figure, "savefig", saving)
-    log = tmp_path / "clapping.jsonl"
-    assert RUNNER.invoke(main, ["sim", "--scenario", "clapping", "--quiet", "--log", str(log)]).exit_code == 0
-    rec = Recorder.of(json.loads(x) for x in log.read_text().splitlines())
+    rec = Recorder.of(json.loads(x) for x in clapping.read_text().splitlines())
     plot_trajectory(rec, load_map(map_path(rec.about["map"])), tmp_path / "path.png")
     (axes, _, legend), = drawn.pop()
     assert not axes.overlaps(legend)  # beside the map: no wall, obstacle or place of it under the legend
