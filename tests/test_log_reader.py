@@ -137,7 +137,7 @@ def test_a_file_that_is_not_utf8_is_refused_at_its_line(run, tmp_path):
     for args in tools(log, base, tmp_path):
         result = RUNNER.invoke(main, args)
         assert result.exit_code == 1, result.output
-        assert f"{log}:{i + 1}:6: error: not UTF-8" in result.output, result.output
+        assert f"{log}:{i + 1}:6: error: the log is not UTF-8 text (byte 0xe9)" in result.output, result.output
 
 
 def test_extra_keys_and_new_kinds_of_line_are_read_as_they_are(run, tmp_path):
@@ -260,3 +260,13 @@ def test_any_one_line_mutation_of_a_log_is_read_or_refused_never_a_traceback(run
         assert "Traceback" not in result.output and "internal error" not in result.output, result.output
         if result.exit_code == 1 and result.output.startswith(str(log)):
             assert re.match(rf"{re.escape(str(log))}:\d+:\d+: error: ", result.output), result.output
+
+
+def test_a_line_nested_deeper_than_the_decoder_goes_is_refused_not_a_crash(run, tmp_path):
+    base, lines = run
+    log = tmp_path / "deep.jsonl"
+    log.write_text("\n".join([lines[0], "[" * 100_000 + "]" * 100_000, *lines[1:]]) + "\n")
+    for args in tools(log, base, tmp_path):  # a RecursionError was exit 70
+        result = RUNNER.invoke(main, args)
+        assert result.exit_code == 1 and f"{log}:2:1: error: not a log line: nested too deep" in result.output, \
+            result.output

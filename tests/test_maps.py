@@ -298,9 +298,9 @@ def test_a_place_no_mission_can_name_is_a_warning_at_its_key(tmp_path):
     path = tmp_path / "names.yaml"
     path.write_text("name: names\nwalls:\n  - {points: [[0, 0], [10, 0], [10, 10], [0, 10], [0, 0]]}\n"
                     "places:\n  pi: [1, 1]\n  'office 3': [2, 2]\n  requester: [3, 3]\n  ok_one: [4, 4]\n"
-                    "  state: [5, 5]\n  '': [6, 6]\n")
+                    "  state: [5, 5]\n  '': [6, 6]\n  door: [7, 7]\n")  # door(ROOM) is only called: no warning
     fm = load_map(path)
-    assert set(fm.places) == {"pi", "office 3", "requester", "ok_one", "state", ""}  # kept: plan --from takes them
+    assert set(fm.places) == {"pi", "office 3", "requester", "ok_one", "state", "", "door"}  # kept: plan --from
     assert [(w.span.line, w.severity, w.message.split(":")[0]) for w in fm.warnings] == [
         (5, "warning", "place 'pi' cannot be named by a mission"),
         (6, "warning", "place 'office 3' is not a name a mission can write"),
@@ -308,3 +308,16 @@ def test_a_place_no_mission_can_name_is_a_warning_at_its_key(tmp_path):
         (9, "warning", "place 'state' cannot be named by a mission"),
         (10, "warning", "place '' is not a name a mission can write")]
     assert not load_map(Path(__file__).parents[1] / "maps" / "office.yaml").warnings
+
+
+def test_an_obstacle_that_only_touches_a_door_leaves_it_open_from_end_to_end():
+    """A point of contact split the door's line in two, and the door was refused as narrower than its gap."""
+    from shapely.geometry import Polygon
+
+    from missionctl.deliberative.floormap import door_fault
+
+    outline = Polygon([(0, 0), (4, 0), (4, 6), (0, 6)])
+    tip = Polygon([(4, 3.0), (5, 2.5), (5, 3.5)])  # a corner on the door's line, off its middle
+    assert door_fault(outline, ((4, 1.5), (4, 3.5)), tip) is None
+    block = Polygon([(3.9, 3.0), (4.1, 3.0), (4.1, 3.6), (3.9, 3.6)])  # across the door's last 0.5 m
+    assert door_fault(outline, ((4, 1.5), (4, 3.5)), block).opening == ((4.0, 1.5), (4.0, 3.0))

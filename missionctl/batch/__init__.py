@@ -24,7 +24,6 @@ from typing import Any
 from missionctl.events import TIMEOUT
 from missionctl.report.summary import RunSummary
 
-#: the ending of a run that reached no terminal state within the scenario's duration (the executive's name)
 #: a failure's cause when the run shows the robot lost to its odometry (docs/trials.md)
 DEAD_RECKONING = "dead reckoning"
 

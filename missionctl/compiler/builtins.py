@@ -150,6 +150,13 @@ _TABLE = (
 )
 
 BUILTINS: dict[str, Builtin] = {b.name: b for b in _TABLE}
+
+
+def hides_a_place(name: str) -> bool:
+    """Whether a bare ``name`` in a mission is a built-in value (``pi``, ``t``, ``requester``) rather than the
+    map's place of that name: a built-in that takes arguments (``door``) is only ever called, so it hides none."""
+    b = BUILTINS.get(name)
+    return b is not None and not b.callable
 SCHEMAS: dict[str, Builtin] = {b.name: b for b in _TABLE if b.kind == "schema"}
 #: the functions' arithmetic, by name
 FUNCTIONS: dict[str, Callable[..., float]] = {b.name: b.function for b in _TABLE if b.function is not None}

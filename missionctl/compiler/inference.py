@@ -13,7 +13,18 @@ its condition, a map's place is a point.
 from __future__ import annotations
 
 from missionctl.compiler import types as ty
-from missionctl.compiler.builtins import BUILTINS, CLASS, FUNCTIONS, ROOM, SAME, SCHEMAS, SYMBOL, TRIG, Builtin
+from missionctl.compiler.builtins import (
+    BUILTINS,
+    CLASS,
+    FUNCTIONS,
+    ROOM,
+    SAME,
+    SCHEMAS,
+    SYMBOL,
+    TRIG,
+    Builtin,
+    hides_a_place,
+)
 from missionctl.compiler.checker import Checker, ParamInfo, Scope, fmt
 from missionctl.compiler.folding import fold, fold_call, is_zero, threshold, value
 from missionctl.compiler.names import builtin_kind, describe
@@ -158,9 +169,8 @@ def name(ck: Checker, e: ast.Name, scope: Scope, hint: Type | None) -> Type:
         return info.type
     if n in ck.a.motivations:
         return NUMBER
-    b = BUILTINS.get(n)
-    if b is not None and not b.callable:
-        return b.result or UNKNOWN
+    if hides_a_place(n):
+        return BUILTINS[n].result or UNKNOWN
     if n in ck.a.triggers:
         call(ck, ast.Call(n, span=e.span), scope, hint)
         return BOOL

@@ -6,7 +6,9 @@ or reconnecting sees the whole run), the state ``GET /api/state`` returns, and
 in simulation a live view of the world (true pose, people, sounds) taken after
 every tick. Open pages subscribe with an asyncio queue of the server's event
 loop; the run's thread hands them records with ``call_soon_threadsafe``, so
-the two threads share nothing but this hub's lock and those queues.
+the two threads share nothing but this hub's lock and those queues (and the
+map's geometry, which the server only reads: ``Controls`` asks where a
+request's place is free).
 """
 
 from __future__ import annotations

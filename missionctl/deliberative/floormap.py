@@ -206,7 +206,8 @@ def door_fault(outline: Polygon, door: tuple[tuple[float, float], tuple[float, f
     mid = line.interpolate(0.5, normalized=True)
     if solid.intersects(mid):
         return DoorFault("walled", (mid.x, mid.y))
-    opening = min(shapely.get_parts(line.difference(solid)), key=mid.distance)
+    # pieces that only touch (a corner of an obstacle on the door's line splits it there) are one opening
+    opening = min(shapely.get_parts(shapely.line_merge(line.difference(solid))), key=mid.distance)
     if opening.length < line.length - 2 * DOOR_TOLERANCE:
         (ax, ay), (bx, by) = opening.coords[0], opening.coords[-1]
         return DoorFault("narrow", (mid.x, mid.y), opening=((ax, ay), (bx, by)))

@@ -118,7 +118,7 @@ def floor_map_of(doc: Document, default_name: str, path: str | None) -> FloorMap
 def _unnamable(fm: FloorMap, doc: Document) -> Iterator[Diagnostic]:
     """Places a mission cannot name: not a name of the language, or one it already means (``pi``, ``t``,
     ``requester``, a keyword). The map still has them (``plan --from``, the console), so each is a warning."""
-    from missionctl.compiler.builtins import BUILTINS
+    from missionctl.compiler.builtins import BUILTINS, hides_a_place
     from missionctl.language.parser import KEYWORDS
 
     for name in fm.places:
@@ -126,7 +126,7 @@ def _unnamable(fm: FloorMap, doc: Document) -> Iterator[Diagnostic]:
         if not name.isidentifier():
             yield doc.diagnostic(f"place '{name}' is not a name a mission can write: letters, digits and _, "
                                  "not starting with a digit", loc, key=True, severity="warning")
-        elif name in BUILTINS or name in KEYWORDS:
+        elif hides_a_place(name) or name in KEYWORDS:
             what = "a word of the language" if name in KEYWORDS else f"the built-in {BUILTINS[name].kind} '{name}'"
             yield doc.diagnostic(f"place '{name}' cannot be named by a mission: there '{name}' is {what}", loc,
                                  key=True, severity="warning", hint="rename the place")

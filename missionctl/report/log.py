@@ -22,7 +22,7 @@ from typing import IO, TYPE_CHECKING, Annotated, Any, NotRequired
 from pydantic import AllowInfNan, Discriminator, Field, Strict, Tag, TypeAdapter
 from typing_extensions import TypedDict  # pydantic reads typing's own only from Python 3.12
 
-from missionctl.diagnostics import BadInput, Diagnostic, Span
+from missionctl.diagnostics import BadInput, Diagnostic, Span, utf8_text
 from missionctl.events import Event
 from missionctl.report.record import as_record
 
@@ -205,13 +205,9 @@ def read_log(path: Path | str) -> list[dict[str, Any]]:
         data = p.read_bytes()
     except OSError as e:
         raise BadInput.at(f"cannot read log {path}: {e.strerror}") from None
-    try:
-        lines = data.decode("utf-8").splitlines()
-    except UnicodeDecodeError as e:
-        before = (data[:e.start].decode("utf-8") + "^").splitlines()  # the bad byte's line is the last
-        shown = data.decode("utf-8", "replace").splitlines()[len(before) - 1]
-        raise BadInput(Diagnostic(f"not UTF-8: byte 0x{data[e.start]:02x} ({e.reason}); a log is UTF-8 text",
-                                  Span(str(path), len(before), len(before[-1])), source_line=shown)) from None
+    lines = re.split("\r\n|\r|\n", utf8_text(data, str(path), "the log"))  # lines as the writer ends them
+    if lines and not lines[-1]:
+        lines.pop()
 
     def refuse(message: str, i: int, col: int) -> BadInput:
         return BadInput(Diagnostic(message, Span(str(path), i, col), source_line=lines[i - 1]))
@@ -230,6 +226,8 @@ def read_log(path: Path | str) -> list[dict[str, Any]]:
         except ValueError:
             message, col = _unsaid(line)
             raise refuse(message, i, col) from None
+        except RecursionError:  # brackets nested deeper than any log line: the decoder's own stack ran out
+            raise refuse("not a log line: nested too deep", i, 1) from None
         numbers.append(i)
     if not records:
         raise BadInput.at(f"{path}: the log is empty")
