@@ -32,6 +32,10 @@ def test_one_control_per_request_and_button_the_mission_consumes():
     assert c.requests == ("tea", "coffee") and c.buttons == ("done", "abort")
     assert c.motivations == {"calm": (0.0, 2.0)}
     assert c.describe()["kinds"] == ["request", "press", "set"] and c.describe()["sound"] is None
+    heard = compile_source('import "standard.cdl";\nmotivation calm = 0.2;\n'
+                           "mission M {\n  start state A: Stop();\n  terminal state C;\n"
+                           "  on button(ping) { calm += 0.1; }\n  A -> C when button(done);\n}\n")
+    assert Controls.of(heard, OFFICE, simulated=False).buttons == ("done", "ping")  # a reaction's too, as a scenario
 
 
 def test_good_events_become_operator_events():

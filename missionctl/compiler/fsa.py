@@ -15,7 +15,7 @@ argument filled in, positionally.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Protocol
@@ -201,20 +201,28 @@ class FSA:
                 found.setdefault(name, []).append(x)
         return {name: tuple(xs) for name, xs in found.items()}
 
+    def conditions(self) -> Iterator[Expr]:
+        """Every condition, in file order: transitions', exceptions', the reactions' (mission-wide, then each
+        state's)."""
+        yield from (t.condition for t in self.transitions)
+        yield from (x.condition for x in self.exceptions)
+        yield from (r.condition for r in self.reactions)
+        yield from (r.condition for s in self.states for r in s.reactions)
+
     def operator_names(self, kind: str) -> tuple[str, ...]:
-        """The names of ``kind`` (``request``, ``button``) the mission's conditions test, sorted: what an
-        operator's events must name to be heard."""
+        """The names of ``kind`` (``request``, ``button``) the mission's conditions test, in file order: what an
+        operator's events must name to be heard (the console's controls, a scenario's events)."""
         from missionctl.compiler.folding import children
 
         found: dict[str, None] = {}
-        stack = [*(t.condition for t in self.transitions), *(x.condition for x in self.exceptions),
-                 *(r.condition for r in self.reactions), *(r.condition for s in self.states for r in s.reactions)]
-        while stack:
-            e = stack.pop()
-            if isinstance(e, Call) and e.func == kind and e.args and isinstance(e.args[0], Name):
-                found[e.args[0].id] = None
-            stack.extend(children(e))
-        return tuple(sorted(found))
+        for condition in self.conditions():
+            stack = [condition]
+            while stack:
+                e = stack.pop()
+                if isinstance(e, Call) and e.func == kind and e.args and isinstance(e.args[0], Name):
+                    found[e.args[0].id] = None
+                stack.extend(reversed(list(children(e))))  # left to right: the order they are written in
+        return tuple(found)
 
     def thresholds(self) -> dict[str, set[float]]:
         """The numbers each motivation is compared with in a condition (the dashed lines of Fig. 7)."""
@@ -231,7 +239,6 @@ class FSA:
             elif isinstance(e, Unary):
                 walk(e.operand)
 
-        for c in (*(t.condition for t in self.transitions), *(x.condition for x in self.exceptions),
-                  *(r.condition for r in self.reactions), *(r.condition for s in self.states for r in s.reactions)):
+        for c in self.conditions():
             walk(c)
         return found

@@ -28,8 +28,7 @@ def meaningless_arguments(fsa: FSA) -> list[Diagnostic]:
     from missionctl.compiler.folding import children, const_value
 
     calls: list[tuple[str, list[tuple[str, ast.Expr]]]] = []
-    stack = [*(t.condition for t in fsa.transitions), *(x.condition for x in fsa.exceptions),
-             *(r.condition for r in fsa.reactions), *(r.condition for s in fsa.states for r in s.reactions)]
+    stack = list(fsa.conditions())
     while stack:
         e = stack.pop()
         if isinstance(e, ast.Call) and e.func in BUILTINS and BUILTINS[e.func].params:

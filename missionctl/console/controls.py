@@ -44,10 +44,7 @@ class Controls:
 
     @classmethod
     def of(cls, mission: Any, floor_map: Any, simulated: bool) -> Controls:
-        consumed = [c for t in mission.transitions for c in t.consumes]
-        consumed += [c for x in mission.exceptions for c in x.consumes]
-        return cls(requests=tuple(dict.fromkeys(n for k, n in consumed if k == "request")),
-                   buttons=tuple(dict.fromkeys(n for k, n in consumed if k == "button")),
+        return cls(requests=mission.operator_names("request"), buttons=mission.operator_names("button"),
                    motivations={m.name: (m.lo, m.hi) for m in mission.motivations},
                    places={name: (p.x, p.y) for name, p in floor_map.places.items()},
                    bounds=floor_map.bounds(), simulated=simulated, obstruction=floor_map.obstruction)
