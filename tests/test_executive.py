@@ -286,7 +286,8 @@ def test_a_requester_no_request_has_placed_holds_the_robot_with_a_plan_fault(tmp
     summary, seen = run(tmp_path, GO_EAST, duration=8, events="  - {at: 2 s, request: go}")
     [fault] = of(seen, "fault")
     assert fault.fault == "plan"
-    assert fault.detail == "the goal is not known yet: no request has said where it comes from"
+    assert fault.detail == ("the goal is not known yet (requester before a request says where it comes from, "
+                            "sound_source before a sound is heard)")
     assert summary.outcome == "timeout" and summary.pursued == []  # no goal to judge the robot against
     samples = of(seen, "sample")
     assert max(abs(a - b) for s in samples for a, b in zip(s.pose[:2], samples[0].pose[:2])) < 0.05  # it held still

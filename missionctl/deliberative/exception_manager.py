@@ -268,8 +268,9 @@ class ExceptionManager:
         (``_free_of_holds``). Without a planner, or when the goal cannot be
         planned to, the route is the goal alone, and ``failure`` says why.
         """
-        if not (math.isfinite(goal[0]) and math.isfinite(goal[1])):  # ``requester`` before any request said where
-            return Route([start], 0.0, failure="the goal is not known yet: no request has said where it comes from")
+        if not (math.isfinite(goal[0]) and math.isfinite(goal[1])):  # ``requester``, ``sound_source`` not given yet
+            return Route([start], 0.0, failure="the goal is not known yet (requester before a request says where "
+                                               "it comes from, sound_source before a sound is heard)")
         if self.planner is None:
             return Route([goal], math.dist(start, goal))
         kw: dict[str, Any] = {}

@@ -105,7 +105,7 @@ class Context:
         self.time_in_state = 0.0
         self.waypoint: Point = (0.0, 0.0)
         self.requester: Point = (math.nan, math.nan)  # not known until a request says where it comes from
-        self.sound_source: Point = (0.0, 0.0)
+        self.sound_source: Point = (math.nan, math.nan)  # not known until a sound is heard
         self.pending: dict[tuple[str, str], list[OperatorEvent]] = {}
 
     # --- places and deliberative queries
