@@ -65,7 +65,10 @@ def test_good_events_become_operator_events():
     ({"kind": "sound", "at": [10, 5], "level": 6}, "at most 5"),
     ({"kind": "sound", "at": [10, 5], "level": 0}, "above 0"),
     ({"kind": "sound", "at": [10, 50], "level": 3}, "off the map"),
-    ({"kind": "request", "name": "fax_delivery", "place": [3.5, 2]}, "'place' (3.5, 2) is in a wall or an obstacle"),
+    ({"kind": "request", "name": "fax_delivery", "place": [3.5, 2]},
+     "'place' (3.5, 2) cannot be reached: it is in a wall or an obstacle"),
+    ({"kind": "request", "name": "fax_delivery", "place": [-0.5, 2]}, "'place' (-0.5, 2) cannot be reached: it is "
+                                                                      "outside the map"),
     ({"kind": "Press", "name": "fax_loaded"}, "did you mean 'press'?"),
     ({"name": "fax_loaded"}, "'kind' null is unknown"),
     ("press fax_loaded", "expected a JSON object"),

@@ -118,8 +118,8 @@ class Controls:
         if not (x0 - MARGIN <= x <= x1 + MARGIN and y0 - MARGIN <= y <= y1 + MARGIN):
             raise ValueError(f"'{what}' ({x:g}, {y:g}) is off the map ({x0:g} .. {x1:g}, {y0:g} .. {y1:g})")
         why = self.obstruction(x, y, 0.0) if self.obstruction is not None and what == "place" else None
-        if why is not None and "outside" not in why:  # a request comes from where someone stands
-            raise ValueError(f"'{what}' ({x:g}, {y:g}) is in a wall or an obstacle")
+        if why is not None:  # a request comes from where someone stands, on the map: as a scenario's or a file's
+            raise ValueError(f"'{what}' ({x:g}, {y:g}) cannot be reached: {why}")
         return (x, y)
 
 

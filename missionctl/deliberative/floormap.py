@@ -145,14 +145,21 @@ class FloorMap:
         x0, y0, x1, y1 = self.solid.bounds
         return (float(x0), float(y0), float(x1), float(y1))
 
-    def obstruction(self, x: float, y: float, radius: float) -> str | None:
-        """Why a disc of ``radius`` cannot stand at (x, y): outside the map, or on a wall or obstacle; else None."""
+    def outside(self, x: float, y: float) -> str | None:
+        """Why (x, y) is not on the map (its ``bounds``), or None."""
         x0, y0, x1, y1 = self.bounds()
         if not (x0 <= x <= x1 and y0 <= y <= y1):
             return f"it is outside the map (x {x0:g} to {x1:g}, y {y0:g} to {y1:g})"
+        return None
+
+    def obstruction(self, x: float, y: float, radius: float) -> str | None:
+        """Why a disc of ``radius`` cannot stand at (x, y): outside the map, or on a wall or obstacle; else None."""
+        off = self.outside(x, y)
+        if off is not None:
+            return off
         clear = float(self.solid.distance(Point(x, y))) if not self.solid.is_empty else math.inf
         if clear < radius or clear == 0.0:
-            return "it would overlap a wall or an obstacle"
+            return "it is in a wall or an obstacle" if radius == 0 else "it would overlap a wall or an obstacle"
         return None
 
     def point(self, text_or_name: str) -> tuple[float, float]:
@@ -168,7 +175,7 @@ class FloorMap:
         x, y = self.point(text_or_name)
         why = self.obstruction(x, y, 0.0)
         if why is not None:
-            raise BadInput.at(f"{xy_text((x, y))} cannot be reached: {why.replace('it would overlap', 'it is in')}")
+            raise BadInput.at(f"{xy_text((x, y))} cannot be reached: {why}")
         return (x, y)
 
 

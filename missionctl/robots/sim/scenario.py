@@ -306,9 +306,8 @@ def _inside(p: tuple[float, float] | None, info: ValidationInfo, key: str, to: s
     fm = _map(info)
     if p is None or fm is None:
         return
-    why = fm.obstruction(p[0], p[1], 0.0)
-    if why is not None and (free or "outside" in why):
-        why = why.replace("it would overlap", "it is in")
+    why = fm.obstruction(p[0], p[1], 0.0) if free else fm.outside(p[0], p[1])
+    if why is not None:
         raise Invalid(f"{{what}}: {xy_text(p)} cannot {to}: {why}", at=(key,))
 
 
