@@ -12,16 +12,12 @@ $(BIN)/python:
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
 
-# An editable install leaves the package's bytecode to be compiled at first use, by every process that starts
-# then (a suite's first run starts dozens at once); compiled here, once, as a wheel's install would.
 $(VENV)/.installed: pyproject.toml | $(BIN)/python
 	$(BIN)/pip install -q -e '.[console]'
-	$(BIN)/python -m compileall -q missionctl
 	touch $@
 
 $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
 	$(BIN)/pip install -q -e '.[test]'
-	$(BIN)/python -m compileall -q missionctl
 	touch $@
 
 demo: $(VENV)/.installed
