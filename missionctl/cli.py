@@ -147,7 +147,21 @@ def _reports_errors(fn: Callable[..., Any]) -> Callable[..., Any]:
     return wrapper
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+class _Commands(click.Group):
+    """missionctl's commands; what click itself writes (``--help``, ``--version``, usage) meets a full disk as
+    the commands' own output does (``_reports_errors``), not with a traceback."""
+
+    def main(self, *args: Any, **kwargs: Any) -> Any:
+        try:
+            return super().main(*args, **kwargs)
+        except OSError as e:
+            if e.errno not in _FULL:
+                raise
+            sys.stderr.write(f"missionctl: cannot write: {e.strerror}\n")
+            sys.exit(1)
+
+
+@click.group(cls=_Commands, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="missionctl")
 def main() -> None:
     """Motivated, behavior-based robot missions (Stoytchev & Arkin, 2004).

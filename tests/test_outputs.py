@@ -101,10 +101,12 @@ def test_a_device_is_written_as_a_file_is_and_a_full_one_is_said_to_be():
     assert ok.exit_code == 0, ok.output
     full = CliRunner().invoke(main, ["compile", "missions/fax_delivery.cdl", "-o", "/dev/full"])
     assert full.exit_code == 1 and "error: cannot write /dev/full: No space left on device" in full.output
-    with open("/dev/full", "w") as stdout:  # the standard output on a full disk: the machine's, not a bug
-        shown = subprocess.run([sys.executable, "-m", "missionctl", "map", "office"], stdout=stdout,
-                               stderr=subprocess.PIPE, text=True, timeout=60)
-    assert shown.returncode == 1 and shown.stderr == "missionctl: cannot write: No space left on device\n"
+    for args in (["map", "office"], ["--help"]):  # the standard output on a full disk: the machine's, not a bug
+        with open("/dev/full", "w") as stdout:
+            shown = subprocess.run([sys.executable, "-m", "missionctl", *args], stdout=stdout,
+                                   stderr=subprocess.PIPE, text=True, timeout=60)
+        assert shown.returncode == 1 and shown.stderr == "missionctl: cannot write: No space left on device\n", \
+            (args, shown.stderr)  # --help, click's own, was a traceback
 
 
 @pytest.mark.parametrize("args, option, says", [
