@@ -146,6 +146,18 @@ def test_a_fast_process_leaves_the_slow_ones_their_firings_and_no_false_never():
     assert not any("can never hold" in w.message for w in tl.warnings)
 
 
+def test_a_motivation_no_firing_writes_keeps_its_verdict_past_the_cut():
+    """Where the firings run out, only what they write becomes unknown: a condition on a motivation nothing
+    writes can still be said never to hold, and the next state enters with it as it was."""
+    fsa = compile_source("motivation s = 0;\nmotivation calm = 0.3;\nprocess Q every 1 ms { s += 1e-9; }\n"
+                         "mission M {\n  start state A;\n  state B;\n  terminal state C;\n"
+                         "  A -> B when t > 10 s;\n  B -> C when calm > 0.5;\n}\n", "calm.cdl")
+    tl = timeline(fsa)
+    [c] = tl.conditions
+    assert c.never and c.entry["calm"] == (fixed(0.3), fixed(0.3))
+    assert any("'calm > 0.5' can never hold in B" in w.message for w in tl.warnings)
+
+
 def test_check_timeline_json_has_the_documented_shape():
     result = CliRunner().invoke(main, ["check", "--timeline", str(FAX), "--map", "office", "--json"])
     assert result.exit_code == 0, result.output

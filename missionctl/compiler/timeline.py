@@ -217,6 +217,11 @@ def _reaction_writes(fsa: FSA, state: State) -> list[ast.Assign]:
     return [a for r in (*fsa.reactions, *state.reactions) for a in _assigns(r.actions)]
 
 
+def _written(writers: list[_Writer], reacting: list[ast.Assign]) -> set[str]:
+    """The motivations that can change while in a state: its processes' and ``every``s' targets, its reactions'."""
+    return {w.target for w in writers} | {a.target for a in reacting}
+
+
 def _assigns(actions: Iterable[ast.Action]) -> list[ast.Assign]:
     return [a for a in actions if isinstance(a, ast.Assign)]
 
@@ -691,16 +696,18 @@ class _Analysis:
             if _must(dnf, box, tau, travel, entry.t):
                 latest = tau
                 break
-        if earliest is None and cut < until:  # not before the cut; after it, not known: it may hold from then
-            earliest = cut
+        written = _written(writers, reacting)
+        if earliest is None and cut < until and any(n in written for c in dnf for n, _, _ in c.bounds):
+            earliest = cut  # not before the cut; after it, what the condition reads is not known: it may hold
         return earliest, latest, trace
 
     def _hull(self, entry: Entry, writers: list[_Writer], reacting: list[ast.Assign], frm: float, to: float) -> Box:
         """Each motivation's interval over ``frm`` .. ``to`` s in the state (to may be unbounded)."""
         until = min(to, frm + self._settled(writers)) if not math.isinf(to) else frm + self._settled(writers)
         times, events, cut = self._times(entry, writers, None, (INF, INF), until)
-        if cut < until:  # firings past the cut were not followed: anything in range may happen then
-            return {m: self.ranges[m] for m in entry.box}
+        if cut < until:  # firings past the cut were not followed: what they write may be anything in range then
+            written = _written(writers, reacting)
+            return {m: self.ranges[m] if m in written else entry.box[m] for m in entry.box}
         boxes = [self._box(entry, events, reacting, tau) for tau in [frm, *(x for x in times if x > frm), until]]
         hull = {m: (min(b[m][0] for b in boxes), max(b[m][1] for b in boxes)) for m in entry.box}
         if math.isinf(to):  # drifting on for ever: the end of the range it drifts to
