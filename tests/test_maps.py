@@ -321,3 +321,14 @@ def test_an_obstacle_that_only_touches_a_door_leaves_it_open_from_end_to_end():
     assert door_fault(outline, ((4, 1.5), (4, 3.5)), tip) is None
     block = Polygon([(3.9, 3.0), (4.1, 3.0), (4.1, 3.6), (3.9, 3.6)])  # across the door's last 0.5 m
     assert door_fault(outline, ((4, 1.5), (4, 3.5)), block).opening == ((4.0, 1.5), (4.0, 3.0))
+
+
+def test_a_wall_of_no_length_is_refused_at_its_points(tmp_path):
+    """It has no area: the map would show a wall where nothing stands."""
+    path = tmp_path / "zero.yaml"
+    path.write_text("name: zero\nunits: cm\nwalls:\n  - {points: [[0, 0], [1000, 0], [1000, 1000], [0, 0]]}\n"
+                    "  - {points: [[300, 300], [300, 300], [300, 300]]}\n")
+    with pytest.raises(BadInput) as e:
+        load_map(path)
+    [d] = e.value.diagnostics
+    assert (d.span.line, d.span.col, d.message) == (5, 14, "wall 2 has no length: all its points are one")

@@ -382,6 +382,12 @@ class Wall(_Part):
     points: Annotated[tuple[tuple[float, float], ...], _points(2)]
     thickness: Size = DEFAULT_THICKNESS
 
+    @model_validator(mode="after")
+    def _has_length(self) -> Wall:
+        if len(set(self.points)) < 2:  # a wall of no length has no area: nothing would stand where it is written
+            raise Invalid("{what} has no length: all its points are one", at=("points",))
+        return self
+
 
 class Obstacle(_Part):
     """Furniture, a pillar: a polygon, or a circle and its radius; a ``class`` makes it an object to perceive."""
