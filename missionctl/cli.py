@@ -714,10 +714,7 @@ def _variants(scenario: str | None, compare: tuple[str, str] | None) -> list[tup
     from missionctl.resources import scenario_path
 
     def is_scenario(v: str) -> bool:
-        try:
-            return bool(v) and scenario_path(v).is_file()
-        except (OSError, ValueError):
-            return False
+        return bool(v) and os.path.isfile(scenario_path(v))
 
     if not compare:
         assert scenario is not None  # the command refuses neither

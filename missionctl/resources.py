@@ -8,6 +8,7 @@ lookups answer "not shipped" and leave the error to the file's reader.
 
 from __future__ import annotations
 
+import os
 from functools import cache
 from pathlib import Path
 
@@ -23,18 +24,10 @@ def data_dir(name: str) -> Path:
     raise FileNotFoundError(f"missionctl data folder {name!r} is missing from the installation")
 
 
-def _exists(path: Path) -> bool:
-    """``path.exists()``, False for a name the file system refuses (ENAMETOOLONG, a NUL byte)."""
-    try:
-        return path.exists()
-    except (OSError, ValueError):
-        return False
-
-
 def scenario_path(name_or_path: str) -> Path:
     """A scenario given by name (``no_helpers``) or by path."""
     p = Path(name_or_path)
-    if p.suffix in (".yaml", ".yml") or _exists(p):
+    if p.suffix in (".yaml", ".yml") or os.path.exists(p):
         return p
     return data_dir("missions") / "scenarios" / f"{name_or_path}.yaml"
 
@@ -45,7 +38,8 @@ def map_path(name_or_path: str | Path, base: Path | None = None) -> Path:
     p = Path(name_or_path)
     here = base / p if base is not None else p
     shipped = data_dir("maps") / f"{p}.yaml"
-    if p.suffix.lower() in (".yaml", ".yml", ".ovl") or _exists(here) or len(p.parts) != 1 or not _exists(shipped):
+    if (p.suffix.lower() in (".yaml", ".yml", ".ovl") or os.path.exists(here) or len(p.parts) != 1
+            or not os.path.exists(shipped)):  # os.path's tests: False, not an error, for a name no disk takes
         return here
     return shipped
 

@@ -209,20 +209,22 @@ class FSA:
         yield from (r.condition for r in self.reactions)
         yield from (r.condition for s in self.states for r in s.reactions)
 
+    def calls(self) -> Iterator[Call]:
+        """Every call in the conditions, in the order they are written (triggers inlined, defaults filled in)."""
+        from missionctl.compiler.folding import children
+
+        stack = list(self.conditions())[::-1]
+        while stack:
+            e = stack.pop()
+            if isinstance(e, Call):
+                yield e
+            stack.extend(reversed(list(children(e))))  # left to right
+
     def operator_names(self, kind: str) -> tuple[str, ...]:
         """The names of ``kind`` (``request``, ``button``) the mission's conditions test, in file order: what an
         operator's events must name to be heard (the console's controls, a scenario's events)."""
-        from missionctl.compiler.folding import children
-
-        found: dict[str, None] = {}
-        for condition in self.conditions():
-            stack = [condition]
-            while stack:
-                e = stack.pop()
-                if isinstance(e, Call) and e.func == kind and e.args and isinstance(e.args[0], Name):
-                    found[e.args[0].id] = None
-                stack.extend(reversed(list(children(e))))  # left to right: the order they are written in
-        return tuple(found)
+        return tuple(dict.fromkeys(c.args[0].id for c in self.calls()
+                                   if c.func == kind and c.args and isinstance(c.args[0], Name)))
 
     def thresholds(self) -> dict[str, set[float]]:
         """The numbers each motivation is compared with in a condition (the dashed lines of Fig. 7)."""

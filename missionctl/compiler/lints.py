@@ -25,15 +25,10 @@ def meaningless_arguments(fsa: FSA) -> list[Diagnostic]:
     """A built-in's constant argument below the least that means anything (``AtGoal(x, -1 m)`` never holds):
     read where a trigger's or an assemblage's parameters have become the values given at their call."""
     from missionctl.compiler.builtins import BUILTINS
-    from missionctl.compiler.folding import children, const_value
+    from missionctl.compiler.folding import const_value
 
-    calls: list[tuple[str, list[tuple[str, ast.Expr]]]] = []
-    stack = list(fsa.conditions())
-    while stack:
-        e = stack.pop()
-        if isinstance(e, ast.Call) and e.func in BUILTINS and BUILTINS[e.func].params:
-            calls.append((e.func, [(p.name, a) for p, a in zip(BUILTINS[e.func].params or (), e.args)]))
-        stack.extend(children(e))
+    calls = [(c.func, [(p.name, a) for p, a in zip(BUILTINS[c.func].params or (), c.args)])
+             for c in fsa.calls() if c.func in BUILTINS]
     calls += [(sc.name, list(sc.args)) for s in fsa.states for sc in s.behavior.schemas]
     out: dict[tuple[str, Diagnostic], None] = {}  # an assemblage used by several states is said once
     for func, args in calls:

@@ -15,6 +15,7 @@ before it is checked, so they obey the same rules.
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -107,7 +108,7 @@ def load_scenario(name_or_path: str, overrides: str = "") -> Scenario:
     from missionctl.deliberative.loaders import load_map
 
     path = scenario_path(name_or_path)
-    if not _is_file(path):
+    if not os.path.isfile(path):
         if Path(name_or_path).suffix in (".yaml", ".yml") or "/" in name_or_path or len(name_or_path) > 200:
             raise BadInput.at(f"no scenario file {_cut(str(path))}")
         names = scenario_names()
@@ -154,20 +155,6 @@ def load_scenario(name_or_path: str, overrides: str = "") -> Scenario:
                           for i, p in enumerate(model.people) if p.button)))
 
 
-def _is_file(path: Path) -> bool:
-    try:
-        return path.is_file()
-    except (OSError, ValueError):  # a name too long for the file system, a NUL byte
-        return False
-
-
-def _is_dir(path: Path) -> bool:
-    try:
-        return path.is_dir()
-    except (OSError, ValueError):
-        return False
-
-
 def _cut(text: str, most: int = 120) -> str:
     return text if len(text) <= most else text[:most] + "..."
 
@@ -208,9 +195,9 @@ def _map_file(value: Any, base: Path) -> Path:
     if not isinstance(value, str) or not value.strip():
         raise Invalid(f"{{what}} must be a map file or a shipped map's name, got {describe(value)}")
     p = map_path(value.strip(), base)
-    if _is_dir(p):
+    if os.path.isdir(p):
         raise Invalid(f"the map file {_cut(value)} is a folder, not a file")
-    if not _is_file(p):
+    if not os.path.isfile(p):
         raise Invalid(f"the map file {_cut(value)} does not exist (looked for {_cut(str(p.resolve()))})",
                       did_you_mean(value, map_names()) or f"shipped maps: {', '.join(map_names())}")
     return p.resolve()
@@ -221,9 +208,9 @@ def _mission_file(value: Any, info: ValidationInfo) -> Path:
         raise Invalid(f"{{what}} must be a mission file, got {describe(value)}")
     base: Path = (info.context or {}).get("base", Path("."))
     p = base / value.strip()
-    if _is_dir(p):
+    if os.path.isdir(p):
         raise Invalid(f"the mission file {_cut(value)} is a folder, not a file")
-    if not _is_file(p):
+    if not os.path.isfile(p):
         raise Invalid(f"the mission file {_cut(value)} does not exist (looked for {_cut(str(p.resolve()))})")
     return p.resolve()
 
